@@ -1,0 +1,2 @@
+"""Commands: placeholder until implemented."""
+from .app import app  # noqa: F401

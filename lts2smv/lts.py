@@ -1,0 +1,207 @@
+"""The labelled transition system as dense arrays, and its versioned JSON / NPZ forms."""
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+
+SCHEMA = "lts2smv-lts/1"
+
+
+def _frozen(array: np.ndarray, dtype) -> np.ndarray:
+    out = np.ascontiguousarray(array, dtype=dtype)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class LTS:
+    """States 0..N-1, actions by index, propositions as a boolean matrix, sorted transitions.
+
+    ``transitions`` has rows ``(src, action, dst)``, sorted and without duplicates.
+    ``labels[s, p]`` tells whether ``propositions[p]`` holds in state ``s``.
+    ``robot_edges[s, r]`` is the 0-based clockwise edge (p_{e+1} -> p_{e+2}) robot r is on,
+    ``robot_intervals[s, r]`` the index of its open interval between one-robot events.
+    """
+
+    polygon: tuple[tuple[str, str], ...]
+    robots: tuple[tuple[str, str], ...]
+    names: tuple[str, ...]
+    policy: str
+    actions: tuple[str, ...]
+    propositions: tuple[str, ...]
+    sequences: tuple[tuple[str, ...], ...]
+    labels: np.ndarray
+    robot_edges: np.ndarray
+    robot_intervals: np.ndarray
+    witnesses: tuple[tuple[tuple[str, str], ...], ...]
+    initial: int
+    transitions: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = len(self.sequences)
+        trans = np.asarray(self.transitions, dtype=np.int64).reshape(-1, 3)
+        if len(trans):
+            order = np.lexsort((trans[:, 2], trans[:, 1], trans[:, 0]))
+            trans = trans[order]
+            keep = np.ones(len(trans), dtype=bool)
+            keep[1:] = np.any(trans[1:] != trans[:-1], axis=1)
+            trans = trans[keep]
+        object.__setattr__(self, "transitions", _frozen(trans, np.int64))
+        object.__setattr__(self, "labels", _frozen(np.asarray(self.labels).reshape(n, len(self.propositions)), bool))
+        k = len(self.names)
+        object.__setattr__(self, "robot_edges", _frozen(np.asarray(self.robot_edges).reshape(n, k), np.int32))
+        object.__setattr__(self, "robot_intervals", _frozen(np.asarray(self.robot_intervals).reshape(n, k), np.int32))
+
+    @property
+    def num_states(self) -> int:
+        return len(self.sequences)
+
+    def holds(self, proposition: str) -> np.ndarray:
+        """Boolean vector over states: where ``proposition`` holds."""
+        return self.labels[:, self.propositions.index(proposition)]
+
+    def state_labels(self, state: int) -> tuple[str, ...]:
+        return tuple(p for p, v in zip(self.propositions, self.labels[state]) if v)
+
+    def system_dict(self) -> dict:
+        return {
+            "polygon": [list(p) for p in self.polygon],
+            "robots": [list(r) for r in self.robots],
+            "names": list(self.names),
+            "policy": self.policy,
+        }
+
+
+def _state_record(lts: LTS, s: int) -> dict:
+    return {
+        "id": s,
+        "sequence": list(lts.sequences[s]),
+        "labels": list(lts.state_labels(s)),
+        "edges": [int(e) for e in lts.robot_edges[s]],
+        "intervals": [int(i) for i in lts.robot_intervals[s]],
+        "witness": [list(p) for p in lts.witnesses[s]],
+    }
+
+
+def _atomic_write(path: Path, write) -> None:
+    """Write through a temporary file in the same folder, so no half-written output remains."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            write(handle)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_json(lts: LTS, path: Path) -> None:
+    """Write the LTS in the documented JSON schema, one state or transition per line."""
+
+    def write(handle: io.BufferedWriter) -> None:
+        dump = lambda obj: json.dumps(obj, separators=(",", ":"), ensure_ascii=True)
+        head = {
+            "schema": SCHEMA,
+            "system": lts.system_dict(),
+            "actions": list(lts.actions),
+            "propositions": list(lts.propositions),
+            "initial": lts.initial,
+            "num_states": lts.num_states,
+            "num_transitions": int(len(lts.transitions)),
+        }
+        handle.write(dump(head)[:-1].encode() + b',\n"states":[\n')
+        for s in range(lts.num_states):
+            handle.write(dump(_state_record(lts, s)).encode())
+            handle.write(b",\n" if s + 1 < lts.num_states else b"\n")
+        handle.write(b'],\n"transitions":[\n')
+        rows = lts.transitions
+        for i in range(len(rows)):
+            a, b, c = rows[i]
+            handle.write(f"[{a},{b},{c}]".encode())
+            handle.write(b",\n" if i + 1 < len(rows) else b"\n")
+        handle.write(b"]}\n")
+
+    _atomic_write(path, write)
+
+
+def write_npz(lts: LTS, path: Path) -> None:
+    """The same content as the JSON form, as arrays (sequences and witnesses as JSON text)."""
+    header = {
+        "schema": SCHEMA,
+        "system": lts.system_dict(),
+        "actions": list(lts.actions),
+        "propositions": list(lts.propositions),
+        "initial": lts.initial,
+        "sequences": [list(q) for q in lts.sequences],
+        "witnesses": [[list(p) for p in w] for w in lts.witnesses],
+    }
+
+    def write(handle) -> None:
+        np.savez_compressed(
+            handle,
+            header=np.frombuffer(json.dumps(header, separators=(",", ":")).encode(), dtype=np.uint8),
+            labels=lts.labels,
+            robot_edges=lts.robot_edges,
+            robot_intervals=lts.robot_intervals,
+            transitions=lts.transitions,
+        )
+
+    _atomic_write(path, write)
+
+
+def read_lts(path: Path) -> LTS:
+    """Read an LTS written by ``write_json`` or ``write_npz``."""
+    path = Path(path)
+    try:
+        if path.suffix == ".npz":
+            with np.load(path) as data:
+                head = json.loads(bytes(data["header"]).decode())
+                arrays = {k: data[k] for k in ("labels", "robot_edges", "robot_intervals", "transitions")}
+            sequences = head["sequences"]
+            witnesses = head["witnesses"]
+        else:
+            head = json.loads(path.read_text())
+            states = head["states"]
+            props = head["propositions"]
+            index = {p: i for i, p in enumerate(props)}
+            labels = np.zeros((len(states), len(props)), dtype=bool)
+            for s, rec in enumerate(states):
+                if rec["id"] != s:
+                    raise ValueError(f"states[{s}] has id {rec['id']}")
+                for name in rec["labels"]:
+                    labels[s, index[name]] = True
+            arrays = {
+                "labels": labels,
+                "robot_edges": np.array([rec["edges"] for rec in states], dtype=np.int32),
+                "robot_intervals": np.array([rec["intervals"] for rec in states], dtype=np.int32),
+                "transitions": np.array(head["transitions"], dtype=np.int64).reshape(-1, 3),
+            }
+            sequences = [rec["sequence"] for rec in states]
+            witnesses = [rec["witness"] for rec in states]
+        if head.get("schema") != SCHEMA:
+            raise ValueError(f"schema is {head.get('schema')!r}, expected {SCHEMA!r}")
+        system = head["system"]
+        return LTS(
+            polygon=tuple(tuple(p) for p in system["polygon"]),
+            robots=tuple(tuple(r) for r in system["robots"]),
+            names=tuple(system["names"]),
+            policy=system["policy"],
+            actions=tuple(head["actions"]),
+            propositions=tuple(head["propositions"]),
+            sequences=tuple(tuple(q) for q in sequences),
+            witnesses=tuple(tuple(tuple(p) for p in w) for w in witnesses),
+            initial=int(head["initial"]),
+            **arrays,
+        )
+    except (OSError, ValueError, KeyError, TypeError, IndexError) as err:
+        raise InputError(f"{path}: not a readable lts2smv LTS file ({err}); rebuild it with 'lts2smv build'") from err
