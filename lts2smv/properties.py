@@ -1,0 +1,386 @@
+"""Temporal-logic properties: one small syntax, parsed with lark, translated to NuSMV and PRISM/Storm.
+
+Syntax (binding from loosest to tightest): ``<->``, ``->`` (right-associative), ``|``, ``&``,
+``U`` (right-associative), then the prefix operators ``!``, ``X F G`` and ``EX EF EG AX AF AG``.
+``E[ φ U ψ ]`` and ``A[ φ U ψ ]`` are CTL until. Atoms: a proposition name, a proposition in double
+quotes (for names that are not plain identifiers), ``true``, ``false``, ``( φ )``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from .errors import PropertyError
+from .identifiers import IdentifierMap
+
+KINDS = ("ltl", "ctl", "invar")
+
+_GRAMMAR = r"""
+?start: iff
+?iff: imp | iff "<->" imp -> iff_
+?imp: or_ | or_ "->" imp -> imp_
+?or_: and_ | or_ "|" and_ -> or_op
+?and_: until | and_ "&" until -> and_op
+?until: unary | unary "U" until -> until_
+?unary: "!" unary -> not_
+      | TEMP unary -> temporal
+      | CTLOP unary -> ctl
+      | QUANT "[" b_iff "U" b_iff "]" -> ctl_until
+      | atom
+?atom: NAME -> prop
+     | ESCAPED_STRING -> qprop
+     | "true" -> true_
+     | "false" -> false_
+     | "(" iff ")"
+?b_iff: b_imp | b_iff "<->" b_imp -> iff_
+?b_imp: b_or | b_or "->" b_imp -> imp_
+?b_or: b_and | b_or "|" b_and -> or_op
+?b_and: unary | b_and "&" unary -> and_op
+TEMP.2: /[XFG](?![A-Za-z0-9_])/
+CTLOP.2: /[EA][XFG](?![A-Za-z0-9_])/
+QUANT.2: /[EA](?=\s*\[)/
+NAME: /[A-Za-z_][A-Za-z0-9_]*/
+%import common.ESCAPED_STRING
+%import common.WS
+%ignore WS
+"""
+
+
+@dataclass(frozen=True, slots=True)
+class Prop:
+    name: str
+    column: int = field(default=0, compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Const:
+    value: bool
+
+
+@dataclass(frozen=True, slots=True)
+class Not:
+    arg: object
+
+
+@dataclass(frozen=True, slots=True)
+class Bin:
+    """``op`` is one of ``& | -> <->``."""
+
+    op: str
+    left: object
+    right: object
+
+
+@dataclass(frozen=True, slots=True)
+class Temporal:
+    """LTL ``X F G`` (op) on one argument."""
+
+    op: str
+    arg: object
+
+
+@dataclass(frozen=True, slots=True)
+class Until:
+    left: object
+    right: object
+
+
+@dataclass(frozen=True, slots=True)
+class Ctl:
+    """CTL ``EX EF EG AX AF AG`` (op is two letters) on one argument."""
+
+    op: str
+    arg: object
+
+
+@dataclass(frozen=True, slots=True)
+class CtlUntil:
+    """``E[ left U right ]`` or ``A[ left U right ]``."""
+
+    quant: str
+    left: object
+    right: object
+
+
+@v_args(inline=True)
+class _Build(Transformer):
+    def prop(self, tok: Token):
+        return Prop(str(tok), tok.column)
+
+    def qprop(self, tok: Token):
+        return Prop(str(tok)[1:-1].replace('\\"', '"').replace("\\\\", "\\"), tok.column)
+
+    def true_(self):
+        return Const(True)
+
+    def false_(self):
+        return Const(False)
+
+    def not_(self, a):
+        return Not(a)
+
+    def temporal(self, op, a):
+        return Temporal(str(op), a)
+
+    def ctl(self, op, a):
+        return Ctl(str(op), a)
+
+    def ctl_until(self, q, a, b):
+        return CtlUntil(str(q), a, b)
+
+    def until_(self, a, b):
+        return Until(a, b)
+
+    def and_op(self, a, b):
+        return Bin("&", a, b)
+
+    def or_op(self, a, b):
+        return Bin("|", a, b)
+
+    def imp_(self, a, b):
+        return Bin("->", a, b)
+
+    def iff_(self, a, b):
+        return Bin("<->", a, b)
+
+
+_PARSER = Lark(_GRAMMAR, parser="lalr", lexer="contextual", propagate_positions=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Property:
+    """A parsed property: its kind (ltl, ctl, invar), the source text and the formula tree."""
+
+    kind: str
+    text: str
+    formula: object
+
+
+def _children(f) -> tuple:
+    if isinstance(f, (Not, Temporal, Ctl)):
+        return (f.arg,)
+    if isinstance(f, (Bin, Until, CtlUntil)):
+        return (f.left, f.right)
+    return ()
+
+
+def walk(f) -> Iterable:
+    """Every node of a formula, parents before children."""
+    stack = [f]
+    while stack:
+        node = stack.pop()
+        yield node
+        stack.extend(reversed(_children(node)))
+
+
+def is_propositional(f) -> bool:
+    return all(isinstance(n, (Prop, Const, Not, Bin)) for n in walk(f))
+
+
+def _is_state_formula(f) -> bool:
+    """CTL: every LTL operator must sit directly under a path quantifier (here: none allowed)."""
+    if isinstance(f, (Prop, Const)):
+        return True
+    if isinstance(f, (Temporal, Until)):
+        return False
+    return all(_is_state_formula(c) for c in _children(f))
+
+
+def parse_property(text: str, kind: str, propositions: Iterable[str], where: str | None = None) -> Property:
+    """Parse one property of ``kind``; raise PropertyError with the column on any problem."""
+    where = where or f"--{kind} {text!r}"
+    if kind not in KINDS:
+        raise PropertyError(f"{where}: unknown property kind {kind!r}; use one of {', '.join(KINDS)}")
+    try:
+        tree = _PARSER.parse(text)
+    except UnexpectedEOF as err:
+        raise PropertyError(f"{where}: syntax error at column {len(text) + 1}: the formula ends too early") from err
+    except UnexpectedCharacters as err:
+        raise PropertyError(f"{where}: syntax error at column {err.column}: unexpected character {text[err.pos_in_stream]!r}") from err
+    except UnexpectedToken as err:
+        if err.token.type == "$END":
+            raise PropertyError(f"{where}: syntax error at column {len(text) + 1}: the formula ends too early") from err
+        raise PropertyError(f"{where}: syntax error at column {err.column}: unexpected {str(err.token)!r}") from err
+    except UnexpectedInput as err:  # pragma: no cover - other lark input errors
+        raise PropertyError(f"{where}: syntax error at column {getattr(err, 'column', '?')}") from err
+    formula = _Build().transform(tree)
+    known = set(propositions)
+    for node in walk(formula):
+        if isinstance(node, Prop) and node.name not in known:
+            raise PropertyError(
+                f"{where}: unknown proposition {node.name!r} at column {node.column}; known: {', '.join(sorted(known))}"
+            )
+    has_ctl = any(isinstance(n, (Ctl, CtlUntil)) for n in walk(formula))
+    if kind == "ltl" and has_ctl:
+        raise PropertyError(f"{where}: an LTL property cannot use the path quantifiers E/A; pass it with --ctl")
+    if kind == "ctl" and not _is_state_formula(formula):
+        raise PropertyError(f"{where}: in CTL every X, F, G, U needs a path quantifier (EX, AF, E[ U ], …); or pass it with --ltl")
+    if kind == "invar" and not is_propositional(formula):
+        raise PropertyError(f"{where}: an invariant is a formula without temporal operators, e.g. 'covering | connectivity'")
+    return Property(kind, text, formula)
+
+
+def parse_spec_file(text: str, propositions: Iterable[str], path: str) -> list[Property]:
+    """Lines ``ltl: φ``, ``ctl: φ``, ``invar: φ``; ``#`` starts a comment, blank lines are skipped."""
+    props = list(propositions)
+    out = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0].strip() if '"' not in raw else raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        kind, sep, body = line.partition(":")
+        kind = kind.strip().lower()
+        if not sep or kind not in KINDS:
+            raise PropertyError(f"{path}:{number}: expected 'ltl: …', 'ctl: …' or 'invar: …', got {raw.strip()!r}")
+        out.append(parse_property(body.strip(), kind, props, where=f"{path}:{number}"))
+    return out
+
+
+# ---------------------------------------------------------------- translation
+
+def _smv(f, ids: IdentifierMap) -> str:
+    if isinstance(f, Prop):
+        return ids[f.name]
+    if isinstance(f, Const):
+        return "TRUE" if f.value else "FALSE"
+    if isinstance(f, Not):
+        return f"!{_smv(f.arg, ids)}"
+    if isinstance(f, Bin):
+        return f"({_smv(f.left, ids)} {f.op} {_smv(f.right, ids)})"
+    if isinstance(f, Temporal):
+        return f"({f.op} {_smv(f.arg, ids)})"
+    if isinstance(f, Until):
+        return f"({_smv(f.left, ids)} U {_smv(f.right, ids)})"
+    if isinstance(f, Ctl):
+        return f"({f.op} {_smv(f.arg, ids)})"
+    if isinstance(f, CtlUntil):
+        return f"{f.quant} [ {_smv(f.left, ids)} U {_smv(f.right, ids)} ]"
+    raise TypeError(f)
+
+
+def _ltl_as_ctl(f):
+    """The CTL or invariant form of an LTL formula when one is known to be equivalent, else None.
+
+    With a total transition relation: ``G p`` ≡ ``AG p`` (an invariant), ``F p`` ≡ ``AF p``,
+    ``G F p`` ≡ ``AG AF p`` and ``G (p -> F q)`` ≡ ``AG (p -> AF q)`` for propositional p, q.
+    """
+    if isinstance(f, Temporal) and f.op == "G" and is_propositional(f.arg):
+        return ("invar", f.arg)
+    if isinstance(f, Temporal) and f.op == "F" and is_propositional(f.arg):
+        return ("ctl", Ctl("AF", f.arg))
+    if isinstance(f, Temporal) and f.op == "G" and isinstance(f.arg, Temporal) and f.arg.op == "F" and is_propositional(f.arg.arg):
+        return ("ctl", Ctl("AG", Ctl("AF", f.arg.arg)))
+    if (
+        isinstance(f, Temporal) and f.op == "G" and isinstance(f.arg, Bin) and f.arg.op == "->"
+        and is_propositional(f.arg.left) and isinstance(f.arg.right, Temporal) and f.arg.right.op == "F"
+        and is_propositional(f.arg.right.arg)
+    ):
+        return ("ctl", Ctl("AG", Bin("->", f.arg.left, Ctl("AF", f.arg.right.arg))))
+    return None
+
+
+def to_nusmv(prop: Property, ids: IdentifierMap, translate: bool = True) -> tuple[str, str]:
+    """(section, formula) for the .smv file: section is INVARSPEC, CTLSPEC or LTLSPEC."""
+    kind, formula = prop.kind, prop.formula
+    if kind == "ltl" and translate:
+        alt = _ltl_as_ctl(formula)
+        if alt is not None:
+            kind, formula = alt
+    if kind == "ctl" and isinstance(formula, Ctl) and formula.op == "AG" and is_propositional(formula.arg) and translate:
+        kind, formula = "invar", formula.arg
+    section = {"invar": "INVARSPEC", "ctl": "CTLSPEC", "ltl": "LTLSPEC"}[kind]
+    return section, _strip(_smv(formula, ids))
+
+
+def _pl(f, ids: IdentifierMap, storm: bool) -> str:
+    """PRISM (storm=False) or Storm (storm=True) syntax of a formula; labels are quoted."""
+    r = lambda g: _pl(g, ids, storm)
+    if isinstance(f, Prop):
+        return f'"{ids[f.name]}"'
+    if isinstance(f, Const):
+        return "true" if f.value else "false"
+    if isinstance(f, Not):
+        return f"!{r(f.arg)}"
+    if isinstance(f, Bin):
+        if f.op in ("&", "|"):
+            return f"({r(f.left)} {f.op} {r(f.right)})"
+        if f.op == "->":
+            return f"({r(f.left)} => {r(f.right)})" if not storm else f"(!{r(f.left)} | {r(f.right)})"
+        a, b = r(f.left), r(f.right)
+        return f"({a} <=> {b})" if not storm else f"(({a} & {b}) | (!{a} & !{b}))"
+    if isinstance(f, Temporal):
+        return f"{f.op} {r(f.arg)}"
+    if isinstance(f, Until):
+        return f"({r(f.left)} U {r(f.right)})"
+    if isinstance(f, Ctl):
+        q, op = f.op[0], f.op[1]
+        return f"({_quant(q, storm)} [ {op} {r(f.arg)} ])"
+    if isinstance(f, CtlUntil):
+        return f"({_quant(f.quant, storm)} [ {r(f.left)} U {r(f.right)} ])"
+    raise TypeError(f)
+
+
+def _strip(text: str) -> str:
+    """Drop one pair of outer parentheses when they enclose the whole text."""
+    if not (text.startswith("(") and text.endswith(")")):
+        return text
+    depth = 0
+    for i, ch in enumerate(text):
+        depth += ch == "("
+        depth -= ch == ")"
+        if depth == 0 and i < len(text) - 1:
+            return text
+    return text[1:-1]
+
+
+def _quant(q: str, storm: bool) -> str:
+    if not storm:
+        return q
+    return "Pmax>0" if q == "E" else "Pmin>=1"
+
+
+def to_prism(prop: Property, ids: IdentifierMap) -> str:
+    """PRISM property: CTL as written with ``E [ ]``/``A [ ]``, LTL and invariants under ``A [ ]``."""
+    if prop.kind == "ctl":
+        return _strip(_pl(prop.formula, ids, storm=False))
+    body = prop.formula if prop.kind == "ltl" else Temporal("G", prop.formula)
+    return f"A [ {_pl(body, ids, storm=False)} ]"
+
+
+def to_storm(prop: Property, ids: IdentifierMap) -> str:
+    """Storm property: ``Pmax>0 [ φ ]`` for exists and ``Pmin>=1 [ φ ]`` for all paths."""
+    if prop.kind == "ctl":
+        return _strip(_pl(prop.formula, ids, storm=True))
+    body = prop.formula if prop.kind == "ltl" else Temporal("G", prop.formula)
+    return f"Pmin>=1 [ {_pl(body, ids, storm=True)} ]"
+
+
+def display(f) -> str:
+    """The formula in this module's own syntax, fully parenthesised (names as in the LTS)."""
+    if isinstance(f, Prop):
+        return f.name if _plain(f.name) else '"' + f.name.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(f, Const):
+        return "true" if f.value else "false"
+    if isinstance(f, Not):
+        return f"!{display(f.arg)}"
+    if isinstance(f, Bin):
+        return f"({display(f.left)} {f.op} {display(f.right)})"
+    if isinstance(f, Temporal):
+        return f"{f.op} {display(f.arg)}"
+    if isinstance(f, Until):
+        return f"({display(f.left)} U {display(f.right)})"
+    if isinstance(f, Ctl):
+        return f"{f.op} {display(f.arg)}"
+    return f"{f.quant}[ {display(f.left)} U {display(f.right)} ]"
+
+
+_OPERATOR_WORDS = {"X", "F", "G", "U", "E", "A", "EX", "EF", "EG", "AX", "AF", "AG", "true", "false"}
+
+
+def _plain(name: str) -> bool:
+    import re
+
+    return bool(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name)) and name not in _OPERATOR_WORDS
