@@ -37,7 +37,7 @@ PRISM_KEYWORDS = frozenset(
     """.split()
 )
 # Names the exporters use for their own variables, modules and labels.
-INTERNAL = frozenset({"state", "move", "main", "robots", "s", "idle_loop"})
+INTERNAL = frozenset({"state", "move", "mover", "main", "robots", "s"})
 
 RESERVED = {
     "nusmv": frozenset(w.lower() for w in NUSMV_KEYWORDS | INTERNAL),
