@@ -39,7 +39,6 @@ STYLE = {
     "savefig.dpi": DPI,
     "savefig.facecolor": "white",
     "text.hinting": "default",
-    "text.hinting_factor": 8,
     "text.antialiased": True,
 }
 METADATA = {

@@ -92,8 +92,8 @@ def test_uncovered_pocket_is_reported(lshape):
 
 
 def test_not_seeing_each_other(lshape):
-    # r1 (1,0) and r2 (9/2,4): the segment passes above p3 at x = 3 (y = 16/7 > 2) but left of x=3? it crosses x=3 at y = 16/7
-    # which is inside the upper arm's wall x = 3 only for y >= 2 -> the segment leaves P just left of x = 3.
+    # r1 (1,0) to r2 (9/2,4) crosses x = 3 at y = 16/7 > 2, so just left of x = 3 it is above
+    # the lower arm (y <= 2): it leaves P, and the two robots do not see each other.
     pic = picture(lshape, (R1, P(F(9, 2), 4)))
     assert pic.see_edges == ()
     assert pic.labels[0] == ("connectivity", False)
