@@ -9,8 +9,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from fractions import Fraction
+
 import numpy as np
 
+from lts2smv.exact import format_number
 from lts2smv.lts import LTS
 from lts2smv.properties import parse_property
 
@@ -65,7 +68,8 @@ def two_robots_deadlock() -> LTS:
         [1, 1, 1, 1, 1],
     ]
     edges = [[0, 2], [1, 2], [1, 3], [2, 3], [2, 2], [3, 2]]
-    wit = tuple(((f"{s}/3", "0"), ("4", f"{s + 1}/2")) for s in range(6))
+    third = lambda k: format_number(Fraction(k, 3))
+    wit = tuple(((third(s), "0"), ("4", format_number(Fraction(s + 1, 2)))) for s in range(6))
     return LTS(
         polygon=(("0", "0"), ("4", "0"), ("4", "4"), ("0", "4")),
         robots=(("1/3", "0"), ("4", "1/2")),
