@@ -31,6 +31,7 @@ def show(
     gif: bool = False,
     size: tuple[int, int] | None = None,
     columns: int = 4,
+    index: int = 0,
 ) -> str:
     """Draw what is asked and write it to ``output``; returns a one-line summary."""
     from . import draw, picture
@@ -47,9 +48,9 @@ def show(
     draw.output_format(output, ("gif",) if gif else draw.FORMATS)
     system = load_system(system_path)
     if trace_path is not None:
-        trace = picture.load_trace(trace_path, system)
+        trace = picture.load_trace(trace_path, system, index)
         frames = picture.trace_frames(system, trace)
-        title = f"{trace.property}" if trace.property else ""
+        title = trace.heading
         if gif:
             draw.render_gif(frames, output, title, size or (600, 640))
             return f"wrote {output}: {len(frames)} frames"
@@ -79,6 +80,7 @@ def show_command(
     gif: bool = typer.Option(False, "--gif", help="With --trace: an animated GIF instead of a filmstrip."),
     size: Optional[str] = typer.Option(None, "--size", help="Picture size in pixels, WIDTHxHEIGHT (default 800x800; filmstrip 400x420 per frame; GIF 600x640)."),
     columns: int = typer.Option(4, "--columns", help="Frames per row of a filmstrip."),
+    index: int = typer.Option(0, "--index", help="Which counterexample of a trace file holding several (0-based)."),
 ) -> None:
     """Draw the polygon, events, robots, windows, visibility and labels; a state; or a trace."""
-    typer.echo(show(system, output, state, lts, trace, gif, parse_size(size), columns))
+    typer.echo(show(system, output, state, lts, trace, gif, parse_size(size), columns, index))

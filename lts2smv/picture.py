@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -96,6 +97,12 @@ class Trace:
     names: tuple[str, ...]
     property: str
     steps: tuple[TraceStep, ...]
+    loop: int | None = None  # a lasso: the last step equals steps[loop]
+
+    @property
+    def heading(self) -> str:
+        lasso = f"   (lasso: the last step equals step {self.loop})" if self.loop is not None else ""
+        return f"{self.property}{lasso}"
 
 
 # ---------------------------------------------------------------- boundary positions
@@ -354,37 +361,64 @@ def check_on_boundary(robots: Sequence[Point], system: RobotSystem, where: str) 
 
 # ---------------------------------------------------------------- traces
 
-def parse_trace(data: object, source: str, system: RobotSystem) -> Trace:
-    """Validate a trace document written by ``lts2smv check --trace-out`` against ``system``."""
-    if not isinstance(data, dict) or not isinstance(data.get("steps"), list) or not isinstance(data.get("system"), dict):
-        raise InputError(f"{source}: not a trace file (expected an object with \"system\" and \"steps\"); write one with 'lts2smv check --trace-out'")
-    meta = data["system"]
-    if not _same_polygon(meta.get("polygon"), system):
-        raise InputError(f"{source} was made for another system (its polygon differs from {system.source}'s)")
-    names = meta.get("names")
-    if not data["steps"]:
+def parse_trace(data: object, source: str, system: RobotSystem, index: int = 0) -> Trace:
+    """Validate a trace document from ``lts2smv check --trace-out`` against ``system``.
+
+    Two shapes are read: one trace ``{"system", "property", "steps"}``, or the checker's file
+    ``{"schema": "lts2smv-trace/1", "robots", "traces": [{"property", "loop_start", "steps"}, ...]}``
+    of which trace number ``index`` is taken. The polygon is compared with the system's when the
+    document carries one (top level or per trace); every robot position is checked either way.
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: not a trace file (expected a JSON object); write one with 'lts2smv check --trace-out'")
+    meta = data.get("system")
+    names = data.get("robots") if isinstance(data.get("robots"), list) and all(isinstance(x, str) for x in data["robots"]) else None
+    record: object = data
+    if isinstance(data.get("traces"), list):
+        traces = data["traces"]
+        if not traces:
+            raise InputError(f"{source}: the file holds no counterexample (every property held)")
+        if not 0 <= index < len(traces):
+            raise InputError(f"{source}: no trace {index}; the file holds traces 0..{len(traces) - 1}")
+        record = traces[index]
+    if not isinstance(record, dict) or not isinstance(record.get("steps"), list):
+        raise InputError(f"{source}: not a trace file (expected \"steps\"); write one with 'lts2smv check --trace-out'")
+    if isinstance(record.get("system"), dict):
+        meta = record["system"]
+    if meta is not None:
+        if not isinstance(meta, dict) or not _same_polygon(meta.get("polygon"), system):
+            raise InputError(f"{source} was made for another system (its polygon differs from {system.source}'s)")
+        if isinstance(meta.get("names"), list):
+            names = meta["names"]
+    if not record["steps"]:
         raise InputError(f"{source}: the trace has no steps")
     steps = []
-    for i, raw in enumerate(data["steps"]):
+    for i, raw in enumerate(record["steps"]):
         where = f"{source}: steps[{i}]"
         if not isinstance(raw, dict) or "robots" not in raw:
             raise InputError(f"{where} has no \"robots\"")
         robots = _witness(raw["robots"], where)
+        if meta is None:
+            for j, r in enumerate(robots):
+                if not any(on_segment(r, *system.edge(e)) for e in range(system.n)):
+                    raise InputError(f"{source} was made for another system (steps[{i}] robot {j + 1} at {fmt_point(r)} is off {system.source}'s boundary)")
         check_on_boundary(robots, system, where)
         action = raw.get("action")
         labels = raw.get("labels", [])
-        if (action is not None and not isinstance(action, str)) or not isinstance(labels, list):
-            raise InputError(f"{where}: \"action\" must be a string or null and \"labels\" a list")
-        steps.append(TraceStep(int(raw.get("state", -1)), action, robots, tuple(str(x) for x in labels)))
+        state = raw.get("state", -1)
+        if (action is not None and not isinstance(action, str)) or not isinstance(labels, list) or not isinstance(state, int):
+            raise InputError(f"{where}: \"state\" must be an integer, \"action\" a string or null and \"labels\" a list")
+        steps.append(TraceStep(state, action, robots, tuple(str(x) for x in labels)))
     k = len(steps[0].robots)
-    if not isinstance(names, list) or len(names) != k:
-        names = [f"r{i + 1}" for i in range(k)]
     if any(len(s.robots) != k for s in steps):
         raise InputError(f"{source}: steps have different numbers of robots")
-    return Trace(tuple(str(x) for x in names), str(data.get("property", "")), tuple(steps))
+    if not isinstance(names, list) or len(names) != k:
+        names = [f"r{i + 1}" for i in range(k)]
+    loop = record.get("loop_start")
+    return Trace(tuple(str(x) for x in names), str(record.get("property", "")), tuple(steps), loop if isinstance(loop, int) else None)
 
 
-def load_trace(path: Path | str, system: RobotSystem) -> Trace:
+def load_trace(path: Path | str, system: RobotSystem, index: int = 0) -> Trace:
     path = Path(path)
     try:
         data = json.loads(path.read_text())
@@ -392,13 +426,13 @@ def load_trace(path: Path | str, system: RobotSystem) -> Trace:
         raise InputError(f"{path}: cannot read the file ({err.strerror}); check the path") from err
     except json.JSONDecodeError as err:
         raise InputError(f"{path}: not valid JSON at line {err.lineno} column {err.colno} ({err.msg})") from err
-    return parse_trace(data, str(path), system)
+    return parse_trace(data, str(path), system, index)
 
 
 def _direction(action: str | None, name: str, before: Point, after: Point, vertices: Sequence[Point]) -> str:
     """cw/ccw from the action's name when it says so, else from the shorter way round."""
     if action:
-        tokens = action.lower().replace("-", "_").split("_")
+        tokens = re.split(r"[^a-z0-9]+", action.lower())
         if CCW in tokens:
             return CCW
         if CW in tokens:
@@ -413,7 +447,7 @@ def _mover(step: TraceStep, before: TraceStep, names: Sequence[str], action: str
     if len(moved) == 1:
         return moved[0]
     if action:
-        tokens = action.replace("-", "_").split("_")
+        tokens = set(re.split(r"[^A-Za-z0-9_]+", action)) | set(re.split(r"[^A-Za-z0-9]+", action))
         hits = [i for i, name in enumerate(names) if name in tokens]
         if len(hits) == 1:
             return hits[0]

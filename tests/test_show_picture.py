@@ -223,8 +223,45 @@ def test_trace_with_a_robot_off_the_boundary(lshape):
 
 
 def test_not_a_trace(lshape):
-    with pytest.raises(InputError, match="not a trace file"):
+    with pytest.raises(InputError, match=r"^t\.json: not a trace file"):
+        parse_trace({"foo": 1}, "t.json", lshape)
+    with pytest.raises(InputError, match=r"^t\.json: the trace has no steps$"):
         parse_trace({"steps": []}, "t.json", lshape)
+
+
+def checker_doc(system: bool = False) -> dict:
+    """The shape ``lts2smv check --trace-out`` writes: several traces, names at the top."""
+    one = trace_doc()
+    first = {"property": "G connectivity", "kind": "LTLSPEC", "backend": "nusmv", "holds": False, "loop_start": 1, "steps": one["steps"]}
+    second = dict(first, property="G see_r1_r2", loop_start=None, steps=one["steps"][:2])
+    doc = {"schema": "lts2smv-trace/1", "robots": ["r1", "r2"], "traces": [first, second]}
+    if system:
+        doc["system"] = one["system"]
+    return doc
+
+
+def test_checker_trace_file(lshape):
+    trace = parse_trace(checker_doc(), "t.json", lshape)
+    assert (trace.property, trace.loop, len(trace.steps), trace.names) == ("G connectivity", 1, 3, ("r1", "r2"))
+    assert trace.heading == "G connectivity   (lasso: the last step equals step 1)"
+    second = parse_trace(checker_doc(), "t.json", lshape, index=1)
+    assert (second.property, second.loop, len(second.steps)) == ("G see_r1_r2", None, 2)
+    with pytest.raises(InputError, match=r"^t\.json: no trace 2; the file holds traces 0\.\.1$"):
+        parse_trace(checker_doc(), "t.json", lshape, index=2)
+    with pytest.raises(InputError, match="holds no counterexample"):
+        parse_trace(dict(checker_doc(), traces=[]), "t.json", lshape)
+
+
+def test_checker_trace_file_of_another_system(lshape):
+    doc = checker_doc(system=True)
+    doc["system"]["polygon"] = [[0, 0], [7, 0], [7, 4], [3, 4], [3, 2], [0, 2]]
+    with pytest.raises(InputError, match=r"^t\.json was made for another system \(its polygon differs"):
+        parse_trace(doc, "t.json", lshape)
+    # without a "system" record, robots off this polygon's boundary give the same verdict
+    doc = checker_doc()
+    doc["traces"][0]["steps"][1]["robots"][1] = ["7", "4"]
+    with pytest.raises(InputError, match=r"^t\.json was made for another system \(steps\[1\] robot 2 at \(7, 4\) is off"):
+        parse_trace(doc, "t.json", lshape)
 
 
 def test_grid_shape():
