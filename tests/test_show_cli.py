@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 from pathlib import Path
 
@@ -86,6 +87,9 @@ def test_system_png_of_the_requested_size(files):
     assert result.exit_code == 0, result.output
     assert result.output == f"wrote {out}\n"
     assert _size(out) == (640, 480)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask  # the usual mode, not mkstemp's 0600
 
 
 def test_default_size(files):
