@@ -125,3 +125,32 @@ def main() -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+def random_lts(n: int, seed: int, degree: int = 2, robots: int = 2) -> LTS:
+    """A random total LTS for agreement tests: every state has 1..degree moves, random labels."""
+    rng = np.random.default_rng(seed)
+    names = tuple(f"r{i + 1}" for i in range(robots))
+    actions = tuple(f"{r}_{d}" for r in names for d in ("cw", "ccw"))
+    trans = []
+    for s in range(n):
+        for a in rng.choice(len(actions), size=int(rng.integers(1, degree + 1)), replace=False).tolist():
+            trans.append((s, a, int(rng.integers(0, n))))
+    props = ("connectivity", "covering", "deadlock")
+    labels = rng.random((n, len(props))) < 0.5
+    labels[:, 2] = False
+    return LTS(
+        polygon=(("0", "0"), ("1", "0"), ("1", "1"), ("0", "1")),
+        robots=tuple(("0", "0") for _ in names),
+        names=names,
+        policy="free",
+        actions=actions,
+        propositions=props,
+        sequences=tuple((str(s),) for s in range(n)),
+        labels=labels,
+        robot_edges=rng.integers(0, 4, (n, robots)),
+        robot_intervals=rng.integers(0, 3, (n, robots)),
+        witnesses=tuple(tuple((str(s), str(r)) for r in range(robots)) for s in range(n)),
+        initial=int(rng.integers(0, n)),
+        transitions=np.array(trans),
+    )

@@ -1,0 +1,307 @@
+"""Independent exact geometry for ``lts2smv validate``: boundary sequences and labels.
+
+Nothing here shares the builder's event logic. Visibility, ray exits, windows, the boundary
+sequence of a configuration and its labels are computed from scratch with exact Fractions,
+using only the basic predicates ``cross``/``dot``/``orient``/``segments_intersect`` of
+``geometry``. Boundary points are addressed by a *spot* ``(e, t)``: edge ``e`` (from vertex
+``e`` to vertex ``e+1``, 0-based, clockwise) and parameter ``0 <= t < 1``; vertex ``i`` is
+``(i, 0)``. Sorting spots sorts boundary points clockwise from p1.
+
+Covering is decided exactly: P is uncovered iff some face of the arrangement of the robots'
+windows lies in a pocket of every robot. Every such face borders a window on that window's
+pocket side, so testing one certified point beside each window piece decides it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import NamedTuple, Sequence
+
+from .geometry import Point, cross, dot, orient, segments_intersect
+
+Spot = tuple[int, Fraction]
+ZERO = Fraction(0)
+ONE = Fraction(1)
+
+
+class NonGeneric(Exception):
+    """The configuration is not generic: two points of the sequence coincide."""
+
+
+class Chord(NamedTuple):
+    """A robot window from its pivot ``a`` (a reflex vertex) to its end ``b``; ``normal`` points into the pocket."""
+
+    robot: int
+    pivot: int
+    a: Point
+    b: Point
+    normal: Point
+
+
+class Observation(NamedTuple):
+    """What the geometry says about one configuration."""
+
+    sequence: tuple[str, ...]
+    labels: dict[str, bool]
+
+
+def _ccw_open(u: Point, w: Point, d: Point) -> bool:
+    """Whether direction d lies strictly inside the counterclockwise sweep from u to w."""
+    c = cross(u, w)
+    if c > 0:
+        return cross(u, d) > 0 and cross(d, w) > 0
+    if c < 0:
+        return not (cross(w, d) >= 0 and cross(d, u) >= 0)
+    return cross(u, d) > 0  # straight angle
+
+
+@dataclass(frozen=True, slots=True)
+class Boundary:
+    """A clockwise simple polygon with the precomputed fixed points of the boundary sequence."""
+
+    vertices: tuple[Point, ...]
+    reflex: tuple[int, ...]
+    fixed: dict  # spot -> token of the fixed points (vertices, vertex projections) there
+    lengths: tuple[float, ...]
+
+    @classmethod
+    def of(cls, vertices: Sequence[Point]) -> "Boundary":
+        vs = tuple(Point(Fraction(p.x), Fraction(p.y)) for p in vertices)
+        n = len(vs)
+        reflex = tuple(i for i in range(n) if orient(vs[i - 1], vs[i], vs[(i + 1) % n]) > 0)
+        lengths = tuple(float(dot(vs[(i + 1) % n] - vs[i], vs[(i + 1) % n] - vs[i])) ** 0.5 for i in range(n))
+        geo = cls(vs, reflex, {}, lengths)
+        groups: dict[Spot, list[str]] = {}
+        for i in range(n):
+            groups.setdefault((i, ZERO), []).append(f"p{i + 1}")
+        for i in range(n):
+            for j in reflex:
+                end = geo.window_end(vs[i], (i, ZERO), j)
+                if end is not None:
+                    groups.setdefault(end[0], []).append(f"p{i + 1}>p{j + 1}")
+        for spot, labels in groups.items():
+            geo.fixed[spot] = merge_labels(labels)
+        return geo
+
+    @property
+    def n(self) -> int:
+        return len(self.vertices)
+
+    # --- boundary addressing -------------------------------------------------------------
+    def point(self, spot: Spot) -> Point:
+        e, t = spot
+        a, b = self.vertices[e], self.vertices[(e + 1) % self.n]
+        return Point(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t)
+
+    def spot_of(self, p: Point) -> Spot | None:
+        """The spot of a boundary point, or None when p is not on the boundary."""
+        n = self.n
+        for e in range(n):
+            a, b = self.vertices[e], self.vertices[(e + 1) % n]
+            if p == a:
+                return (e, ZERO)
+            d = b - a
+            if cross(d, p - a) == 0:
+                t = dot(p - a, d) / dot(d, d)
+                if 0 < t < 1:
+                    return (e, t)
+        return None
+
+    # --- directions at boundary points ---------------------------------------------------
+    def _sides(self, i: int) -> tuple[Point, Point]:
+        v = self.vertices[i]
+        return self.vertices[(i + 1) % self.n] - v, self.vertices[i - 1] - v
+
+    def goes_out(self, spot: Spot, d: Point) -> bool:
+        """Whether direction d from the boundary point at spot enters the exterior at once."""
+        e, t = spot
+        if t == 0:
+            u, w = self._sides(e)
+            return _ccw_open(u, w, d)
+        a, b = self.vertices[e], self.vertices[(e + 1) % self.n]
+        return cross(b - a, d) > 0  # clockwise polygon: the exterior is on the left
+
+    def goes_in(self, spot: Spot, d: Point) -> bool:
+        """Whether direction d from the boundary point at spot enters the interior at once."""
+        e, t = spot
+        if t == 0:
+            u, w = self._sides(e)
+            return _ccw_open(w, u, d)
+        a, b = self.vertices[e], self.vertices[(e + 1) % self.n]
+        return cross(b - a, d) < 0
+
+    # --- visibility and rays -------------------------------------------------------------
+    def visible(self, p: Point, spot: Spot | None, q: Point) -> bool:
+        """Whether the closed segment pq has no exterior point; p is on the boundary at spot, or interior (None)."""
+        if p == q:
+            return True
+        d = q - p
+        if spot is not None and self.goes_out(spot, d):
+            return False
+        vs, n = self.vertices, self.n
+        dd = dot(d, d)
+        sides = [cross(d, v - p) for v in vs]
+        for i in range(n):
+            si, sj = sides[i], sides[(i + 1) % n]
+            if (si > 0 and sj < 0) or (si < 0 and sj > 0):
+                a, b = vs[i], vs[(i + 1) % n]
+                op, oq = orient(a, b, p), orient(a, b, q)
+                if op * oq < 0:
+                    return False
+            elif si == 0:
+                along = dot(vs[i] - p, d)
+                if 0 < along < dd and self.goes_out((i, ZERO), d):
+                    return False
+        return True
+
+    def ray_end(self, origin: Point, through: int) -> tuple[Spot, Point] | None:
+        """Where the ray from origin through vertex ``through`` first leaves P beyond it."""
+        vs, n = self.vertices, self.n
+        d = vs[through] - origin
+        dd = dot(d, d)
+        hits: list[tuple[Fraction, Spot]] = []
+        sides = [cross(d, v - origin) for v in vs]
+        for i in range(n):
+            si, sj = sides[i], sides[(i + 1) % n]
+            if si == 0:
+                u = dot(vs[i] - origin, d) / dd
+                if u > 1:
+                    hits.append((u, (i, ZERO)))
+            if (si > 0 and sj < 0) or (si < 0 and sj > 0):
+                a, b = vs[i], vs[(i + 1) % n]
+                e = b - a
+                den = cross(d, e)
+                w = a - origin
+                u = cross(w, e) / den
+                if u > 1:
+                    hits.append((u, (i, cross(w, d) / den)))
+        hits.sort(key=lambda h: h[0])
+        for u, spot in hits:
+            if self.goes_out(spot, d):
+                return spot, Point(origin.x + d.x * u, origin.y + d.y * u)
+        return None
+
+    def window_end(self, x: Point, spot: Spot | None, j: int) -> tuple[Spot, Point] | None:
+        """The far end of the window of boundary point x through reflex vertex j, or None."""
+        v = self.vertices[j]
+        if x == v:
+            return None
+        before, after = self.vertices[j - 1], self.vertices[(j + 1) % self.n]
+        if orient(x, v, before) * orient(x, v, after) < 0:
+            return None
+        d = v - x
+        if not self.goes_in((j, ZERO), d):
+            return None
+        if not self.visible(x, spot, v):
+            return None
+        return self.ray_end(x, j)
+
+    # --- one configuration ---------------------------------------------------------------
+    def observe(self, robots: Sequence[Spot], names: Sequence[str], covering: bool = True) -> Observation:
+        """Sequence and labels of robots at the given spots; raises NonGeneric."""
+        vs = self.vertices
+        points = [self.point(s) for s in robots]
+        taken: dict[Spot, str] = {}
+        for s, name in zip(robots, names):
+            if s in self.fixed or s in taken:
+                raise NonGeneric(f"{name} stands on {self.fixed.get(s) or taken[s]}")
+            taken[s] = name
+        chords: list[Chord] = []
+        for r, (s, p, name) in enumerate(zip(robots, points, names)):
+            e = s[0]
+            ea, eb = vs[e], vs[(e + 1) % self.n]
+            for j in self.reflex:
+                end = self.window_end(p, s, j)
+                if end is None:
+                    continue
+                spot, q = end
+                v = vs[j]
+                side = orient(p, v, vs[j - 1]) or orient(p, v, vs[(j + 1) % self.n])
+                dvec = q - v
+                chords.append(Chord(r, j, v, q, Point(-dvec.y * side, dvec.x * side)))
+                label = f"{name}>p{j + 1}"
+                if spot in self.fixed:
+                    if orient(ea, eb, v) == 0:
+                        continue  # structural: r's edge lies on a line through the pivot
+                    raise NonGeneric(f"{label} falls on {self.fixed[spot]}")
+                if spot in taken:
+                    raise NonGeneric(f"{label} falls on {taken[spot]}")
+                taken[spot] = label
+        merged = dict(self.fixed)
+        merged.update(taken)
+        sequence = tuple(merged[s] for s in sorted(merged))
+        labels: dict[str, bool] = {}
+        k = len(robots)
+        parent = list(range(k))
+
+        def root(i: int) -> int:
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        for a in range(k):
+            for b in range(a + 1, k):
+                seen = self.visible(points[a], robots[a], points[b])
+                labels[f"see_{names[a]}_{names[b]}"] = seen
+                if seen:
+                    parent[root(a)] = root(b)
+        labels["connectivity"] = len({root(i) for i in range(k)}) == 1
+        if covering:
+            labels["covering"] = self.covered(robots, points, chords)
+        return Observation(sequence, labels)
+
+    def covered(self, robots: Sequence[Spot], points: Sequence[Point], chords: Sequence[Chord]) -> bool:
+        """Exact: whether the union of the robots' visibility polygons is all of P."""
+        for piece in self.pocket_samples(chords):
+            c, x = piece
+            if not any(self.visible(points[r], robots[r], x) for r in range(len(points)) if r != c.robot):
+                return False
+        return True
+
+    def pocket_samples(self, chords: Sequence[Chord]):
+        """One certified interior point beside each window piece, on its pocket side."""
+        vs, n = self.vertices, self.n
+        for ci, c in enumerate(chords):
+            d = c.b - c.a
+            params = {ZERO, ONE}
+            for cj, o in enumerate(chords):
+                if o.robot == c.robot:
+                    continue
+                e = o.b - o.a
+                den = cross(d, e)
+                if den == 0:
+                    continue
+                w = o.a - c.a
+                t = cross(w, e) / den
+                s = cross(w, d) / den
+                if 0 < t < 1 and 0 < s < 1:
+                    params.add(t)
+            ts = sorted(params)
+            for t0, t1 in zip(ts, ts[1:]):
+                tm = (t0 + t1) / 2
+                m = Point(c.a.x + d.x * tm, c.a.y + d.y * tm)
+                h = (t1 - t0) / 4
+                while True:
+                    x = Point(m.x + c.normal.x * h, m.y + c.normal.y * h)
+                    if not self._blocked(m, x, chords, ci):
+                        break
+                    h /= 2
+                yield c, x
+
+    def _blocked(self, m: Point, x: Point, chords: Sequence[Chord], skip: int) -> bool:
+        vs, n = self.vertices, self.n
+        for i in range(n):
+            if segments_intersect(m, x, vs[i], vs[(i + 1) % n]):
+                return True
+        for cj, o in enumerate(chords):
+            if cj != skip and segments_intersect(m, x, o.a, o.b):
+                return True
+        return False
+
+
+def merge_labels(labels: Sequence[str]) -> str:
+    """One token for coincident points: vertices first, then the rest sorted as strings."""
+    vertices = sorted((l for l in labels if ">" not in l), key=lambda s: int(s[1:]))
+    rest = sorted(l for l in labels if ">" in l)
+    return "=".join(vertices + rest)
