@@ -33,7 +33,8 @@ PRIME = 2147483647  # positions are k / PRIME: never dyadic, rarely an event poi
 SAMPLE_CHUNK = 200
 WALK_STEPS = 24  # steps per walk (one robot, one direction)
 WALKS_PER_CHUNK = 4
-TOLERANCE = Fraction(1, 2**48)  # bisection stops when the bracket is this short (in edge units)
+TOLERANCE = Fraction(1, 2**30)  # bisection stops when the bracket is this short (in edge units)
+FINE = Fraction(1, 2**100)  # a missing transition is confirmed at this precision before it is reported
 KEEP = 25  # witnesses kept per violation kind
 
 KINDS = ("unknown_state", "label", "unknown_target", "missing_transition")
@@ -230,23 +231,29 @@ def _classify(ctx: Context, spots: list[Spot], robot: int, u: Fraction) -> Obser
         return None
 
 
-def first_change(ctx: Context, spots: list[Spot], robot: int, lo: Fraction, hi: Fraction, before: tuple[str, ...]) -> tuple[Fraction, Observation]:
+def first_change(ctx: Context, spots: list[Spot], robot: int, lo: Fraction, hi: Fraction, before: tuple[str, ...], tol: Fraction = TOLERANCE) -> tuple[Fraction, Observation]:
     """Bisect [lo, hi] (lo has sequence ``before``, hi not) to just past the first change."""
     sign = 1 if hi > lo else -1
-    while abs(hi - lo) > TOLERANCE:
-        mid = lo + (hi - lo) * Fraction(PRIME // 2, PRIME)
+    while abs(hi - lo) > tol:
+        mid = (lo + hi) / 2
         obs = _classify(ctx, spots, robot, mid)
         if obs is not None and obs.sequence == before:
             lo = mid
         else:
             hi = mid
     obs = _classify(ctx, spots, robot, hi)
-    nudge = TOLERANCE
+    nudge = tol
     while obs is None:
         hi = hi + sign * nudge  # hi sits on the event point itself: step just past it
         obs = _classify(ctx, spots, robot, hi)
         nudge /= 2
     return hi, obs  # obs.sequence == before only if the event left the sequence unchanged
+
+
+def spots_before(spots: list[Spot], robot: int, u: Fraction, ctx: Context) -> list[Spot]:
+    moved = list(spots)
+    moved[robot] = spot_at(u, ctx.geo.n)
+    return moved
 
 
 def walk_chunk(task: tuple[int, int, int]) -> Tally:
@@ -289,6 +296,13 @@ def walk_chunk(task: tuple[int, int, int]) -> Tally:
             spots[robot] = spot_at(where, ctx.geo.n)
             new = check_state(ctx, spots, after, tally)
             if ctx.check_transitions and state is not None and new is not None:
+                if act is None or (state, act, new) not in ctx.transitions:
+                    # confirm at a much finer precision: two events closer than TOLERANCE?
+                    fine_at, fine = first_change(ctx, spots_before(spots, robot, u, ctx), robot, u, where, obs.sequence, FINE)
+                    fine_state = ctx.states.get(fine.sequence)
+                    if fine_state is not None and fine.sequence != after.sequence:
+                        where, after, new = fine_at, fine, fine_state
+                        spots[robot] = spot_at(where, ctx.geo.n)
                 if act is None or (state, act, new) not in ctx.transitions:
                     have = sorted(a for a, i in ctx.actions.items() if (state, i, new) in ctx.transitions)
                     key = ("missing_transition", state, action, new)

@@ -253,11 +253,28 @@ class Boundary:
 
     def covered(self, robots: Sequence[Spot], points: Sequence[Point], chords: Sequence[Chord]) -> bool:
         """Exact: whether the union of the robots' visibility polygons is all of P."""
-        for piece in self.pocket_samples(chords):
-            c, x = piece
+        return self.uncovered_point(robots, points, chords) is None
+
+    def uncovered_point(self, robots: Sequence[Spot], points: Sequence[Point], chords: Sequence[Chord]) -> Point | None:
+        """An interior point no robot sees, or None when the robots cover P."""
+        for c, x in self.pocket_samples(chords):
             if not any(self.visible(points[r], robots[r], x) for r in range(len(points)) if r != c.robot):
-                return False
-        return True
+                return x
+        return None
+
+    def chords(self, robots: Sequence[Spot]) -> list[Chord]:
+        """The robots' windows (including those whose end coincides with a fixed point)."""
+        out = []
+        for r, s in enumerate(robots):
+            p = self.point(s)
+            for j in self.reflex:
+                end = self.window_end(p, s, j)
+                if end is not None:
+                    v = self.vertices[j]
+                    side = orient(p, v, self.vertices[j - 1]) or orient(p, v, self.vertices[(j + 1) % self.n])
+                    dvec = end[1] - v
+                    out.append(Chord(r, j, v, end[1], Point(-dvec.y * side, dvec.x * side)))
+        return out
 
     def pocket_samples(self, chords: Sequence[Chord]):
         """One certified interior point beside each window piece, on its pocket side."""
