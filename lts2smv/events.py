@@ -59,6 +59,14 @@ class Mover(NamedTuple):
     hi: Fraction
 
 
+class Pocket(NamedTuple):
+    """A window of a robot in an interval: pivot vertex, and its far end (a mover or a fixed point)."""
+
+    pivot: int
+    mover: int  # index into the interval's movers, or -1 when the end is the fixed point ``fixed``
+    fixed: Pos | None
+
+
 class Comparison(NamedTuple):
     """Order of mover ``first`` of one robot against mover ``second`` of another, same gap."""
 
@@ -81,6 +89,7 @@ class Events:
     events: tuple[Pos, ...]
     intervals: tuple[Interval, ...]
     movers: tuple[tuple[Mover, ...], ...]
+    pockets: tuple[tuple[Pocket, ...], ...]
 
     @property
     def n(self) -> int:
@@ -168,6 +177,7 @@ def compute_events(system: RobotSystem) -> Events:
 
     intervals = []
     movers = []
+    pockets = []
     m = len(events)
     for idx in range(m):
         e, lo = events[idx]
@@ -179,12 +189,15 @@ def compute_events(system: RobotSystem) -> Events:
         here = [Mover("", -1, gap, e, IDENTITY, lo, hi)]
         r = lerp(vertices[e], vertices[(e + 1) % n], mid)
         a, b = vertices[e], vertices[(e + 1) % n]
+        mine = []
         for w in windows(r, vertices, reflex):
             end_pos = boundary_pos(w.end, vertices)
             if orient(a, b, vertices[w.pivot]) == 0:
                 if end_pos not in event_set:
                     raise AssertionError(f"structural projection {end_pos} is not a fixed point")
+                mine.append(Pocket(w.pivot, -1, end_pos))
                 continue
+            mine.append(Pocket(w.pivot, len(here), None))
             target = end_pos[0]
             f = _projection_map(vertices, e, w.pivot, target)
             assert f(mid) == end_pos[1]
@@ -193,4 +206,5 @@ def compute_events(system: RobotSystem) -> Events:
                 u_lo, u_hi = u_hi, u_lo
             here.append(Mover(f">p{w.pivot + 1}", w.pivot, gap_of(end_pos), target, f, u_lo, u_hi))
         movers.append(tuple(here))
-    return Events(tuple(vertices), reflex, fixed, events, tuple(intervals), tuple(movers))
+        pockets.append(tuple(mine))
+    return Events(tuple(vertices), reflex, fixed, events, tuple(intervals), tuple(movers), tuple(pockets))

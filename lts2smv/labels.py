@@ -1,0 +1,148 @@
+"""Atomic propositions of a configuration, from the pockets its robots cannot see.
+
+Each window of a robot cuts P along a chord; the side away from the robot is a pocket, and
+the robot sees exactly P minus its pockets. Two robots see each other iff neither stands on
+the other's pocket arcs; P is covered iff no choice of one pocket per robot has a common
+interior point. Chord sides in a simple polygon behave like half-planes (two chords cross at
+most once), so a common point exists iff every pair and every triple of the chosen pockets
+meet (Helly); a pair meets iff their boundary arcs overlap, a triple of pairwise crossing
+chords meets unless their small triangle lies outside all three pockets.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from itertools import product
+from typing import NamedTuple, Sequence
+
+from .events import Events
+from .geometry import Point, cross
+
+Arc = tuple[Fraction, Fraction]  # clockwise from start to end, boundary coordinate edge + t
+
+
+class Chord(NamedTuple):
+    arc: Arc
+    ends: tuple[Point, Point]  # the points at arc[0] and arc[1]
+
+
+def _inside(x: Fraction, arc: Arc) -> bool:
+    s, e = arc
+    return s < x < e if s < e else (x > s or x < e)
+
+
+def _linear_pieces(arc: Arc, total: Fraction) -> list[Arc]:
+    s, e = arc
+    return [(s, e)] if s < e else [(s, total), (Fraction(0), e)]
+
+
+def _overlap(p: Arc, q: Arc) -> bool:
+    return p[0] == q[0] or _inside(p[0], q) or _inside(q[0], p)
+
+
+def _common(arcs: Sequence[Arc], total: Fraction) -> bool:
+    pieces = _linear_pieces(arcs[0], total)
+    for arc in arcs[1:]:
+        other = _linear_pieces(arc, total)
+        pieces = [(max(a, c), min(b, d)) for a, b in pieces for c, d in other if max(a, c) < min(b, d)]
+        if not pieces:
+            return False
+    return True
+
+
+def robot_chords(ev: Events, interval: int, t: Fraction) -> list[Chord]:
+    """The pockets of a robot at parameter t of ``interval``, as chords with boundary arcs."""
+    iv = ev.intervals[interval]
+    here = iv.edge + t
+    out = []
+    movers = ev.movers[interval]
+    for pocket in ev.pockets[interval]:
+        start = Fraction(pocket.pivot)
+        p_start = ev.vertices[pocket.pivot]
+        if pocket.mover >= 0:
+            mv = movers[pocket.mover]
+            u = mv.map(t)
+            end = mv.edge + u
+            p_end = ev.point_at(mv.edge, u)
+        else:
+            e, u = pocket.fixed
+            end = e + u
+            p_end = ev.point_at(e, u)
+        if _inside(here, (start, end)):
+            out.append(Chord((end, start), (p_end, p_start)))
+        else:
+            out.append(Chord((start, end), (p_start, p_end)))
+    return out
+
+
+def sees_robot(chords_of_i: Sequence[Chord], position_j: Fraction) -> bool:
+    return not any(_inside(position_j, c.arc) for c in chords_of_i)
+
+
+def _param_on(chord: Chord, other: Chord) -> Fraction:
+    """Parameter along ``chord`` (from ends[0]) of its crossing with ``other``."""
+    p, r = chord.ends[0], chord.ends[1] - chord.ends[0]
+    q, s = other.ends[0], other.ends[1] - other.ends[0]
+    return cross(q - p, s) / cross(r, s)
+
+
+def _in_pocket_of(chord: Chord, point_param: Fraction, pocket: Chord) -> bool:
+    """Whether the point at ``point_param`` on ``chord`` lies in ``pocket`` (chords cross)."""
+    cut = _param_on(chord, pocket)
+    start_inside = _inside(chord.arc[0], pocket.arc)
+    return point_param < cut if start_inside else point_param > cut
+
+
+def _triple_meets(a: Chord, b: Chord, c: Chord) -> bool:
+    """Pairwise crossing chords: do their three pockets share an interior point?"""
+    x_ab = _param_on(a, b)
+    y_bc = _param_on(b, c)
+    z_ca = _param_on(c, a)
+    return _in_pocket_of(a, x_ab, c) or _in_pocket_of(b, y_bc, a) or _in_pocket_of(c, z_ca, b)
+
+
+def covered(chords: Sequence[Sequence[Chord]], total: Fraction) -> bool:
+    """Whether the robots with these pockets see all of P together."""
+    if any(not cs for cs in chords):
+        return True
+    k = len(chords)
+    for choice in product(*chords):
+        if not all(_overlap(choice[i].arc, choice[j].arc) for i in range(k) for j in range(i + 1, k)):
+            continue
+        if k <= 2:
+            return False
+        ok = True
+        for i in range(k):
+            for j in range(i + 1, k):
+                for l in range(j + 1, k):
+                    trio = (choice[i], choice[j], choice[l])
+                    if not _common([c.arc for c in trio], total) and not _triple_meets(*trio):
+                        ok = False
+        if ok:
+            return False
+    return True
+
+
+def see_graph_connected(k: int, see: dict[tuple[int, int], bool]) -> bool:
+    reached = {0}
+    frontier = [0]
+    while frontier:
+        i = frontier.pop()
+        for j in range(k):
+            if j not in reached and see[(min(i, j), max(i, j))]:
+                reached.add(j)
+                frontier.append(j)
+    return len(reached) == k
+
+
+class Labels(NamedTuple):
+    see: dict[tuple[int, int], bool]
+    connectivity: bool
+    covering: bool
+
+
+def configuration_labels(ev: Events, intervals: Sequence[int], params: Sequence[Fraction]) -> Labels:
+    k = len(intervals)
+    chords = [robot_chords(ev, a, t) for a, t in zip(intervals, params)]
+    where = [ev.intervals[a].edge + t for a, t in zip(intervals, params)]
+    see = {(i, j): sees_robot(chords[i], where[j]) for i in range(k) for j in range(i + 1, k)}
+    return Labels(see, see_graph_connected(k, see), covered(chords, Fraction(ev.n)))
