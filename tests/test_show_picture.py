@@ -266,3 +266,31 @@ def test_checker_trace_file_of_another_system(lshape):
 
 def test_grid_shape():
     assert [grid_shape(n) for n in (1, 3, 4, 5, 9)] == [(1, 1), (1, 3), (1, 4), (2, 4), (3, 4)]
+
+
+POLYGONS = {
+    "comb": [[0, 0], [5, 0], [5, 4], [4, 4], [4, 1], [3, 1], [3, 4], [2, 4], [2, 1], [1, 1], [1, 4], [0, 4]],
+    "collinear": [[0, 0], [2, 0], [4, 0], [4, 2], [4, 4], [2, 4], [2, 2], [0, 2]],
+    "spiral": [[0, 0], [10, 0], [10, 10], [2, 10], [2, 4], [6, 4], [6, 6], [4, 6], [4, 8], [8, 8], [8, 2], [0, 2]],
+    "zigzag": [[0, 0], [4, 1], [8, 0], [7, 4], [8, 8], [4, 7], [0, 8], [1, 4]],
+}
+
+
+@pytest.mark.parametrize("name", sorted(POLYGONS))
+def test_visibility_polygon_agrees_with_sees(name):
+    """Independent check: q lies in the exact visibility polygon of p iff geometry.sees(p, q)."""
+    from lts2smv.geometry import Location, locate, sees
+
+    vertices = parse_system({"polygon": POLYGONS[name], "robots": [POLYGONS[name][0]]}).vertices
+    xs, ys = [int(v.x) for v in vertices], [int(v.y) for v in vertices]
+    grid = [Point(i + F(1, 2) + F(1, 97), j + F(1, 2) - F(1, 89)) for i in range(min(xs), max(xs)) for j in range(min(ys), max(ys))]
+    grid += [Point(F(i), F(j)) for i in range(min(xs), max(xs) + 1) for j in range(min(ys), max(ys) + 1)]  # grazing lines
+    inside = [q for q in grid if locate(q, vertices) != Location.EXTERIOR]
+    n = len(vertices)
+    for e in range(n):
+        a, b = vertices[e], vertices[(e + 1) % n]
+        for t in (F(0), F(2, 5)):
+            p = Point(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t)
+            vis = visibility_polygon(p, vertices)
+            for q in inside:
+                assert sees(p, q, vertices) == (locate(q, vis) != Location.EXTERIOR), (p, q)
