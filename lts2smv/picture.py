@@ -234,23 +234,16 @@ def configuration_labels(names: Sequence[str], see_edges: Sequence[tuple[int, in
 # ---------------------------------------------------------------- event ticks
 
 def event_points(system: RobotSystem) -> tuple[Point, ...]:
-    """The one-robot event points I, from the builder's ``events.one_robot_events``."""
-    try:
-        from .events import one_robot_events  # the builder's; lazy so pictures do not load it at import
-    except ImportError:  # TEMPORARY until lts2smv/events.py lands
-        points = _vertex_projections(system.vertices)
-    else:
+    """The one-robot event points I, as the builder computes them (``lts2smv.events``)."""
+    from . import events  # lazy: the event structure is only needed when a picture is made
+
+    one_robot_events = getattr(events, "one_robot_events", None)
+    if one_robot_events is not None:
         points = set(one_robot_events(system))
+    else:
+        ev = events.compute_events(system)
+        points = {ev.point_at(e, t) for e, t in ev.events}
     return tuple(sorted(points, key=lambda q: boundary_position(q, system.vertices)))
-
-
-def _vertex_projections(vertices: Sequence[Point]) -> set[Point]:
-    reflex = reflex_vertices(vertices)
-    found = set(vertices)
-    first = {w.end for v in vertices for w in windows(v, vertices, reflex)}
-    found |= first
-    found |= {w.end for q in first for w in windows(q, vertices, reflex)}
-    return found
 
 
 def ticks(system: RobotSystem) -> tuple[Tick, ...]:
@@ -344,7 +337,8 @@ def state_picture(system: RobotSystem, lts, state: int, lts_source: str = "LTS")
     robots = _witness(lts.witnesses[state], f"{lts_source}: state {state}")
     check_on_boundary(robots, system, f"{lts_source}: state {state}")
     base = picture(system, robots, lts.names, event_ticks=ticks(system))
-    title = f"state {state}" + (" (initial)" if state == lts.initial else "") + "\n" + base.title
+    dead = "  deadlock" if "deadlock" in lts.state_labels(state) else ""
+    title = f"state {state}" + (" (initial)" if state == lts.initial else "") + "\n" + base.title + dead
     return _retitle(base, title)
 
 
@@ -474,7 +468,8 @@ def trace_frames(system: RobotSystem, trace: Trace) -> tuple[Picture, ...]:
                 motion = Motion(mover, d, heading(step.robots[mover], d, system.vertices))
         base = picture(system, step.robots, trace.names, motion=motion, event_ticks=event)
         head = f"step {i}" + (f" (state {step.state})" if step.state >= 0 else "") + (f": {arriving}" if arriving else "")
-        frames.append(_retitle(base, head + "\n" + _wrap(base.title)))
+        dead = "  deadlock" if "deadlock" in step.labels else ""
+        frames.append(_retitle(base, head + "\n" + _wrap(base.title + dead)))
     return tuple(frames)
 
 
