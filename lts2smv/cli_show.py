@@ -52,7 +52,7 @@ def show(
         frames = picture.trace_frames(system, trace)
         title = trace.heading
         if gif:
-            draw.render_gif(frames, output, title, size or (600, 640))
+            draw.render_gif(frames, output, title, size)
             return f"wrote {output}: {len(frames)} frames"
         draw.render_filmstrip(frames, output, title, size, columns)
         return f"wrote {output}: {len(frames)} steps"
@@ -62,10 +62,10 @@ def show(
         lts = read_lts(lts_path)
         chosen = lts.initial if state is None else state
         pic = picture.state_picture(system, lts, chosen, str(lts_path))
-        draw.render(pic, output, size or (800, 800))
+        draw.render(pic, output, size)
         return f"wrote {output}: state {chosen}"
     pic = picture.picture(system)
-    draw.render(pic, output, size or (800, 800))
+    draw.render(pic, output, size)
     return f"wrote {output}"
 
 
@@ -78,7 +78,7 @@ def show_command(
     lts: Optional[Path] = typer.Option(None, "--lts", help="LTS file from 'lts2smv build'; alone it draws the initial state."),
     trace: Optional[Path] = typer.Option(None, "--trace", help="Trace from 'lts2smv check --trace-out': a filmstrip of its steps."),
     gif: bool = typer.Option(False, "--gif", help="With --trace: an animated GIF instead of a filmstrip."),
-    size: Optional[str] = typer.Option(None, "--size", help="Picture size in pixels, WIDTHxHEIGHT (default 800x800; filmstrip 400x420 per frame; GIF 600x640)."),
+    size: Optional[str] = typer.Option(None, "--size", help="Picture size in pixels, WIDTHxHEIGHT (default: 800 wide for a frame, 400 per filmstrip column, 600 for a GIF; heights follow the polygon's shape)."),
     columns: int = typer.Option(4, "--columns", help="Frames per row of a filmstrip."),
     index: int = typer.Option(0, "--index", help="Which counterexample of a trace file holding several (0-based)."),
 ) -> None:

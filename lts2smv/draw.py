@@ -160,7 +160,7 @@ def _robot_offset(pic: Picture, i: int) -> tuple[float, float]:
 
 
 def _legend(fig) -> None:
-    fig.text(0.01, 0.005, "square: reflex vertex   tick: event point   dashed: window   dotted: robots see each other   hatched: uncovered",
+    fig.text(0.01, 5 / (fig.get_size_inches()[1] * DPI), "square: reflex vertex   tick: event point   dashed: window   dotted: robots see each other   hatched: uncovered",
              fontsize=6.5, color="#444444", ha="left", va="bottom")
 
 
@@ -203,14 +203,45 @@ def _save(fig, path: Path, fmt: str) -> None:
     _atomic_save(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI, metadata=METADATA[fmt]))
 
 
-def render(pic: Picture, path: Path | str, size: tuple[int, int] = (800, 800)) -> None:
+TITLE_PX = 46  # room above a frame for its two-line title
+LEGEND_PX = 22  # room below everything for the legend line
+HEADING_PX = 40  # room above a filmstrip or animation for its heading
+
+
+def aspect(pic: Picture) -> float:
+    """Height / width of the drawn area (polygon's bounding box plus the margin draw_frame adds)."""
+    xs = [float(p.x) for p in pic.polygon]
+    ys = [float(p.y) for p in pic.polygon]
+    pad = 0.2 * _extent(pic)
+    return (max(ys) - min(ys) + pad) / (max(xs) - min(xs) + pad)
+
+
+def default_size(frames: Sequence[Picture], mode: str, columns: int = 4) -> tuple[int, int]:
+    """The image size when --size is not given: fixed widths, heights from the polygon's shape."""
+    a = aspect(frames[0])
+    if mode == "frame":
+        return 800, round(780 * a) + TITLE_PX + LEGEND_PX
+    if mode == "gif":
+        return 600, round(580 * a) + TITLE_PX + HEADING_PX + LEGEND_PX
+    rows, cols = grid_shape(len(frames), columns)
+    return cols * 400, rows * (round(390 * a) + TITLE_PX) + HEADING_PX + LEGEND_PX
+
+
+def _axes(fig, size: tuple[int, int], left: float, bottom: float, width: float, height: float):
+    """Axes for one frame in a pixel box (origin bottom left); the title goes in its top strip."""
+    w, h = size
+    inner = max(height - TITLE_PX, 10.0)
+    return fig.add_axes((left / w + 0.005, bottom / h, width / w - 0.01, inner / h))
+
+
+def render(pic: Picture, path: Path | str, size: tuple[int, int] | None = None) -> None:
     """Write one frame as PNG or SVG (by suffix) of exactly ``size`` pixels."""
     fmt = output_format(path)
+    size = size or default_size([pic], "frame")
     with matplotlib.rc_context(STYLE):
         fig = _figure(size)
         try:
-            ax = fig.add_axes((0.03, 0.04, 0.94, 0.86))
-            draw_frame(ax, pic)
+            draw_frame(_axes(fig, size, 0, LEGEND_PX, size[0], size[1] - LEGEND_PX), pic)
             _legend(fig)
             _save(fig, Path(path), fmt)
         finally:
@@ -221,28 +252,29 @@ def render_filmstrip(frames: Sequence[Picture], path: Path | str, title: str = "
     """A grid of frames, one per trace step, left to right, top to bottom."""
     fmt = output_format(path)
     rows, cols = grid_shape(len(frames), columns)
-    size = size or (cols * 400, rows * 420 + 40)
+    size = size or default_size(frames, "film", columns)
     with matplotlib.rc_context(STYLE):
         fig = _figure(size)
         try:
-            top = 1 - 40 / size[1]
+            cell_w = size[0] / cols
+            cell_h = (size[1] - HEADING_PX - LEGEND_PX) / rows
             for k, pic in enumerate(frames):
                 r, c = divmod(k, cols)
-                ax = fig.add_axes((c / cols + 0.01 / cols, top - (r + 1) * top / rows + 0.02 * top / rows, 0.98 / cols, 0.8 * top / rows))
-                draw_frame(ax, pic, small=True)
+                draw_frame(_axes(fig, size, c * cell_w, LEGEND_PX + (rows - 1 - r) * cell_h, cell_w, cell_h), pic, small=True)
             if title:
-                fig.text(0.5, 1 - 18 / size[1], title, ha="center", va="center", fontsize=11)
+                fig.text(0.5, 1 - (HEADING_PX / 2) / size[1], title, ha="center", va="center", fontsize=11)
             _legend(fig)
             _save(fig, Path(path), fmt)
         finally:
             plt.close(fig)
 
 
-def render_gif(frames: Sequence[Picture], path: Path | str, title: str = "", size: tuple[int, int] = (600, 640), seconds_per_frame: float = 1.0) -> None:
+def render_gif(frames: Sequence[Picture], path: Path | str, title: str = "", size: tuple[int, int] | None = None, seconds_per_frame: float = 1.0) -> None:
     """An animated GIF, one frame per trace step (matplotlib PillowWriter)."""
     from matplotlib.animation import PillowWriter
 
     output_format(path, ("gif",))
+    size = size or default_size(frames, "gif")
     with matplotlib.rc_context(STYLE):
         fig = _figure(size)
         try:
@@ -252,10 +284,9 @@ def render_gif(frames: Sequence[Picture], path: Path | str, title: str = "", siz
                 with writer.saving(fig, tmp, DPI):
                     for pic in frames:
                         fig.clear()
-                        ax = fig.add_axes((0.03, 0.04, 0.94, 0.82))
-                        draw_frame(ax, pic)
+                        draw_frame(_axes(fig, size, 0, LEGEND_PX, size[0], size[1] - LEGEND_PX - HEADING_PX), pic)
                         if title:
-                            fig.text(0.5, 1 - 16 / size[1], title, ha="center", va="center", fontsize=10)
+                            fig.text(0.5, 1 - (HEADING_PX / 2) / size[1], title, ha="center", va="center", fontsize=10)
                         _legend(fig)
                         writer.grab_frame()
 

@@ -98,11 +98,13 @@ class Trace:
     property: str
     steps: tuple[TraceStep, ...]
     loop: int | None = None  # a lasso: the last step equals steps[loop]
+    kind: str = ""  # ltl, ctl, invar when the checker says
 
     @property
     def heading(self) -> str:
         lasso = f"   (lasso: the last step equals step {self.loop})" if self.loop is not None else ""
-        return f"{self.property}{lasso}"
+        prop = f"{self.kind.lower()}: {self.property}" if self.kind else self.property
+        return f"counterexample to {prop}{lasso}" if self.kind else f"{prop}{lasso}"
 
 
 # ---------------------------------------------------------------- boundary positions
@@ -409,7 +411,8 @@ def parse_trace(data: object, source: str, system: RobotSystem, index: int = 0) 
     if not isinstance(names, list) or len(names) != k:
         names = [f"r{i + 1}" for i in range(k)]
     loop = record.get("loop_start")
-    return Trace(tuple(str(x) for x in names), str(record.get("property", "")), tuple(steps), loop if isinstance(loop, int) else None)
+    kind = record.get("kind") if isinstance(record.get("kind"), str) else ""
+    return Trace(tuple(str(x) for x in names), str(record.get("property", "")), tuple(steps), loop if isinstance(loop, int) else None, kind)
 
 
 def load_trace(path: Path | str, system: RobotSystem, index: int = 0) -> Trace:
@@ -437,15 +440,15 @@ def _direction(action: str | None, name: str, before: Point, after: Point, verti
 
 
 def _mover(step: TraceStep, before: TraceStep, names: Sequence[str], action: str | None) -> int | None:
-    moved = [i for i, (a, b) in enumerate(zip(before.robots, step.robots)) if a != b]
-    if len(moved) == 1:
-        return moved[0]
+    """The robot the action names; else the only robot whose witness position changed."""
     if action:
         tokens = set(re.split(r"[^A-Za-z0-9_]+", action)) | set(re.split(r"[^A-Za-z0-9]+", action))
+        tokens |= {t.rsplit("_", 1)[0] for t in list(tokens) if "_" in t}
         hits = [i for i, name in enumerate(names) if name in tokens]
         if len(hits) == 1:
             return hits[0]
-    return None
+    moved = [i for i, (a, b) in enumerate(zip(before.robots, step.robots)) if a != b]
+    return moved[0] if len(moved) == 1 else None
 
 
 def trace_frames(system: RobotSystem, trace: Trace) -> tuple[Picture, ...]:

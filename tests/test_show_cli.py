@@ -92,10 +92,16 @@ def test_system_png_of_the_requested_size(files):
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask  # the usual mode, not mkstemp's 0600
 
 
+# The L-shape's box is 6 x 4, drawn with a margin of 0.1 * 6 on each side: aspect 5.2 / 7.2.
+# A frame is 800 wide, 780 * aspect = 563 pixels of drawing plus 46 for the title and 22 for
+# the legend; a filmstrip column is 400 wide, 390 * aspect = 282 plus the title, plus 40 for
+# the heading and 22 for the legend under the whole grid.
+
+
 def test_default_size(files):
     out = files["dir"] / "fig.png"
     assert run(files["system"], "-o", out).exit_code == 0
-    assert _size(out) == (800, 800)
+    assert _size(out) == (800, 563 + 46 + 22)
 
 
 def test_system_svg(files):
@@ -125,7 +131,7 @@ def test_trace_filmstrip(files):
     result = run(files["system"], "-o", out, "--trace", files["trace"])
     assert result.exit_code == 0, result.output
     assert result.output == f"wrote {out}: 3 steps\n"
-    assert _size(out) == (3 * 400, 420 + 40)
+    assert _size(out) == (3 * 400, 282 + 46 + 40 + 22)
     assert run(files["system"], "-o", out, "--trace", files["trace"], "--size", "900x700", "--columns", "2").exit_code == 0
     assert _size(out) == (900, 700)
 

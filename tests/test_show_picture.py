@@ -243,7 +243,7 @@ def checker_doc(system: bool = False) -> dict:
 def test_checker_trace_file(lshape):
     trace = parse_trace(checker_doc(), "t.json", lshape)
     assert (trace.property, trace.loop, len(trace.steps), trace.names) == ("G connectivity", 1, 3, ("r1", "r2"))
-    assert trace.heading == "G connectivity   (lasso: the last step equals step 1)"
+    assert trace.heading == "counterexample to ltlspec: G connectivity   (lasso: the last step equals step 1)"
     second = parse_trace(checker_doc(), "t.json", lshape, index=1)
     assert (second.property, second.loop, len(second.steps)) == ("G see_r1_r2", None, 2)
     with pytest.raises(InputError, match=r"^t\.json: no trace 2; the file holds traces 0\.\.1$"):
