@@ -89,7 +89,7 @@ def draw_frame(ax, pic: Picture, small: bool = False) -> None:
         if len(vis) >= 3:
             ax.add_patch(PolygonPatch([_xy(p) for p in vis], closed=True, facecolor=colour(i), alpha=0.18, edgecolor="none", zorder=1))
     for ring in pic.uncovered:
-        ax.add_patch(PolygonPatch(list(ring), closed=True, facecolor="white", edgecolor="#555555", hatch="///", linewidth=0.6, zorder=2))
+        ax.add_patch(PolygonPatch(list(ring), closed=True, facecolor="white", edgecolor="#C00000", hatch="///", linewidth=0.8, zorder=2))
     ax.add_patch(PolygonPatch(poly, closed=True, facecolor="none", edgecolor="black", linewidth=1.4, zorder=3))
     # event ticks: short strokes across the boundary
     tick = 0.018 * size
