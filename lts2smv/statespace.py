@@ -130,6 +130,29 @@ class Geometry:
         return found
 
 
+def preimages(f: Mobius, values: Iterable[Quad]) -> list[Quad]:
+    """The t with f(t) = v for each v (skipping v at the map's pole)."""
+    inv = f.inverse()
+    out = []
+    for v in values:
+        try:
+            out.append(inv.at_quad(v))
+        except ZeroDivisionError:
+            pass
+    return out
+
+
+def coincidences(moving: Sequence[Mobius], still: Sequence[Quad]) -> list[Quad]:
+    """Parameters where a moving value meets a still one or another moving one."""
+    out = []
+    for f in moving:
+        out.extend(preimages(f, still))
+    for x in range(len(moving)):
+        for y in range(x + 1, len(moving)):
+            out.extend(meeting_points(moving[x], moving[y]))
+    return out
+
+
 def sorted_unique(values: Iterable[Quad]) -> list[Quad]:
     out: list[Quad] = []
     for q in sorted(values):
@@ -148,12 +171,13 @@ class Walker:
     """Enumerates states and transitions of k <= 3 robots on one polygon."""
 
     def __init__(self, events: Events, k: int):
-        if not 1 <= k <= 3:
-            raise ValueError("exact transitions are implemented for 1 to 3 robots")
+        if not 1 <= k <= 4:
+            raise ValueError("exact enumeration is implemented for 1 to 4 robots")
         self.geo = Geometry(events)
         self.ev = events
         self.k = k
         self.slots = pair_slots(k)
+        self.slot_index = {s: n for n, s in enumerate(self.slots)}
         self.space = Space(events, k)
 
     # -- pair bits -------------------------------------------------------------------------
@@ -171,112 +195,134 @@ class Walker:
         return (*intervals, *bits)
 
     # -- one walk ----------------------------------------------------------------------------
+    def interval_arcs(self, m: int, a: int, fixed: dict[int, tuple[int, Fraction]], base: list[int]) -> list[tuple[Fraction, list[int]]]:
+        """Robot m inside interval a, others fixed: (sample parameter, pair bits) per arc, in order."""
+        ev, geo = self.ev, self.geo
+        iv = ev.intervals[a]
+        bits_now = list(base)
+        cuts: list[tuple[Fraction, int, int]] = []
+        mv_a = ev.movers[a]
+        for o, (b, s_o) in fixed.items():
+            first = m < o
+            comps = geo.comps(a, b) if first else geo.comps(b, a)
+            if not comps:
+                continue
+            slot = self.slot_index[(m, o) if first else (o, m)]
+            mv_b = ev.movers[b]
+            for c, comp in enumerate(comps):
+                mine = mv_a[comp.first if first else comp.second]
+                other = mv_b[comp.second if first else comp.first]
+                h = other.map(s_o)
+                if h <= mine.lo:
+                    after, tau = True, None
+                elif h >= mine.hi:
+                    after, tau = False, None
+                else:
+                    tau = mine.map.inverse()(h)
+                    after = mine.map.slope_sign < 0  # mine lies after other just above iv.lo
+                if after == first:
+                    bits_now[slot] |= 1 << c
+                if tau is not None:
+                    cuts.append((tau, slot, 1 << c))
+        if not cuts:
+            return [((iv.lo + iv.hi) / 2, bits_now)]
+        cuts.sort()
+        arcs = [((iv.lo + cuts[0][0]) / 2, list(bits_now))]
+        i = 0
+        while i < len(cuts):
+            tau = cuts[i][0]
+            while i < len(cuts) and cuts[i][0] == tau:
+                bits_now[cuts[i][1]] ^= cuts[i][2]
+                i += 1
+            nxt = cuts[i][0] if i < len(cuts) else iv.hi
+            arcs.append(((tau + nxt) / 2, list(bits_now)))
+        return arcs
+
+    def fixed_bits(self, m: int, fixed: dict[int, tuple[int, Fraction]]) -> list[int]:
+        """Pair bits among the fixed robots (zero for the pairs involving m)."""
+        base = [0] * len(self.slots)
+        for n, (i, j) in enumerate(self.slots):
+            if m not in (i, j):
+                (bi, si), (bj, sj) = fixed[i], fixed[j]
+                base[n] = self.pair_bits(bi, bj, si, sj)
+        return base
+
     def walk(self, m: int, fixed: dict[int, tuple[int, Fraction]]) -> None:
         """Move robot m once round the boundary with the others fixed; record arcs and moves."""
-        ev, geo, k = self.ev, self.geo, self.k
-        others = sorted(fixed)
+        k = self.k
         intervals = [0] * k
         params = [Fraction(0)] * k
-        for o in others:
-            intervals[o], params[o] = fixed[o]
-        fixed_bits = {}
-        for i, j in self.slots:
-            if m not in (i, j):
-                fixed_bits[(i, j)] = self.pair_bits(intervals[i], intervals[j], params[i], params[j])
+        for o, (b, s_o) in fixed.items():
+            intervals[o], params[o] = b, s_o
+        base = self.fixed_bits(m, fixed)
         active = set()
-        for o in others:
-            active.update(geo.partners[intervals[o]])
-        slot_index = {s: n for n, s in enumerate(self.slots)}
+        for b, _ in fixed.values():
+            active.update(self.geo.partners[b])
         space = self.space
         first_id = prev_id = -1
         cw, ccw = 2 * m, 2 * m + 1
-        for a, iv in enumerate(ev.intervals):
+        src, act, dst = space.src, space.act, space.dst
+        for a, iv in enumerate(self.ev.intervals):
             intervals[m] = a
-            arcs: list[tuple[Fraction, list[int]]] = []
-            if a not in active:
-                bits_now = [0] * len(self.slots)
-                for s, v in fixed_bits.items():
-                    bits_now[slot_index[s]] = v
-                arcs.append(((iv.lo + iv.hi) / 2, bits_now))
-            else:
-                bits_now = [0] * len(self.slots)
-                for s, v in fixed_bits.items():
-                    bits_now[slot_index[s]] = v
-                cuts: list[tuple[Fraction, int, int]] = []
-                for o in others:
-                    b, s_o = fixed[o]
-                    first = m < o
-                    slot = slot_index[(m, o) if first else (o, m)]
-                    comps = geo.comps(a, b) if first else geo.comps(b, a)
-                    mv_a, mv_b = ev.movers[a], ev.movers[b]
-                    for c, comp in enumerate(comps):
-                        mine = mv_a[comp.first if first else comp.second]
-                        other = mv_b[comp.second if first else comp.first]
-                        h = other.map(s_o)
-                        if h <= mine.lo:
-                            after = True
-                            tau = None
-                        elif h >= mine.hi:
-                            after = False
-                            tau = None
-                        else:
-                            tau = mine.map.inverse()(h)
-                            after = mine.map.slope_sign < 0  # mine after other just above iv.lo
-                        bit_set = after if first else not after
-                        if bit_set:
-                            bits_now[slot] |= 1 << c
-                        if tau is not None:
-                            cuts.append((tau, slot, 1 << c))
-                cuts.sort()
-                points = [iv.lo] + [c[0] for c in cuts] + [iv.hi]
-                arcs.append(((points[0] + points[1]) / 2, list(bits_now)))
-                i = 0
-                while i < len(cuts):
-                    tau = cuts[i][0]
-                    while i < len(cuts) and cuts[i][0] == tau:
-                        bits_now[cuts[i][1]] ^= cuts[i][2]
-                        i += 1
-                    nxt = cuts[i][0] if i < len(cuts) else iv.hi
-                    arcs.append(((tau + nxt) / 2, list(bits_now)))
+            arcs = self.interval_arcs(m, a, fixed, base) if a in active else [((iv.lo + iv.hi) / 2, base)]
             for t, bits in arcs:
                 params[m] = t
                 sid = space.add((*intervals, *bits), tuple(params))
                 if prev_id >= 0:
-                    space.src.append(prev_id); space.act.append(cw); space.dst.append(sid)
-                    space.src.append(sid); space.act.append(ccw); space.dst.append(prev_id)
+                    src.append(prev_id); act.append(cw); dst.append(sid)
+                    src.append(sid); act.append(ccw); dst.append(prev_id)
                 else:
                     first_id = sid
                 prev_id = sid
         if first_id != prev_id:
-            space.src.append(prev_id); space.act.append(cw); space.dst.append(first_id)
-            space.src.append(first_id); space.act.append(ccw); space.dst.append(prev_id)
-        elif first_id >= 0 and len(ev.intervals) == 1:
-            pass
+            src.append(prev_id); act.append(cw); dst.append(first_id)
+            src.append(first_id); act.append(ccw); dst.append(prev_id)
+
+    def count_with_first_other_in(self, b: int) -> int:
+        """Number of states whose robot 1 lies in interval b (robot 0 walks)."""
+        m = self.geo.m
+        others = range(1, self.k)
+        seen_fixed: set[Key] = set()
+        seen_active: set[Key] = set()
+        total = 0
+        for sample in self.samples_of_others(b):
+            fixed = dict(zip(others, sample))
+            base = self.fixed_bits(0, fixed)
+            fixed_key = (*(iv for iv, _ in sample), *base)
+            active = set()
+            for c, _ in sample:
+                active.update(self.geo.partners[c])
+            if fixed_key not in seen_fixed:
+                seen_fixed.add(fixed_key)
+                total += m - len(active)
+            for a in active:
+                for _, bits in self.interval_arcs(0, a, fixed, base):
+                    seen_active.add((a, *fixed_key, *bits))
+        return total + len(seen_active)
 
     # -- samples of the other robots -----------------------------------------------------------
     def samples_1d(self, b: int) -> list[Fraction]:
         iv = self.ev.intervals[b]
         return samples_between(iv.lo, iv.hi, self.geo.constants(b))
 
-    def samples_2d(self, b: int) -> Iterable[tuple[Fraction, int, Fraction]]:
-        """(s_j, c, s_l): a sample of every cell of the second robots' arrangement, j in b."""
+    def samples_2d(self, b: int, extra_j: dict[int, list[Quad]] | None = None, extra_l: dict[int, list[Quad]] | None = None) -> Iterable[tuple[Fraction, int, Fraction]]:
+        """(s_j, c, s_l): a sample of every cell of two other robots' arrangement, j in b.
+
+        ``extra_j`` / ``extra_l`` add cut points per interval (events that a further, fixed
+        robot induces), so the same routine samples three-robot slices.
+        """
         geo, ev = self.geo, self.ev
+        extra_j, extra_l = extra_j or {}, extra_l or {}
         iv = ev.intervals[b]
         boxes = [(c, geo.curves(b, c)) for c in range(geo.m)]
         boxes = [(c, f) for c, f in boxes if f]
-        crit: list[Quad] = list(geo.constants(b))
+        crit: list[Quad] = list(geo.constants(b)) + list(extra_j.get(b, ()))
         lo_b, hi_b = Quad(iv.lo), Quad(iv.hi)
         for c, maps in boxes:
             ic = ev.intervals[c]
-            ends = [Quad(ic.lo), Quad(ic.hi), *geo.constants(c)]
+            ends = [Quad(ic.lo), Quad(ic.hi), *geo.constants(c), *extra_l.get(c, ())]
             for f in maps:
-                inv = f.inverse()
-                for v in ends:
-                    if inv.b0 + inv.b1 * v.a != 0 or not v.is_rational:
-                        try:
-                            crit.append(inv.at_quad(v))
-                        except ZeroDivisionError:
-                            pass
+                crit.extend(preimages(f, ends))
             for x in range(len(maps)):
                 for y in range(x + 1, len(maps)):
                     crit.extend(meeting_points(maps[x], maps[y]))
@@ -285,12 +331,68 @@ class Walker:
             on_curve = {c: [f(s_j) for f in maps if f.b0 + f.b1 * s_j != 0] for c, maps in boxes}
             for c, ic in enumerate(ev.intervals):
                 cuts = list(geo.constants(c))
+                more = extra_l.get(c)
+                if more:
+                    cuts.extend(more)
                 values = on_curve.get(c)
                 if values:
                     cuts.extend(Quad(v) for v in values if ic.lo < v < ic.hi)
+                if more or values:
                     cuts = sorted_unique(cuts)
                 for s_l in samples_between(ic.lo, ic.hi, cuts):
                     yield s_j, c, s_l
+
+    def samples_3d(self, b1: int) -> Iterable[tuple[Fraction, int, Fraction, int, Fraction]]:
+        """(s1, b2, s2, b3, s3): a sample of every cell of three other robots' arrangement, s1 in b1."""
+        geo, ev = self.geo, self.ev
+        iv = ev.intervals[b1]
+        dynamic = {c: geo.curves(b1, c) for c in range(geo.m)}
+        dynamic = {c: f for c, f in dynamic.items() if f}
+        fixed = {c: [Quad(ic.lo), Quad(ic.hi), *geo.constants(c)] for c, ic in enumerate(ev.intervals)}
+        crit: list[Quad] = list(geo.constants(b1))
+        for c3, maps in dynamic.items():
+            crit.extend(coincidences(maps, fixed[c3]))
+        for c2 in range(geo.m):
+            dyn = list(dynamic.get(c2, ()))
+            fix = list(fixed[c2])
+            for c3 in range(geo.m):
+                maps = geo.curves(c2, c3)
+                if not maps:
+                    continue
+                for g in maps:
+                    fix.extend(preimages(g, fixed[c3]))
+                    inv = g.inverse()
+                    dyn.extend(inv.after(h) for h in dynamic.get(c3, ()))
+                for x in range(len(maps)):
+                    for y in range(x + 1, len(maps)):
+                        fix.extend(meeting_points(maps[x], maps[y]))
+            if dyn:
+                crit.extend(coincidences(dyn, fix))
+        lo, hi = Quad(iv.lo), Quad(iv.hi)
+        crit = sorted_unique(q for q in crit if lo < q < hi)
+        for s1 in samples_between(iv.lo, iv.hi, crit):
+            extra: dict[int, list[Quad]] = {}
+            for c, maps in dynamic.items():
+                ic = ev.intervals[c]
+                vals = [Quad(f(s1)) for f in maps if f.b0 + f.b1 * s1 != 0]
+                vals = [q for q in vals if ic.lo < q.a < ic.hi]
+                if vals:
+                    extra[c] = vals
+            for b2 in range(geo.m):
+                for s2, b3, s3 in self.samples_2d(b2, extra, extra):
+                    yield s1, b2, s2, b3, s3
+
+    def samples_of_others(self, b: int) -> Iterable[tuple[tuple[int, Fraction], ...]]:
+        """Samples of every cell of the k-1 other robots' arrangement, the first of them in b."""
+        if self.k == 2:
+            for s in self.samples_1d(b):
+                yield ((b, s),)
+        elif self.k == 3:
+            for s_j, c, s_l in self.samples_2d(b):
+                yield ((b, s_j), (c, s_l))
+        else:
+            for s1, b2, s2, b3, s3 in self.samples_3d(b):
+                yield ((b, s1), (b2, s2), (b3, s3))
 
     def run(self, movers: Sequence[int] | None = None, progress: Callable[[int], None] | None = None) -> Space:
         """Walk every robot in ``movers`` (all by default) from every cell of the others."""
@@ -299,19 +401,10 @@ class Walker:
             others = [o for o in range(k) if o != m]
             if k == 1:
                 self.walk(m, {})
-            elif k == 2:
-                (j,) = others
-                for b in range(self.geo.m):
-                    for s in self.samples_1d(b):
-                        self.walk(m, {j: (b, s)})
-                    if progress:
-                        progress(1)
-            else:
-                j, l = others
-                for b in range(self.geo.m):
-                    for s_j, c, s_l in self.samples_2d(b):
-                        self.walk(m, {j: (b, s_j), l: (c, s_l)})
-                    if progress:
-                        progress(1)
+                continue
+            for b in range(self.geo.m):
+                for sample in self.samples_of_others(b):
+                    self.walk(m, dict(zip(others, sample)))
+                if progress:
+                    progress(1)
         return self.space
-
