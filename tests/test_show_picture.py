@@ -294,3 +294,15 @@ def test_visibility_polygon_agrees_with_sees(name):
             vis = visibility_polygon(p, vertices)
             for q in inside:
                 assert sees(p, q, vertices) == (locate(q, vis) != Location.EXTERIOR), (p, q)
+
+
+def test_picture_labels_agree_with_the_built_lts(lshape):
+    """The picture's own labels (geometry.sees, shapely covering) for every state's witness
+    equal the labels the builder gives the state: two independent computations."""
+    from lts2smv.build import build_lts
+
+    lts = build_lts(lshape)
+    assert lts.num_states > 10
+    for s in range(lts.num_states):
+        pic = state_picture(lshape, lts, s, "lshape LTS")
+        assert set(pic.true_labels) == set(lts.state_labels(s)) - {"deadlock"}, s
