@@ -216,3 +216,17 @@ def test_failed_render_leaves_no_file(files, monkeypatch):
         show(files["system"], out)
     assert not out.exists()
     assert [p.name for p in files["dir"].iterdir() if p.name.startswith(".")] == []
+
+
+def test_lts_of_another_system(files):
+    other = files["dir"] / "other_system.json"
+    other.write_text('{"polygon": [[0,0],[7,0],[7,4],[3,4],[3,2],[0,2]], "robots": [[1,0]]}')
+    result = run(other, "-o", files["dir"] / "x.png", "--lts", files["lts"], "--state", "0")
+    _error(result, f"{files['lts']} was made for another system (its polygon differs from {other}'s); rebuild it with 'lts2smv build {other}'", files)
+
+
+def test_lts_option_given_a_system_file(files):
+    result = run(files["system"], "-o", files["dir"] / "x.png", "--lts", files["system"], "--state", "0")
+    assert result.exit_code == 2
+    assert result.output.startswith(f"error: {files['system']}: not a readable lts2smv LTS file (")
+    assert result.output.count("\n") == 1
