@@ -13,6 +13,8 @@ from fractions import Fraction
 from functools import cached_property
 from typing import NamedTuple, Sequence
 
+from gmpy2 import mpq
+
 from .geometry import Point, cross, lerp, on_segment, orient, segment_parameter
 from .mobius import IDENTITY, Mobius
 from .system import RobotSystem
@@ -185,8 +187,8 @@ def compute_events(system: RobotSystem) -> Events:
         hi = nt if ne == e else Fraction(1)
         mid = (lo + hi) / 2
         gap = gap_of((e, mid))
-        intervals.append(Interval(idx, e, lo, hi, gap))
-        here = [Mover("", -1, gap, e, IDENTITY, lo, hi)]
+        intervals.append(Interval(idx, e, mpq(lo), mpq(hi), gap))
+        here = [Mover("", -1, gap, e, Mobius(*map(mpq, IDENTITY)), mpq(lo), mpq(hi))]
         r = lerp(vertices[e], vertices[(e + 1) % n], mid)
         a, b = vertices[e], vertices[(e + 1) % n]
         mine = []
@@ -204,7 +206,7 @@ def compute_events(system: RobotSystem) -> Events:
             u_lo, u_hi = f(lo), f(hi)
             if u_lo > u_hi:
                 u_lo, u_hi = u_hi, u_lo
-            here.append(Mover(f">p{w.pivot + 1}", w.pivot, gap_of(end_pos), target, f, u_lo, u_hi))
+            here.append(Mover(f">p{w.pivot + 1}", w.pivot, gap_of(end_pos), target, Mobius(*map(mpq, f)), mpq(u_lo), mpq(u_hi)))
         movers.append(tuple(here))
         pockets.append(tuple(mine))
     return Events(tuple(vertices), reflex, fixed, events, tuple(intervals), tuple(movers), tuple(pockets))

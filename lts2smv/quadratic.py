@@ -9,6 +9,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from math import isqrt
 
+from gmpy2 import mpq
+
 
 def _sign(x: Fraction) -> int:
     return (x > 0) - (x < 0)
@@ -85,8 +87,8 @@ class Quad:
         scale = 1 << bits
         num = self.d.numerator * self.d.denominator
         root = isqrt(num * scale * scale)
-        lo = Fraction(root, scale * self.d.denominator)
-        hi = Fraction(root + 1, scale * self.d.denominator)
+        lo = mpq(root, scale * self.d.denominator)
+        hi = mpq(root + 1, scale * self.d.denominator)
         if self.b > 0:
             return self.a + self.b * lo, self.a + self.b * hi
         return self.a + self.b * hi, self.a + self.b * lo
@@ -113,6 +115,7 @@ def quadratic_roots(a: Fraction, b: Fraction, c: Fraction) -> list[Quad]:
     """Real roots of a t^2 + b t + c = 0 (a, b not both zero), each once."""
     if a == 0:
         return [] if b == 0 else [Quad(-c / b)]
+    a, b, c = mpq(a), mpq(b), mpq(c)
     disc = b * b - 4 * a * c
     if disc < 0:
         return []
@@ -121,7 +124,7 @@ def quadratic_roots(a: Fraction, b: Fraction, c: Fraction) -> list[Quad]:
     num, den = disc.numerator, disc.denominator
     rn, rd = isqrt(num), isqrt(den)
     if rn * rn == num and rd * rd == den:
-        r = Fraction(rn, rd)
+        r = mpq(rn, rd)
         return [Quad((-b - r) / (2 * a)), Quad((-b + r) / (2 * a))]
     half = 1 / (2 * a)
     return [Quad(-b * half, -abs(half), disc), Quad(-b * half, abs(half), disc)]

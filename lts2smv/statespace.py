@@ -67,6 +67,7 @@ class Geometry:
             partners[a].add(b)
             partners[b].add(a)
         self.partners = [sorted(p) for p in partners]
+        self.partner_sets = [frozenset(p) for p in partners]
         self._constants: dict[int, list[Quad]] = {}
         self._curves: dict[tuple[int, int], list[Mobius]] = {}
 
@@ -179,6 +180,8 @@ class Walker:
         self.slots = pair_slots(k)
         self.slot_index = {s: n for n, s in enumerate(self.slots)}
         self.space = Space(events, k)
+        self._thresholds: dict = {}
+        self._walked: set = set()
 
     # -- pair bits -------------------------------------------------------------------------
     def pair_bits(self, a: int, b: int, t: Fraction, s: Fraction) -> int:
@@ -195,35 +198,55 @@ class Walker:
         return (*intervals, *bits)
 
     # -- one walk ----------------------------------------------------------------------------
+    def thresholds(self, a: int, b: int, s_o, first: bool) -> tuple[int, list[tuple[object, int]]]:
+        """Robot in a against a fixed robot in b at s_o: initial bits just above a's start, cuts.
+
+        ``first`` tells whether the moving robot comes first in the pair (its movers are the
+        comparisons' ``first``). Cuts are (parameter, bit) where that comparison flips.
+        """
+        key = (a, b, s_o, first)
+        hit = self._thresholds.get(key)
+        if hit is not None:
+            return hit
+        ev = self.ev
+        comps = self.geo.comps(a, b) if first else self.geo.comps(b, a)
+        mv_a, mv_b = ev.movers[a], ev.movers[b]
+        bits = 0
+        cuts = []
+        for c, comp in enumerate(comps):
+            mine = mv_a[comp.first if first else comp.second]
+            other = mv_b[comp.second if first else comp.first]
+            h = other.map(s_o)
+            if h <= mine.lo:
+                after = True
+            elif h >= mine.hi:
+                after = False
+            else:
+                after = mine.map.slope_sign < 0  # mine lies after other just above a's start
+                f = mine.map
+                cuts.append(((f.a0 - f.b0 * h) / (f.b1 * h - f.a1), 1 << c))
+            if after == first:
+                bits |= 1 << c
+        hit = (bits, cuts)
+        if len(self._thresholds) > 1_000_000:
+            self._thresholds.clear()
+        self._thresholds[key] = hit
+        return hit
+
     def interval_arcs(self, m: int, a: int, fixed: dict[int, tuple[int, Fraction]], base: list[int]) -> list[tuple[Fraction, list[int]]]:
         """Robot m inside interval a, others fixed: (sample parameter, pair bits) per arc, in order."""
-        ev, geo = self.ev, self.geo
-        iv = ev.intervals[a]
+        iv = self.ev.intervals[a]
         bits_now = list(base)
         cuts: list[tuple[Fraction, int, int]] = []
-        mv_a = ev.movers[a]
+        partners = self.geo.partner_sets[a]
         for o, (b, s_o) in fixed.items():
-            first = m < o
-            comps = geo.comps(a, b) if first else geo.comps(b, a)
-            if not comps:
+            if b not in partners:
                 continue
+            first = m < o
             slot = self.slot_index[(m, o) if first else (o, m)]
-            mv_b = ev.movers[b]
-            for c, comp in enumerate(comps):
-                mine = mv_a[comp.first if first else comp.second]
-                other = mv_b[comp.second if first else comp.first]
-                h = other.map(s_o)
-                if h <= mine.lo:
-                    after, tau = True, None
-                elif h >= mine.hi:
-                    after, tau = False, None
-                else:
-                    tau = mine.map.inverse()(h)
-                    after = mine.map.slope_sign < 0  # mine lies after other just above iv.lo
-                if after == first:
-                    bits_now[slot] |= 1 << c
-                if tau is not None:
-                    cuts.append((tau, slot, 1 << c))
+            bits, mine = self.thresholds(a, b, s_o, first)
+            bits_now[slot] |= bits
+            cuts.extend((tau, slot, bit) for tau, bit in mine)
         if not cuts:
             return [((iv.lo + iv.hi) / 2, bits_now)]
         cuts.sort()
@@ -248,8 +271,12 @@ class Walker:
         return base
 
     def walk(self, m: int, fixed: dict[int, tuple[int, Fraction]]) -> None:
-        """Move robot m once round the boundary with the others fixed; record arcs and moves."""
-        k = self.k
+        """Move robot m once round the boundary with the others fixed; record arcs and moves.
+
+        Intervals where m meets none of the others give one arc each and the same states for
+        every sample of the others' state, so they are recorded once per such state.
+        """
+        k, ev, space = self.k, self.ev, self.space
         intervals = [0] * k
         params = [Fraction(0)] * k
         for o, (b, s_o) in fixed.items():
@@ -258,25 +285,48 @@ class Walker:
         active = set()
         for b, _ in fixed.values():
             active.update(self.geo.partners[b])
-        space = self.space
-        first_id = prev_id = -1
+        fixed_key = (m, *(intervals[o] for o in sorted(fixed)), *base)
+        count = len(ev.intervals)
         cw, ccw = 2 * m, 2 * m + 1
         src, act, dst = space.src, space.act, space.dst
-        for a, iv in enumerate(self.ev.intervals):
+
+        def trivial_id(a: int) -> int:
             intervals[m] = a
-            arcs = self.interval_arcs(m, a, fixed, base) if a in active else [((iv.lo + iv.hi) / 2, base)]
-            for t, bits in arcs:
+            iv = ev.intervals[a]
+            params[m] = (iv.lo + iv.hi) / 2
+            return space.add((*intervals, *base), tuple(params))
+
+        def link(x: int, y: int) -> None:
+            src.append(x); act.append(cw); dst.append(y)
+            src.append(y); act.append(ccw); dst.append(x)
+
+        if fixed_key not in self._walked:
+            self._walked.add(fixed_key)
+            ids = {}
+            for a in range(count):
+                if a not in active:
+                    ids[a] = trivial_id(a)
+            for a in range(count):
+                nxt = (a + 1) % count
+                if a in ids and nxt in ids and (a != nxt):
+                    link(ids[a], ids[nxt])
+        arcs_of: dict[int, list[int]] = {}
+        for a in sorted(active):
+            intervals[m] = a
+            ids = []
+            for t, bits in self.interval_arcs(m, a, fixed, base):
                 params[m] = t
-                sid = space.add((*intervals, *bits), tuple(params))
-                if prev_id >= 0:
-                    src.append(prev_id); act.append(cw); dst.append(sid)
-                    src.append(sid); act.append(ccw); dst.append(prev_id)
-                else:
-                    first_id = sid
-                prev_id = sid
-        if first_id != prev_id:
-            src.append(prev_id); act.append(cw); dst.append(first_id)
-            src.append(first_id); act.append(ccw); dst.append(prev_id)
+                ids.append(space.add((*intervals, *bits), tuple(params)))
+            for x, y in zip(ids, ids[1:]):
+                link(x, y)
+            arcs_of[a] = ids
+        for a, ids in arcs_of.items():
+            nxt = (a + 1) % count
+            following = arcs_of.get(nxt)
+            link(ids[-1], following[0] if following is not None else trivial_id(nxt))
+            prev = (a - 1) % count
+            if prev not in arcs_of:
+                link(trivial_id(prev), ids[0])
 
     def count_with_first_other_in(self, b: int) -> int:
         """Number of states whose robot 1 lies in interval b (robot 0 walks)."""
