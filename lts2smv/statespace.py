@@ -24,6 +24,18 @@ from .quadratic import Quad, rational_between
 Key = tuple[int, ...]
 
 
+def _unique_rows(rows: np.ndarray, n: int) -> np.ndarray:
+    """Sorted distinct (src, act, dst) rows, via one integer code per row."""
+    if not len(rows):
+        return rows.reshape(0, 3)
+    acts = int(rows[:, 1].max()) + 1
+    code = (rows[:, 0] * acts + rows[:, 1]) * n + rows[:, 2]
+    code = np.unique(code)
+    dst = code % n
+    rest = code // n
+    return np.stack([rest // acts, rest % acts, dst], axis=1)
+
+
 def pair_slots(k: int) -> list[tuple[int, int]]:
     return [(i, j) for i in range(k) for j in range(i + 1, k)]
 
@@ -50,9 +62,17 @@ class Space:
             self.witness.append(witness)
         return sid
 
+    extra: list = field(default_factory=list)
+
+    def walked_rows(self) -> np.ndarray:
+        if not len(self.src):
+            return np.zeros((0, 3), np.int64)
+        return np.stack([np.frombuffer(a, dtype=np.int64) for a in (self.src, self.act, self.dst)], axis=1)
+
     def transitions(self) -> np.ndarray:
-        rows = np.stack([np.frombuffer(a, dtype=np.int64) for a in (self.src, self.act, self.dst)], axis=1) if len(self.src) else np.zeros((0, 3), np.int64)
-        return np.unique(rows, axis=0)
+        """All transitions, sorted, without repeats."""
+        rows = np.concatenate([self.walked_rows(), *self.extra]) if self.extra else self.walked_rows()
+        return _unique_rows(rows, len(self.keys))
 
 
 class Geometry:
@@ -182,6 +202,7 @@ class Walker:
         self.space = Space(events, k)
         self._thresholds: dict = {}
         self._walked: set = set()
+        self._swapped: dict = {}
 
     # -- pair bits -------------------------------------------------------------------------
     def pair_bits(self, a: int, b: int, t: Fraction, s: Fraction) -> int:
@@ -444,10 +465,44 @@ class Walker:
             for s1, b2, s2, b3, s3 in self.samples_3d(b):
                 yield ((b, s1), (b2, s2), (b3, s3))
 
-    def run(self, movers: Sequence[int] | None = None, progress: Callable[[int], None] | None = None) -> Space:
-        """Walk every robot in ``movers`` (all by default) from every cell of the others."""
+    def swap_bits(self, a: int, b: int, bits: int) -> int:
+        """Bits of the pair seen from the other robot: comparisons of (a, b) as those of (b, a)."""
+        key = (a, b, bits)
+        hit = self._swapped.get(key)
+        if hit is None:
+            back = {(c.first, c.second): n for n, c in enumerate(self.geo.comps(b, a))}
+            hit = 0
+            for n, c in enumerate(self.geo.comps(a, b)):
+                if not (bits >> n) & 1:
+                    hit |= 1 << back[(c.second, c.first)]
+            self._swapped[key] = hit
+        return hit
+
+    def permute_key(self, key: Key, perm: Sequence[int]) -> Key:
+        """The state with robot i's role given to robot perm[i]."""
         k = self.k
-        for m in (range(k) if movers is None else movers):
+        old = key[:k]
+        inv = [0] * k
+        for i, p in enumerate(perm):
+            inv[p] = i
+        intervals = [old[inv[p]] for p in range(k)]
+        bits = []
+        for p, q in self.slots:
+            i, j = inv[p], inv[q]
+            if i < j:
+                bits.append(key[k + self.slot_index[(i, j)]])
+            else:
+                bits.append(self.swap_bits(old[j], old[i], key[k + self.slot_index[(j, i)]]))
+        return (*intervals, *bits)
+
+    def run(self, movers: Sequence[int] | None = None, progress: Callable[[int], None] | None = None) -> Space:
+        """Walk the robots in ``movers`` from every cell of the others.
+
+        By default robot 0 walks and the other robots' moves are its moves with the robots'
+        roles exchanged (all robots are alike), which the tests check against direct walks.
+        """
+        k = self.k
+        for m in ([0] if movers is None else movers):
             others = [o for o in range(k) if o != m]
             if k == 1:
                 self.walk(m, {})
@@ -457,4 +512,13 @@ class Walker:
                     self.walk(m, dict(zip(others, sample)))
                 if progress:
                     progress(1)
+        if movers is None and k > 1:
+            rows = _unique_rows(self.space.walked_rows(), len(self.space.keys))
+            index = self.space.index
+            for m in range(1, k):
+                perm = list(range(k))
+                perm[0], perm[m] = m, 0
+                mapped = np.fromiter((index[self.permute_key(key, perm)] for key in self.space.keys), dtype=np.int64, count=len(self.space.keys))
+                moved = np.stack([mapped[rows[:, 0]], rows[:, 1] + 2 * m, mapped[rows[:, 2]]], axis=1)
+                self.space.extra.append(moved)
         return self.space
