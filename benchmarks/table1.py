@@ -2,7 +2,7 @@
 
     python benchmarks/table1.py                 # k = 1..4, writes benchmarks/results/table1.md
     python benchmarks/table1.py --max-k 3 --budget 120
-    python benchmarks/table1.py --anonymous     # also states up to permutation of robots (k <= 3)
+    python benchmarks/table1.py --anonymous     # also states up to permutation of robots
 
 Every cell (polygon, k) runs ``lts2smv.count.count_states`` in a fresh process (two at a
 time, one per core), so its wall time and peak resident memory (``ru_maxrss`` of that
@@ -30,7 +30,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from itertools import permutations
-from math import comb
+from math import comb, factorial
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -113,7 +113,17 @@ def canonical_key(key: tuple[int, ...], k: int, comparisons: dict, perms: list[t
     return best
 
 
-def anonymous_count(ev, k: int) -> int:
+def anonymous_from_count(states: int, k: int) -> int:
+    """States up to relabelling: the robots stand at distinct points, so no relabelling other than
+    the identity fixes a state, every orbit has k! states and Burnside's count is states / k!."""
+    q, r = divmod(states, factorial(k))
+    if r:
+        raise AssertionError(f"{states} labelled states are not a multiple of {k}! = {factorial(k)}")
+    return q
+
+
+def anonymous_orbits(ev, k: int) -> int:
+    """The same number by brute force (k <= 3): distinct least relabelled keys of all states."""
     from lts2smv.statespace import Walker
 
     if k == 1:
@@ -170,10 +180,7 @@ def cell_worker(name: str, ev, k: int, budget: float, anonymous: bool) -> dict:
         out["states"] = count_states(ev, k)
         out["seconds"] = time.perf_counter() - start
         if anonymous:
-            if k <= 3:
-                out["anonymous"] = anonymous_count(ev, k)
-            else:
-                out["anonymous_status"] = "not computed (needs the states; k <= 3 only)"
+            out["anonymous"] = anonymous_from_count(out["states"], k)
     except OverBudget:
         out["status"] = f"over budget (> {budget:g} s)"
     except InputError as err:
@@ -250,8 +257,7 @@ def markdown(run: Run, max_k: int, anonymous: bool, command: str, wall: float, b
         "|---|---:|---:|---:|---:|---:|---:|---|---|---|---:|---:|---:|---:|" + ("---:|" if anonymous else ""),
     ]
     for name, p in run.polys.items():
-        I, R = PAPER[name][0], p["reflex"]
-        I = p["events"]
+        I, R = p["events"], p["reflex"]
         for k in range(1, max_k + 1):
             c = run.cells[(name, k)]
             paper = PAPER[name][k - 1]
@@ -266,7 +272,7 @@ def markdown(run: Run, max_k: int, anonymous: bool, command: str, wall: float, b
                 f"{c['seconds']:.2f} s", rate, fmt_mib(c["rss"]), bps,
             ]
             if anonymous:
-                row.append(fmt_int(c.get("anonymous")) if c.get("anonymous") is not None else c.get("anonymous_status", "—"))
+                row.append(fmt_int(c.get("anonymous")))
             lines.append("| " + " | ".join(row) + " |")
     notes = sorted({c["reason"] for c in run.cells.values() if c.get("reason")})
     if notes:
@@ -274,11 +280,11 @@ def markdown(run: Run, max_k: int, anonymous: bool, command: str, wall: float, b
     if anonymous:
         lines += [
             "",
-            "Anonymous counts are distinct states up to relabelling the robots: every state of "
-            "`Walker(ev, k).run(movers=[0]).keys` is mapped to its least relabelled key (intervals "
-            "permuted, each pair's comparison bits re-read through the swapped comparison, which "
-            "is the complement for generic positions) and the distinct results are counted. This "
-            "needs the states themselves, so it runs for k <= 3 only.",
+            "Anonymous counts are states up to relabelling the robots. Robots stand at distinct "
+            "points, so only the identity relabelling fixes a state; every orbit has k! states and "
+            "Burnside gives count(k) / k!. `anonymous_orbits` (enumerating the states of "
+            "`Walker(ev, k)` and taking each one's least relabelled key) confirms this for k <= 3 in "
+            "`tests/test_table1.py`.",
         ]
     else:
         lines += ["", "Anonymous counts were not requested for this run (`--anonymous`)."]
@@ -313,7 +319,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--max-k", type=int, default=4, help="largest number of robots (default 4)")
     ap.add_argument("--budget", type=float, default=600.0, help="per-cell time budget in seconds, 0 for none (default 600)")
-    ap.add_argument("--anonymous", action="store_true", help="also count states up to permutation of robots (k <= 3)")
+    ap.add_argument("--anonymous", action="store_true", help="also count states up to permutation of robots")
     ap.add_argument("--only", default="abcd", help="polygons to run, e.g. 'ab' (default abcd)")
     ap.add_argument("--out", type=Path, default=RESULTS, help=f"markdown output (default {RESULTS.relative_to(ROOT)})")
     ap.add_argument("--workers", type=int, default=2, help="parallel processes (default 2, one per core)")
