@@ -27,7 +27,8 @@ import resource
 import signal
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
+from queue import Empty
 from dataclasses import dataclass, field
 from itertools import permutations
 from math import comb, factorial
@@ -166,9 +167,13 @@ def events_worker(name: str, path: str) -> dict:
     }
 
 
-def cell_worker(name: str, ev, k: int, budget: float, anonymous: bool) -> dict:
+def cell_worker(name: str, ev, k: int, budget: float, anonymous: bool, queue=None) -> dict:
     from lts2smv.count import count_states
     from lts2smv.errors import InputError
+
+    def tick(n: int) -> None:
+        if queue is not None:
+            queue.put((name, k, n))
 
     base_rss = _rss_bytes()
     out = {"name": name, "k": k, "states": None, "status": "ok", "seconds": 0.0, "rss": 0, "base_rss": base_rss, "anonymous": None}
@@ -177,7 +182,7 @@ def cell_worker(name: str, ev, k: int, budget: float, anonymous: bool) -> dict:
         signal.setitimer(signal.ITIMER_REAL, budget)
     start = time.perf_counter()
     try:
-        out["states"] = count_states(ev, k)
+        out["states"] = count_states(ev, k, progress=tick)
         out["seconds"] = time.perf_counter() - start
         if anonymous:
             out["anonymous"] = anonymous_from_count(out["states"], k)
@@ -346,13 +351,31 @@ def main(argv: list[str] | None = None) -> int:
         # largest first, so the two processes finish together
         cells.sort(key=lambda c: -(run.polys[c[0]]["events"] ** c[1]))
         task = progress.add_task("cells", total=len(cells))
+        bars: dict[tuple[str, int], int] = {}
+        queue = ctx.Manager().Queue()
+
+        def drain() -> None:
+            while True:
+                try:
+                    n, k, step = queue.get_nowait()
+                except Empty:
+                    return
+                if (n, k) not in bars:
+                    bars[(n, k)] = progress.add_task(f"  ({n}) k={k}", total=run.polys[n]["events"])
+                progress.advance(bars[(n, k)], step)
+
         # one process per cell, so ru_maxrss is that cell's peak
         with ProcessPoolExecutor(max_workers=args.workers, mp_context=ctx, max_tasks_per_child=1) as pool:
-            futs = {pool.submit(cell_worker, n, run.polys[n]["ev"], k, args.budget, args.anonymous): (n, k) for n, k in cells}
-            for f in as_completed(futs):
-                r = f.result()
-                run.cells[(r["name"], r["k"])] = r
-                progress.update(task, advance=1, description=f"cells (last: ({r['name']}) k={r['k']} {cell_text(r)} in {r['seconds']:.1f} s)")
+            pending = {pool.submit(cell_worker, n, run.polys[n]["ev"], k, args.budget, args.anonymous, queue) for n, k in cells}
+            while pending:
+                done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+                drain()
+                for f in done:
+                    r = f.result()
+                    run.cells[(r["name"], r["k"])] = r
+                    if (r["name"], r["k"]) in bars:
+                        progress.remove_task(bars.pop((r["name"], r["k"])))
+                    progress.update(task, advance=1, description=f"cells (last: ({r['name']}) k={r['k']} {cell_text(r)} in {r['seconds']:.1f} s)")
     wall = time.perf_counter() - start
     console.print(console_table(run, args.max_k, args.anonymous))
     text = markdown(run, args.max_k, args.anonymous, command, wall, args.budget)

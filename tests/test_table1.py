@@ -56,3 +56,48 @@ def test_two_robots_at_least_the_product(events, name):
     _, ev = events[name]
     one = count_states(ev, 1)
     assert count_states(ev, 2) >= one * one
+
+
+def _table1_module():
+    """benchmarks/table1.py, loaded once by path (benchmarks is not a package)."""
+    import importlib.util
+    import sys
+
+    name = "lts2smv_benchmarks_table1"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, POLYGONS.parent / "table1.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+@pytest.mark.parametrize(
+    "polygon",
+    [
+        [[0, 0], [0, 4], [4, 4], [4, 0]],
+        [[0, 0], [0, 4], [2, 4], [2, 2], [4, 2], [4, 0]],
+        [[0, 0], [0, 3], [1, 3], [1, 1], [2, 1], [2, 3], [3, 3], [3, 0]],
+    ],
+    ids=["square", "L", "comb"],
+)
+@pytest.mark.parametrize("k", [2, 3])
+def test_anonymous_count_is_count_over_k_factorial(polygon, k):
+    """Orbits of the robot relabellings, enumerated from the states, are count(k) / k!."""
+    table1 = _table1_module()
+    ev = compute_events(parse_system({"polygon": polygon}, "<test>", require_robots=False))
+    assert table1.anonymous_orbits(ev, k) == table1.anonymous_from_count(count_states(ev, k), k)
+
+
+def test_anonymous_convex_is_multisets():
+    """A convex n-gon: C(n+k-1, k) states up to relabelling (multisets of intervals)."""
+    table1 = _table1_module()
+    ev = compute_events(parse_system({"polygon": [[0, 0], [0, 2], [1, 3], [3, 2], [3, 0]]}, "<test>", require_robots=False))
+    assert [table1.anonymous_orbits(ev, k) for k in (2, 3)] == [15, 35]
+
+
+def test_lemma2_bound():
+    table1 = _table1_module()
+    assert table1.lemma2_bound(23, 4, 1) == 23
+    assert table1.lemma2_bound(23, 4, 2) == 23 * 23 + 16
+    assert table1.lemma2_bound(23, 4, 3) == (23 * 23 + 16) ** 2 + 16
