@@ -257,9 +257,9 @@ def markdown(run: Run, max_k: int, anonymous: bool, command: str, wall: float, b
         "cell's process (Python, numpy and lts2smv alone take the baseline); bytes/state uses "
         "peak minus baseline.",
         "",
-        "| polygon | k | measured | paper | \\|I\\|^k | C(\\|I\\|+k-1,k) | T(k) | paper ≥ \\|I\\|^k? | paper ≥ C? | measured ≥ \\|I\\|^k? | time | states/s | peak RSS | bytes/state |"
+        "| polygon | k | measured | paper | \\|I\\|^k | C(\\|I\\|+k-1,k) | T(k) | paper ≥ \\|I\\|^k? | paper ≥ C? | measured ≥ \\|I\\|^k? | measured ≤ T(k)? | time | states/s | peak RSS | bytes/state |"
         + (" anonymous |" if anonymous else ""),
-        "|---|---:|---:|---:|---:|---:|---:|---|---|---|---:|---:|---:|---:|" + ("---:|" if anonymous else ""),
+        "|---|---:|---:|---:|---:|---:|---:|---|---|---|---|---:|---:|---:|---:|" + ("---:|" if anonymous else ""),
     ]
     for name, p in run.polys.items():
         I, R = p["events"], p["reflex"]
@@ -271,9 +271,10 @@ def markdown(run: Run, max_k: int, anonymous: bool, command: str, wall: float, b
             rate = f"{c['states'] / c['seconds']:,.0f}" if ok and c["seconds"] > 0 else "—"
             bps = f"{max(0, c['rss'] - c['base_rss']) / c['states']:,.0f}" if ok and c["states"] else "—"
             meas_ok = ("yes" if c["states"] >= lo else "**no**") if ok else "—"
+            meas_up = ("yes" if c["states"] <= up else "**no**") if ok else "—"
             row = [
                 f"({name})", str(k), cell_text(c), f"{paper:,}", fmt_big(lo), fmt_big(ms), fmt_big(up),
-                "yes" if paper >= lo else "**no**", "yes" if paper >= ms else "**no**", meas_ok,
+                "yes" if paper >= lo else "**no**", "yes" if paper >= ms else "**no**", meas_ok, meas_up,
                 f"{c['seconds']:.2f} s", rate, fmt_mib(c["rss"]), bps,
             ]
             if anonymous:
