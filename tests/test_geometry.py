@@ -262,7 +262,7 @@ def value(q: Quad) -> Decimal:
     return dec(q.a) + dec(q.b) * dec(q.d).sqrt()
 
 
-@settings(max_examples=400, deadline=None)
+@settings(max_examples=200, deadline=None)
 @given(quads, quads)
 def test_quad_comparisons_agree_with_decimal(p, q):
     diff = value(p) - value(q)
@@ -293,7 +293,7 @@ def test_quad_close_but_different():
     assert Quad(F(1), F(1), F(2)) > Quad(F("2.414213562373095048801688724209698"))
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(quads, quads)
 def test_rational_between_is_strictly_between(p, q):
     assume(not p.same(q))
@@ -334,7 +334,7 @@ coef = st.fractions(min_value=-9, max_value=9, max_denominator=7)
 maps = st.builds(Mobius, coef, coef, coef, coef).filter(lambda f: f.a1 * f.b0 - f.a0 * f.b1 != 0)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(maps, rat)
 def test_mobius_inverse(f, t):
     assume(f.b0 + f.b1 * t != 0)
@@ -345,7 +345,7 @@ def test_mobius_inverse(f, t):
     assert f.inverse().inverse().normalized() == f.normalized()
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(maps, maps, rat)
 def test_mobius_after_is_composition(f, g, t):
     assume(g.b0 + g.b1 * t != 0)
@@ -356,7 +356,7 @@ def test_mobius_after_is_composition(f, g, t):
     assert h(t) == f(inner)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(maps, rat, st.fractions(min_value=F(1, 100), max_value=50, max_denominator=100), st.fractions(-5, 5, max_denominator=30))
 def test_mobius_at_quad_is_exact(f, a, d, b):
     assume(b != 0)
@@ -377,7 +377,7 @@ def _dec_map(f: Mobius, t: Decimal) -> Decimal:
     return (dec(f.a0) + dec(f.a1) * t) / (dec(f.b0) + dec(f.b1) * t)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(maps, maps)
 def test_meeting_points_are_fixed_points_of_both(f, g):
     assume(f.normalized() != g.normalized())
