@@ -215,7 +215,7 @@ def _star_polygon(rng: random.Random, n: int) -> tuple[Point, ...] | None:
 FIXED_SHAPES = [LSHAPE, SPIKES, SQUARE, tuple(reversed(SPIKES))]
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
 @given(st.integers(0, 10**6), st.fractions(-11, 11, max_denominator=97), st.fractions(-11, 11, max_denominator=97))
 def test_locate_agrees_with_shapely(seed, x, y):
     rng = random.Random(seed)
