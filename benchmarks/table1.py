@@ -225,12 +225,14 @@ def cell_text(cell: dict) -> str:
     return fmt_int(cell["states"]) if cell["status"] == "ok" else cell["status"]
 
 
-def markdown(run: Run, max_k: int, anonymous: bool, command: str, wall: float, budget: float) -> str:
+def markdown(run: Run, max_k: int, anonymous: bool, command: str, wall: float, budget: float, load: tuple[float, float]) -> str:
     lines = [
         "# Table 1: measured state counts beside the paper's",
         "",
         f"Produced by `{command}` (wall time {wall:.1f} s for the whole run, "
-        f"{os.cpu_count()} CPUs, per-cell budget {'none' if budget <= 0 else f'{budget:g} s'}).",
+        f"{os.cpu_count()} CPUs, per-cell budget {'none' if budget <= 0 else f'{budget:g} s'}; "
+        f"1-minute load average {load[0]:.1f} at the start and {load[1]:.1f} at the end -- other jobs "
+        "on the machine slow every cell down).",
         "",
         "## Polygons",
         "",
@@ -338,6 +340,7 @@ def main(argv: list[str] | None = None) -> int:
     run = Run()
     ctx = multiprocessing.get_context("spawn")
     start = time.perf_counter()
+    load_start = os.getloadavg()[0]
     cols = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     with Progress(*cols, console=console) as progress:
         with ProcessPoolExecutor(max_workers=args.workers, mp_context=ctx) as pool:
@@ -379,7 +382,7 @@ def main(argv: list[str] | None = None) -> int:
                     progress.update(task, advance=1, description=f"cells (last: ({r['name']}) k={r['k']} {cell_text(r)} in {r['seconds']:.1f} s)")
     wall = time.perf_counter() - start
     console.print(console_table(run, args.max_k, args.anonymous))
-    text = markdown(run, args.max_k, args.anonymous, command, wall, args.budget)
+    text = markdown(run, args.max_k, args.anonymous, command, wall, args.budget, (load_start, os.getloadavg()[0]))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
     console.print(f"wrote {args.out} (wall {wall:.1f} s)")
