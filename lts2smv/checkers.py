@@ -1,6 +1,7 @@
 """Run NuSMV, Storm (stormpy) and PRISM on an LTS; verdicts and counterexamples as LTS states."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import re
@@ -11,14 +12,14 @@ import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
 from .errors import CheckerError
-from .export import export, names_for, nusmv_specs
+from .export import DEFAULT_ENCODING, export, factoring, names_for, nusmv_specs
 from .lts import LTS, _atomic_write
-from .properties import Property, display, to_storm
+from .properties import Property, _ltl_as_ctl, display, to_storm
 
 BACKENDS = ("nusmv", "storm", "prism")
 TRACE_SCHEMA = "lts2smv-trace/1"
@@ -91,18 +92,49 @@ def _parse_word(text: str, what: str) -> int:
     return int(m.group(2))
 
 
-def parse_nusmv_traces(xml_text: str, action_of: dict[str, str]) -> list[Trace]:
-    """Traces of ``show_traces -p 4`` (one XML document per trace) as LTS states and actions."""
+def _flat_decoder(values: dict[str, str]) -> int | None:
+    return _parse_word(values["state"], "state") if "state" in values else None
+
+
+def factored_decoder(lts: LTS) -> Callable[[dict[str, str]], int | None]:
+    """Map a trace step's variable values (factored encoding) back to the LTS state."""
+    fact = factoring(lts, names_for(lts, "nusmv"))
+    state_of = fact.state_of()
+    variables = fact.variables
+
+    def decode(values: dict[str, str]) -> int | None:
+        if not any(v in values for v in variables):
+            return None
+        try:
+            key = tuple(int(values.get(v, "0").strip()) for v in variables)
+        except ValueError as err:
+            raise CheckerError(f"NuSMV trace: unexpected value in {values!r}") from err
+        if key not in state_of:
+            raise CheckerError(f"NuSMV trace: {dict(zip(variables, key))} is not an LTS state")
+        return state_of[key]
+
+    return decode
+
+
+def parse_nusmv_traces(xml_text: str, action_of: dict[str, str],
+                       decode: Callable[[dict[str, str]], int | None] = _flat_decoder) -> list[Trace]:
+    """Traces of ``show_traces -p 4`` (one XML document per trace) as LTS states and actions.
+
+    Values missing from a step keep their previous value (``-a`` prints them all anyway).
+    """
     traces = []
     for doc in xml_text.split("<?xml")[1:]:
         root = ET.fromstring("<?xml" + doc)
         steps: list[Step] = []
         pending: str | None = None
+        known: dict[str, str] = {}
         for node in root.findall("node"):
             state = node.find("state")
             values = {v.get("variable"): (v.text or "") for v in state.findall("value")} if state is not None else {}
-            if "state" in values:
-                steps.append(Step(_parse_word(values["state"], "state"), pending))
+            known.update(values)
+            s = decode(known) if state is not None else None
+            if s is not None:
+                steps.append(Step(s, pending))
             inputs = node.find("input")
             pending = None
             if inputs is not None:
@@ -118,7 +150,8 @@ def parse_nusmv_traces(xml_text: str, action_of: dict[str, str]) -> list[Trace]:
 
 
 def run_nusmv(lts: LTS, properties: Sequence[Property], *, fair: bool = False, translate: bool = True,
-              timeout: float | None = None, binary: str | None = None, keep: Path | None = None) -> list[Result]:
+              timeout: float | None = None, binary: str | None = None, keep: Path | None = None,
+              encoding: str = DEFAULT_ENCODING) -> list[Result]:
     """Check all properties with one NuSMV run; failing ones come with a counterexample trace."""
     binary = binary or find_nusmv()
     if not binary:
@@ -131,7 +164,7 @@ def run_nusmv(lts: LTS, properties: Sequence[Property], *, fair: bool = False, t
     with tempfile.TemporaryDirectory(prefix="lts2smv-nusmv-") as tmp:
         work = Path(keep) if keep else Path(tmp)
         work.mkdir(parents=True, exist_ok=True)
-        export(lts, "nusmv", work / "model.smv", properties, fair=fair, translate=translate)
+        export(lts, "nusmv", work / "model.smv", properties, fair=fair, translate=translate, encoding=encoding)
         (work / "cmds").write_text(nusmv_commands(specs))
         start = time.perf_counter()
         try:
@@ -149,7 +182,8 @@ def run_nusmv(lts: LTS, properties: Sequence[Property], *, fair: bool = False, t
             tail = " | ".join(line.strip() for line in (proc.stderr + proc.stdout).strip().splitlines()[-3:])
             raise CheckerError(f"NuSMV failed (exit {proc.returncode}) on {work / 'model.smv'}: {tail}")
         traces_file = work / "traces.xml"
-        traces = parse_nusmv_traces(traces_file.read_text(), action_of) if traces_file.exists() else []
+        decode = factored_decoder(lts) if encoding == "factored" else _flat_decoder
+        traces = parse_nusmv_traces(traces_file.read_text(), action_of, decode) if traces_file.exists() else []
     results, k = [], 0
     for prop, holds in zip(properties, verdicts):
         trace = None
@@ -192,11 +226,22 @@ def storm_model(lts: LTS):
     return SparseMdp[float](SparseModelComponents[float](transition_matrix=builder.build(), state_labeling=labeling))
 
 
-def run_storm(lts: LTS, properties: Sequence[Property], *, via: str = "memory", prism_file: Path | None = None) -> list[Result]:
+def storm_formula(prop: Property, ids, translate: bool = True) -> str:
+    """Storm syntax; with ``translate``, LTL that has an equivalent CTL form is checked as CTL
+    (``G F p`` as ``AG AF p``: graph algorithms instead of Storm's LTL-to-automaton product)."""
+    if translate and prop.kind == "ltl":
+        alt = _ltl_as_ctl(prop.formula)
+        if alt is not None:
+            prop = dataclasses.replace(prop, kind=alt[0], formula=alt[1])
+    return to_storm(prop, ids)
+
+
+def run_storm(lts: LTS, properties: Sequence[Property], *, via: str = "memory", prism_file: Path | None = None,
+              translate: bool = True) -> list[Result]:
     """Check with Storm on a model built in memory (``via='memory'``) or from the PRISM-language export."""
     stormpy = _stormpy()
     names = names_for(lts, "prism")
-    formulas = [to_storm(p, names.ids) for p in properties]
+    formulas = [storm_formula(p, names.ids, translate) for p in properties]
     start = time.perf_counter()
     try:
         if via == "memory":

@@ -16,6 +16,7 @@ from .render import generate
 
 FORMATS = ("nusmv", "prism", "prism-lang", "aut", "dot")
 ENCODINGS = ("flat", "factored")
+DEFAULT_ENCODING = "flat"
 DOT_MAX_STATES = 1000
 _TERMS_PER_LINE = 6
 
@@ -154,6 +155,200 @@ def nusmv_context(lts: LTS, properties: Sequence[Property] = (), fair: bool = Fa
         "states": _nusmv_rows(lts, names, width),
         "defines": [{"name": names.props[p], "lines": _nusmv_set(lts.labels[:, p], width, n)} for p in range(len(lts.propositions))],
         "observables": [{"name": names.edges[r], "branches": _nusmv_observable(lts.robot_edges[:, r], width, n)} for r in range(len(lts.names))],
+        "fair": robot_moves,
+        "specs": nusmv_specs(properties, names, translate),
+    }
+
+
+# ---------------------------------------------------------------- NuSMV, factored encoding
+#
+# A state is (interval of each robot, residual): ``interval_<r> : 0..M_r-1`` and ``residual :
+# 0..R-1``, the rank of the state among the states with the same intervals (by state number).
+# A transition kind is (change of each interval mod M_r, residual after the move); TRANS says,
+# per action, which states take which kind: a robot's move changes its own interval by 0 or ±1
+# and leaves the others alone, so an action has a handful of kinds and each guard is a set of
+# states written as a decision tree over the variables (ranges of values with equal subtrees
+# merged), which NuSMV's BDDs share.
+
+@dataclass(frozen=True, slots=True)
+class Factoring:
+    """The coordinates of every LTS state in the factored encoding."""
+
+    coords: np.ndarray          # (N, k+1): intervals of the k robots, then the residual
+    domains: tuple[int, ...]    # number of values of each coordinate (M_1..M_k, R)
+    variables: tuple[str, ...]  # NuSMV variable names, same order
+
+    def state_of(self) -> dict[tuple[int, ...], int]:
+        return {tuple(row): s for s, row in enumerate(self.coords.tolist())}
+
+
+def _fresh(base: str, taken: set[str]) -> str:
+    name = base
+    while name.lower() in taken:
+        name += "_"
+    return name
+
+
+def factoring(lts: LTS, names: Names) -> Factoring:
+    """Intervals as they are; residual = rank among the states with the same intervals."""
+    n, iv = lts.num_states, np.asarray(lts.robot_intervals, dtype=np.int64)
+    if (iv < 0).any():
+        raise ExportError("LTS: negative robot interval; the factored NuSMV encoding needs intervals >= 0 (use --encoding flat)")
+    k = iv.shape[1]
+    order = np.lexsort((np.arange(n), *[iv[:, r] for r in reversed(range(k))]))
+    residual = np.zeros(n, dtype=np.int64)
+    if n:
+        sorted_iv = iv[order]
+        new_group = np.ones(n, dtype=bool)
+        new_group[1:] = np.any(sorted_iv[1:] != sorted_iv[:-1], axis=1)
+        group_start = np.maximum.accumulate(np.where(new_group, np.arange(n), 0))
+        residual[order] = np.arange(n) - group_start
+    coords = np.concatenate([iv, residual[:, None]], axis=1)
+    domains = tuple(int(coords[:, c].max()) + 1 if n else 1 for c in range(k + 1))
+    taken = {x.lower() for x in (*names.ids.forward.values(), "state", "move", "mover", "main")}
+    return Factoring(coords, domains, (*names.intervals, _fresh("residual", taken)))
+
+
+def _in_range(var: str, a: int, b: int, domain: int) -> str | None:
+    if a == 0 and b == domain - 1:
+        return None
+    if a == b:
+        return f"{var} = {a}"
+    if a == 0:
+        return f"{var} <= {b}"
+    if b == domain - 1:
+        return f"{var} >= {a}"
+    return f"({var} >= {a} & {var} <= {b})"
+
+
+class _SetWriter:
+    """Sets of coordinate tuples as nested NuSMV expressions (a decision tree with merged ranges)."""
+
+    def __init__(self, fact: Factoring):
+        self.fact = fact
+        self.memo: dict[tuple[int, bytes], str] = {}
+
+    def _tree(self, rows: np.ndarray, level: int) -> str:
+        if level == rows.shape[1]:
+            return "TRUE"
+        key = (level, rows.tobytes())
+        hit = self.memo.get(key)
+        if hit is not None:
+            return hit
+        col = rows[:, level]
+        bounds = np.flatnonzero(np.diff(col)) + 1
+        values = col[np.concatenate(([0], bounds))].tolist()
+        subs = [self._tree(part[:, :], level + 1) for part in np.split(rows, bounds)] if len(rows) else []
+        var, dom = self.fact.variables[level], self.fact.domains[level]
+        terms: list[str] = []
+        i = 0
+        while i < len(values):
+            j = i
+            while j + 1 < len(values) and values[j + 1] == values[j] + 1 and subs[j + 1] == subs[i]:
+                j += 1
+            cond = _in_range(var, values[i], values[j], dom)
+            sub = subs[i]
+            if cond is None:
+                terms.append(sub)
+            elif sub == "TRUE":
+                terms.append(cond)
+            else:
+                terms.append(f"{cond} & {sub}" if " | " not in sub else f"{cond} & ({sub})")
+            i = j + 1
+        out = "FALSE" if not terms else terms[0] if len(terms) == 1 else " | ".join(f"({t})" if " | " in t else t for t in terms)
+        self.memo[key] = out
+        return out
+
+    def expr(self, mask: np.ndarray, universe: np.ndarray | None = None) -> str:
+        """An expression true on the states of ``mask`` (within ``universe``, default all states)."""
+        coords = self.fact.coords
+        universe = np.ones(len(coords), dtype=bool) if universe is None else universe
+        inside, outside = mask & universe, universe & ~mask
+        if not inside.any():
+            return "FALSE"
+        if not outside.any():
+            return "TRUE"
+        pos = self._tree(_sorted_rows(coords[inside]), 0)
+        if outside.sum() < inside.sum():
+            neg = self._tree(_sorted_rows(coords[outside]), 0)
+            if len(neg) + 3 < len(pos):
+                return "TRUE" if neg == "FALSE" else f"!({neg})"
+        return pos
+
+
+def _sorted_rows(rows: np.ndarray) -> np.ndarray:
+    order = np.lexsort(tuple(rows[:, c] for c in reversed(range(rows.shape[1]))))
+    return np.ascontiguousarray(rows[order])
+
+
+def _split_lines(expr: str, width: int = 100) -> list[str]:
+    """Break a long expression after ``|`` / ``&`` so lines stay short (the text is unchanged)."""
+    lines, start, last = [], 0, 0
+    i = 0
+    while i < len(expr):
+        if expr.startswith((" | ", " & "), i):
+            if i + 2 - start > width and last > start:
+                lines.append(expr[start:last].rstrip())
+                start = last
+            last = i + 3
+            i += 3
+            continue
+        i += 1
+    lines.append(expr[start:])
+    return lines
+
+
+def nusmv_factored_context(lts: LTS, properties: Sequence[Property] = (), fair: bool = False, translate: bool = True) -> dict:
+    """Context of ``nusmv_factored.smv.j2``: per-robot interval variables plus a residual."""
+    _require_total(lts, "NuSMV")
+    n = lts.num_states
+    names = names_for(lts, "nusmv")
+    fact = factoring(lts, names)
+    writer = _SetWriter(fact)
+    coords, doms, var = fact.coords, fact.domains, fact.variables
+    k = len(lts.names)
+    src, act, dst = lts.transitions[:, 0], lts.transitions[:, 1], lts.transitions[:, 2]
+    delta = (coords[dst, :k] - coords[src, :k]) % np.asarray(doms[:k], dtype=np.int64)
+    kinds = np.concatenate([act[:, None], delta, coords[dst, k:]], axis=1)
+    trans = []
+    for a in range(len(lts.actions)):
+        rows = kinds[act == a]
+        branches = []
+        for kind in np.unique(rows, axis=0).tolist() if len(rows) else []:
+            members = np.all(kinds == np.asarray(kind), axis=1)
+            guard = np.zeros(n, dtype=bool)
+            guard[src[members]] = True
+            nxt = []
+            for c in range(k):
+                d = kind[1 + c]
+                nxt.append(f"next({var[c]}) = {var[c]}" if d == 0 else f"next({var[c]}) = ({var[c]} + {d}) mod {doms[c]}")
+            if doms[k] > 1:
+                nxt.append(f"next({var[k]}) = {kind[1 + k]}")
+            branches.append({"guard": _split_lines(writer.expr(guard)), "next": " & ".join(nxt)})
+        trans.append({"action": names.actions[a], "branches": branches})
+    robot_moves = []
+    if fair:
+        for r, robot in enumerate(lts.names):
+            acts = [names.actions[i] for i, a in enumerate(lts.actions) if a in (f"{robot}_cw", f"{robot}_ccw")]
+            robot_moves.append({"index": r + 1, "robot": _comment(robot), "moves": acts or ["FALSE"]})
+    initial = coords[lts.initial].tolist()
+    # the states are exactly the coordinate tuples that occur: INVAR unless that is the full product
+    product = int(np.prod(doms, dtype=object))
+    invar = None if product == n else _split_lines(writer._tree(_sorted_rows(coords), 0))
+    observables = []
+    for r in range(k):
+        values = lts.robot_edges[:, r]
+        branches = [(_split_lines(writer.expr(values == v)), int(v)) for v in np.unique(values).tolist()]
+        observables.append({"name": names.edges[r], "branches": branches})
+    return {
+        "header": _comment(f"lts2smv: {n} states, {len(lts.transitions)} transitions, robots {', '.join(lts.names)}, policy {lts.policy}"),
+        "actions": list(names.actions),
+        "variables": [{"name": v, "max": d - 1} for v, d in zip(var, doms) if d > 1 or v != var[k]],
+        "initial": [f"{v} = {x}" for v, x, d in zip(var, initial, doms) if d > 1 or v != var[k]],
+        "invar": invar,
+        "trans": trans,
+        "defines": [{"name": names.props[p], "lines": _split_lines(writer.expr(lts.labels[:, p]))} for p in range(len(lts.propositions))],
+        "observables": observables,
         "fair": robot_moves,
         "specs": nusmv_specs(properties, names, translate),
     }
@@ -301,14 +496,18 @@ def output_paths(fmt: str, out: Path) -> list[Path]:
 
 
 def export(lts: LTS, fmt: str, out: Path, properties: Sequence[Property] = (), *, fair: bool = False,
-           translate: bool = True, max_states: int = DOT_MAX_STATES) -> dict[Path, int]:
-    """Write ``lts`` in ``fmt`` to ``out``; return {path: bytes written}."""
+           translate: bool = True, max_states: int = DOT_MAX_STATES, encoding: str = DEFAULT_ENCODING) -> dict[Path, int]:
+    """Write ``lts`` in ``fmt`` to ``out``; return {path: bytes written}. ``encoding``: NuSMV only."""
     if fmt not in FORMATS:
         raise ExportError(f"unknown format {fmt!r}; use one of {', '.join(FORMATS)}")
+    if encoding not in ENCODINGS:
+        raise ExportError(f"unknown NuSMV encoding {encoding!r}; use one of {', '.join(ENCODINGS)}")
     paths = output_paths(fmt, out)
     for path in paths:
         if not path.parent.is_dir():
             raise ExportError(f"{path}: folder {path.parent} does not exist; create it first")
+    if fmt == "nusmv" and encoding == "factored":
+        return {paths[0]: generate("nusmv_factored.smv.j2", nusmv_factored_context(lts, properties, fair, translate), paths[0])}
     if fmt == "nusmv":
         return {paths[0]: generate("nusmv.smv.j2", nusmv_context(lts, properties, fair, translate), paths[0])}
     if fmt == "prism":

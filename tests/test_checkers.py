@@ -72,16 +72,24 @@ def test_nusmv_storm_and_mini_checker_agree(name, make):
     lts = make()
     props = battery(lts)
     expected = [mc.check(lts, p) for p in props]
-    nusmv = run_nusmv(lts, props)
-    nusmv_ltl = run_nusmv(lts, props, translate=False)
-    storm = run_storm(lts, props)
-    storm_file = run_storm(lts, props, via="prism")
-    for p, want, a, b, c, d in zip(props, expected, nusmv, nusmv_ltl, storm, storm_file):
-        assert (a.holds, b.holds, c.holds, d.holds) == (want,) * 4, f"{name}: {p.kind} {p.text}"
+    runs = {
+        "nusmv flat": run_nusmv(lts, props, encoding="flat"),
+        "nusmv flat LTL": run_nusmv(lts, props, translate=False, encoding="flat"),
+        "nusmv factored": run_nusmv(lts, props, encoding="factored"),
+        "nusmv factored LTL": run_nusmv(lts, props, translate=False, encoding="factored"),
+        "storm": run_storm(lts, props),
+        "storm LTL": run_storm(lts, props, translate=False),
+        "storm prism-lang": run_storm(lts, props, via="prism"),
+    }
+    for i, (p, want) in enumerate(zip(props, expected)):
+        got = {how: results[i].holds for how, results in runs.items()}
+        assert got == dict.fromkeys(runs, want), f"{name}: {p.kind} {p.text}: expected {want}, got {got}"
     assert False in expected and True in expected  # the battery has failing and holding properties
-    for r in nusmv + nusmv_ltl:
-        if not r.holds:
-            assert_real_counterexample(lts, r)
+    for how, results in runs.items():
+        if how.startswith("nusmv"):
+            for r in results:
+                if not r.holds:
+                    assert_real_counterexample(lts, r)
 
 
 def test_fair_runs_restrict_to_paths_where_every_robot_moves():
@@ -89,10 +97,11 @@ def test_fair_runs_restrict_to_paths_where_every_robot_moves():
     lts = SYSTEMS["two2"]()
     # only r1 moves into the deadlock state 5, which then idles forever: an unfair path
     props = [parse_property("F G deadlock", "ltl", lts.propositions), parse_property("G F !deadlock", "ltl", lts.propositions)]
-    plain = run_nusmv(lts, props)
-    fair = run_nusmv(lts, props, fair=True)
-    assert [r.holds for r in plain] == [False, False]
-    assert [r.holds for r in fair] == [False, True]
+    for encoding in ("flat", "factored"):
+        plain = run_nusmv(lts, props, encoding=encoding)
+        fair = run_nusmv(lts, props, fair=True, encoding=encoding)
+        assert [r.holds for r in plain] == [False, False], encoding
+        assert [r.holds for r in fair] == [False, True], encoding
 
 
 def test_nusmv_failure_is_a_checker_error(tmp_path):
