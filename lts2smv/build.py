@@ -6,13 +6,14 @@ from collections import deque
 from fractions import Fraction
 from pathlib import Path
 from typing import Callable, Sequence
+from collections.abc import Sequence as SequenceABC
 
 import numpy as np
 
 from .errors import InputError, NotGenericError
 from .events import Events, boundary_pos, compute_events
 from .exact import format_number
-from .labels import configuration_labels
+from .labels import StateLabeler, configuration_labels
 from .lts import LTS, read_lts
 from .policy import StateView, resolve_policy
 from .sequence import configuration_sequence
@@ -91,7 +92,31 @@ def free_space(ev: Events, k: int, progress: Callable[[int], None] | None = None
     return Walker(ev, k).run(progress=progress)
 
 
-def _view(names, order, intervals, ev: Events, labels_now) -> StateView:
+class Derived(SequenceABC):
+    """Per-state values computed when asked for (sequences, witness strings), not stored."""
+
+    def __init__(self, size: int, func: Callable[[int], object]):
+        self._size, self._func = size, func
+
+    def __len__(self) -> int:
+        return self._size
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self._func(j) for j in range(*i.indices(self._size))]
+        if not -self._size <= i < self._size:
+            raise IndexError(i)
+        return self._func(i % self._size)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SequenceABC) or isinstance(other, str):
+            return NotImplemented
+        return len(self) == len(other) and all(x == y for x, y in zip(self, other))
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def _view(names, intervals, params, ev: Events, labels_now) -> StateView:
     k = len(names)
     sees = {}
     for (i, j), v in labels_now.see.items():
@@ -103,14 +128,36 @@ def _view(names, order, intervals, ev: Events, labels_now) -> StateView:
     if labels_now.covering:
         active.add("covering")
     active.update(f"see_{names[i]}_{names[j]}" for (i, j), v in labels_now.see.items() if v)
+    order = sorted(range(k), key=lambda r: ev.intervals[intervals[r]].edge + params[r])
     return StateView(
         names=tuple(names),
-        order=tuple(order),
+        order=tuple(names[r] for r in order),
         edges={names[r]: ev.intervals[intervals[r]].edge + 1 for r in range(k)},
         intervals={names[r]: intervals[r] for r in range(k)},
         sees=sees,
         labels=frozenset(active),
     )
+
+
+BUILTIN_MOVES = {"free": ("cw", "ccw"), "cw": ("cw",), "ccw": ("ccw",)}
+
+
+def _bfs(start: int, rows: np.ndarray, offsets: np.ndarray, allowed: Callable[[int, np.ndarray], np.ndarray]) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Queue order of breadth-first search; ``allowed(state, its rows)`` filters rows."""
+    order = [start]
+    seen = {start}
+    kept: list[np.ndarray] = []
+    head = 0
+    while head < len(order):
+        s = order[head]
+        head += 1
+        mine = allowed(s, rows[offsets[s]:offsets[s + 1]])
+        kept.append(mine)
+        for d in mine[:, 2].tolist():
+            if d not in seen:
+                seen.add(d)
+                order.append(d)
+    return np.array(order, dtype=np.int64), kept
 
 
 def build_lts(
@@ -128,72 +175,93 @@ def build_lts(
         raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to 3 robots (use 'lts2smv count' for more)")
     decide = resolve_policy(policy)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
-    space = free_space(ev, k, progress)
-    walker_key = Walker(ev, k).key_of(intervals0, params0)
-    start = space.index.get(walker_key)
-    if start is None:
-        raise AssertionError("the initial configuration's state was not enumerated")
+    walker = Walker(ev, k)
+    space = walker.run(progress=progress)
+    start = space.index[walker.key_of(intervals0, params0)]
+    space.witness[start] = tuple(params0)
     rows = space.transitions()
-    order = np.argsort(rows[:, 0], kind="stable")
-    rows = rows[order]
     offsets = np.searchsorted(rows[:, 0], np.arange(len(space.keys) + 1))
     names = system.names
     acts = actions(names)
-    act_index = {a: i for i, a in enumerate(acts)}
+    labeler = StateLabeler(ev, k)
+    label_cache: dict[int, object] = {}
+
+    def labels_of(s: int):
+        hit = label_cache.get(s)
+        if hit is None:
+            key = space.keys[s]
+            hit = labeler.labels(key[:k], space.witness[s], key[k:])
+            label_cache[s] = hit
+        return hit
+
+    if policy in BUILTIN_MOVES:
+        ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
+        allowed = lambda s, mine: mine[ok[mine[:, 1]]]
+    else:
+        act_index = {a: i for i, a in enumerate(acts)}
+
+        def allowed(s: int, mine: np.ndarray) -> np.ndarray:
+            key = space.keys[s]
+            enabled = decide(_view(names, key[:k], space.witness[s], ev, labels_of(s)))
+            unknown = sorted(set(enabled) - set(acts))
+            if unknown:
+                raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")
+            chosen = np.zeros(len(acts), dtype=bool)
+            chosen[[act_index[a] for a in enabled]] = True
+            return mine[chosen[mine[:, 1]]]
+
+    order, kept = _bfs(start, rows, offsets, allowed)
+    n = len(order)
+    new_id = np.full(len(space.keys), -1, dtype=np.int64)
+    new_id[order] = np.arange(n)
+    dead = np.array([len(m) == 0 for m in kept], dtype=bool)
+    parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
+    idle = len(acts)
+    dead_ids = np.flatnonzero(dead)
+    if len(dead_ids):
+        parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
+        if warn:
+            warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
+    trans = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
     props = propositions(names)
-    new_id = {start: 0}
-    queue = deque([start])
-    seq_out, lab_out, edges_out, ivs_out, wit_out, trans = [], [], [], [], [], []
-    deadlocks = 0
-    while queue:
-        old = queue.popleft()
-        key = space.keys[old]
-        ivs = list(key[:k])
-        params = space.witness[old] if old != start else tuple(params0)
-        labels_now = configuration_labels(ev, ivs, params)
-        seq = configuration_sequence(ev, names, ivs, params)
-        order_names = [tok for tok in seq if tok in names]
-        enabled = decide(_view(names, order_names, ivs, ev, labels_now))
-        unknown = sorted(set(enabled) - set(acts))
-        if unknown:
-            raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")
-        src = new_id[old]
-        chosen = {act_index[a] for a in enabled}
-        lo, hi = offsets[old], offsets[old + 1]
-        any_move = False
-        for _, a, dst in rows[lo:hi]:
-            if int(a) not in chosen:
-                continue
-            any_move = True
-            if dst not in new_id:
-                new_id[int(dst)] = len(new_id)
-                queue.append(int(dst))
-            trans.append((src, int(a), new_id[int(dst)]))
-        flags = [labels_now.connectivity, labels_now.covering, *[labels_now.see[p] for p in sorted(labels_now.see)], not any_move]
-        if not any_move:
-            deadlocks += 1
-            trans.append((src, len(acts), src))
-        seq_out.append(seq)
-        lab_out.append(flags)
-        edges_out.append([ev.intervals[a].edge for a in ivs])
-        ivs_out.append(ivs)
-        wit_out.append(tuple(tuple(format_number(c) for c in ev.point_at(ev.intervals[a].edge, t)) for a, t in zip(ivs, params)))
-    if deadlocks and warn:
-        warn(f"{deadlocks} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
+    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    labels = np.zeros((n, len(props)), dtype=bool)
+    for i, old in enumerate(order.tolist()):
+        lab = labels_of(old)
+        labels[i, 0] = lab.connectivity
+        labels[i, 1] = lab.covering
+        for p, slot in enumerate(slots):
+            labels[i, 2 + p] = lab.see[slot]
+    labels[:, -1] = dead
+    key_rows = np.array([space.keys[old][:k] for old in order.tolist()], dtype=np.int32).reshape(n, k)
+    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
+    old_of = order.tolist()
+
+    def sequence(i: int) -> tuple[str, ...]:
+        old = old_of[i]
+        return configuration_sequence(ev, names, space.keys[old][:k], space.witness[old])
+
+    def witness(i: int) -> tuple[tuple[str, str], ...]:
+        old = old_of[i]
+        return tuple(
+            tuple(format_number(c) for c in ev.point_at(ev.intervals[a].edge, t))
+            for a, t in zip(space.keys[old][:k], space.witness[old])
+        )
+
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
-        robots=wit_out[0],
+        robots=witness(0),
         names=tuple(names),
         policy=policy,
-        actions=acts + (("idle",) if deadlocks else ()),
+        actions=acts + (("idle",) if len(dead_ids) else ()),
         propositions=props,
-        sequences=tuple(seq_out),
-        labels=np.array(lab_out, dtype=bool).reshape(len(seq_out), len(props)),
-        robot_edges=np.array(edges_out, dtype=np.int32),
-        robot_intervals=np.array(ivs_out, dtype=np.int32),
-        witnesses=tuple(wit_out),
+        sequences=Derived(n, sequence),
+        labels=labels,
+        robot_edges=edge_of[key_rows],
+        robot_intervals=key_rows,
+        witnesses=Derived(n, witness),
         initial=0,
-        transitions=np.array(trans, dtype=np.int64).reshape(-1, 3),
+        transitions=trans,
     )
 
 

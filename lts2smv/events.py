@@ -15,7 +15,7 @@ from typing import NamedTuple, Sequence
 
 from gmpy2 import mpq
 
-from .geometry import Point, cross, lerp, on_segment, orient, segment_parameter
+from .geometry import Point, cross, lerp, on_segment, orient, ray_shadow_end, segment_parameter
 from .mobius import IDENTITY, Mobius
 from .system import RobotSystem
 from .windows import reflex_vertices, windows
@@ -66,7 +66,7 @@ class Pocket(NamedTuple):
 
     pivot: int
     mover: int  # index into the interval's movers, or -1 when the end is the fixed point ``fixed``
-    fixed: Pos | None
+    fixed: Pos | None  # where the shadow ends (before any run of the ray along an edge)
 
 
 class Comparison(NamedTuple):
@@ -197,7 +197,8 @@ def compute_events(system: RobotSystem) -> Events:
             if orient(a, b, vertices[w.pivot]) == 0:
                 if end_pos not in event_set:
                     raise AssertionError(f"structural projection {end_pos} is not a fixed point")
-                mine.append(Pocket(w.pivot, -1, end_pos))
+                shadow = ray_shadow_end(r, vertices[w.pivot], vertices)
+                mine.append(Pocket(w.pivot, -1, boundary_pos(shadow, vertices)))
                 continue
             mine.append(Pocket(w.pivot, len(here), None))
             target = end_pos[0]

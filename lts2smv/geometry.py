@@ -150,3 +150,17 @@ def ray_exit(origin: Point, through: Point, vertices: Sequence[Point]) -> Point 
             return lerp(origin, through, previous)
         previous = u
     return lerp(origin, through, previous)
+
+
+def ray_shadow_end(origin: Point, through: Point, vertices: Sequence[Point]) -> Point | None:
+    """Where the shadow behind ``through`` stops: the first boundary point after which the ray
+    is no longer in the interior (it leaves P or runs along an edge). Equal to ``ray_exit``
+    unless the ray later runs along the boundary."""
+    d = through - origin
+    params = sorted({u for u in _line_hits(origin, d, vertices) if u > 1})
+    previous = Fraction(1)
+    for u in params:
+        if locate(lerp(origin, through, (previous + u) / 2), vertices) != Location.INTERIOR:
+            return None if previous == 1 else lerp(origin, through, previous)
+        previous = u
+    return None if previous == 1 else lerp(origin, through, previous)

@@ -146,3 +146,57 @@ def configuration_labels(ev: Events, intervals: Sequence[int], params: Sequence[
     where = [ev.intervals[a].edge + t for a, t in zip(intervals, params)]
     see = {(i, j): sees_robot(chords[i], where[j]) for i in range(k) for j in range(i + 1, k)}
     return Labels(see, see_graph_connected(k, see), covered(chords, Fraction(ev.n)))
+
+
+class StateLabeler:
+    """Labels of many states: pair facts are cached per pair cell (intervals and pair bits).
+
+    Whether two robots see each other and which of their pockets meet depends only on the
+    order of their points, i.e. on the pair cell; only triples of pairwise crossing chords
+    need the state's own witness geometry.
+    """
+
+    def __init__(self, ev: Events, k: int):
+        self.ev = ev
+        self.k = k
+        self.total = Fraction(ev.n)
+        self.slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+        self._pairs: dict = {}
+        self._has_pockets = [bool(p) for p in ev.pockets]
+
+    def _pair(self, a: int, b: int, bits: int, t: Fraction, s: Fraction) -> tuple[bool, frozenset]:
+        key = (a, b, bits)
+        hit = self._pairs.get(key)
+        if hit is None:
+            ci, cj = robot_chords(self.ev, a, t), robot_chords(self.ev, b, s)
+            see = sees_robot(ci, self.ev.intervals[b].edge + s)
+            meet = frozenset((x, y) for x, p in enumerate(ci) for y, q in enumerate(cj) if _overlap(p.arc, q.arc))
+            hit = (see, meet)
+            self._pairs[key] = hit
+        return hit
+
+    def labels(self, intervals: Sequence[int], params: Sequence[Fraction], bits: Sequence[int]) -> Labels:
+        k = self.k
+        see = {}
+        meets = {}
+        for n, (i, j) in enumerate(self.slots):
+            see[(i, j)], meets[(i, j)] = self._pair(intervals[i], intervals[j], bits[n], params[i], params[j])
+        return Labels(see, see_graph_connected(k, see), self._covering(intervals, params, meets))
+
+    def _covering(self, intervals, params, meets) -> bool:
+        if not all(self._has_pockets[a] for a in intervals):
+            return True
+        k = self.k
+        if k == 1:
+            return False
+        if k == 2:
+            return not meets[(0, 1)]
+        choices = [(x, y, z) for x, y in meets[(0, 1)] for (y2, z) in meets[(1, 2)] if y2 == y and (x, z) in meets[(0, 2)]]
+        if not choices:
+            return True
+        chords = [robot_chords(self.ev, a, t) for a, t in zip(intervals, params)]
+        for x, y, z in choices:
+            trio = (chords[0][x], chords[1][y], chords[2][z])
+            if _common([c.arc for c in trio], self.total) or _triple_meets(*trio):
+                return False
+        return True
