@@ -158,7 +158,7 @@ def event_count(poly: Poly) -> tuple[int, Events, RobotSystem] | None:
 
 def _json_number(x: Fraction) -> int | str:
     """An integer as a JSON integer, anything else as an exact fraction string."""
-    return x.numerator if x.denominator == 1 else format_number(x)
+    return int(x.numerator) if x.denominator == 1 else format_number(x)
 
 
 def robot_points(ev: Events, count: int = 2) -> list[list[str]]:
