@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import NamedTuple, Sequence
 
-from .geometry import Point, cross, dot, orient, segments_intersect
+from .geometry import Point, cross, dot, on_segment, orient, segments_intersect
 
 Spot = tuple[int, Fraction]
 ZERO = Fraction(0)
@@ -298,12 +298,16 @@ class Boundary:
             for t0, t1 in zip(ts, ts[1:]):
                 tm = (t0 + t1) / 2
                 m = Point(c.a.x + d.x * tm, c.a.y + d.y * tm)
+                if any(on_segment(m, vs[i], vs[(i + 1) % n]) for i in range(n)):
+                    continue  # this piece runs along the boundary: its pocket side is outside P
                 h = (t1 - t0) / 4
-                while True:
+                for _ in range(400):
                     x = Point(m.x + c.normal.x * h, m.y + c.normal.y * h)
                     if not self._blocked(m, x, chords, ci):
                         break
                     h /= 2
+                else:
+                    raise RuntimeError(f"no free point beside window {c} at {m}")
                 yield c, x
 
     def _blocked(self, m: Point, x: Point, chords: Sequence[Chord], skip: int) -> bool:
@@ -311,8 +315,12 @@ class Boundary:
         for i in range(n):
             if segments_intersect(m, x, vs[i], vs[(i + 1) % n]):
                 return True
+        c = chords[skip]
+        d = c.b - c.a
         for cj, o in enumerate(chords):
-            if cj != skip and segments_intersect(m, x, o.a, o.b):
+            if cj == skip or (cross(d, o.b - o.a) == 0 and cross(d, o.a - c.a) == 0):
+                continue  # the window itself, or another window on the same line
+            if segments_intersect(m, x, o.a, o.b):
                 return True
         return False
 

@@ -1,0 +1,180 @@
+"""validate: the independent geometry (hand-computed cases) and the checker catching broken LTSs."""
+from __future__ import annotations
+
+import json
+from fractions import Fraction as F
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from lts2smv.cli import app
+from lts2smv.geometry import Point, sees
+from lts2smv.lts import write_json
+from lts2smv.system import load_system, parse_system
+from lts2smv.validate import validate
+from lts2smv.validate_geometry import Boundary, NonGeneric
+
+from validate_helpers import convex_lts, replace
+
+QUAD = [("0", "0"), ("0", "4"), ("5", "3"), ("4", "0")]  # clockwise
+LSHAPE = "examples/lshape.json"
+
+
+def P(x, y) -> Point:
+    return Point(F(x), F(y))
+
+
+@pytest.fixture(scope="module")
+def lshape():
+    s = load_system(LSHAPE)
+    return s, Boundary.of(s.vertices)
+
+
+# --- the geometry, by hand ------------------------------------------------------------------
+def test_lshape_fixed_points_by_hand(lshape):
+    _, g = lshape
+    # p1=(0,0) p2=(0,2) p3=(3,2) reflex p4=(3,4) p5=(6,4) p6=(6,0)
+    assert g.reflex == (2,)
+    assert sorted(g.fixed.items()) == [
+        ((0, 0), "p1=p5>p3"), ((1, 0), "p2"), ((2, 0), "p3"), ((3, 0), "p4"),
+        ((4, 0), "p5=p1>p3"), ((4, F(1, 2)), "p2>p3"), ((5, 0), "p6"), ((5, F(1, 2)), "p4>p3"),
+    ]
+
+
+def test_lshape_sequence_and_labels_by_hand(lshape):
+    s, g = lshape
+    obs = g.observe([g.spot_of(r) for r in s.robots], s.names)
+    # r1=(1,0) projects through p3 to (5,4); r2=(6,5/2) projects to (0,3/2)
+    assert obs.sequence == ("p1=p5>p3", "r2>p3", "p2", "p3", "p4", "r1>p3", "p5=p1>p3", "r2", "p2>p3", "p6", "p4>p3", "r1")
+    assert obs.labels == {"see_r1_r2": True, "connectivity": True, "covering": True}
+
+
+def test_lshape_uncovered_corner(lshape):
+    s, g = lshape
+    spots = [g.spot_of(P(1, 0)), g.spot_of(P(0, 1))]
+    obs = g.observe(spots, s.names)
+    assert obs.labels["covering"] is False
+    x = g.uncovered_point(spots, [g.point(t) for t in spots], g.chords(spots))
+    # cross-check with the kernel's own visibility: nobody sees the witness point
+    assert x is not None and not any(sees(g.point(t), x, s.vertices) for t in spots)
+
+
+def test_structural_projection_is_dropped(lshape):
+    s, g = lshape
+    # r1 on edge p2-p3, which ends at reflex p3: its projection is p2's, (6,2)
+    obs = g.observe([g.spot_of(P(1, 2)), g.spot_of(P(4, 4))], s.names)
+    assert "r1>p3" not in obs.sequence and "p2>p3" in obs.sequence
+    assert obs.labels["covering"] is True
+
+
+@pytest.mark.parametrize("robots", [[(3, 0), (5, 4)], [(1, 0), (5, 4)], [(0, 2), (5, 4)], [(1, 0), (1, 0)]])
+def test_non_generic_configurations_raise(lshape, robots):
+    s, g = lshape
+    with pytest.raises(NonGeneric):
+        g.observe([g.spot_of(P(*r)) for r in robots], s.names)
+
+
+def test_blocked_robots_do_not_see_each_other(lshape):
+    s, g = lshape
+    obs = g.observe([g.spot_of(P(0, 1)), g.spot_of(P(4, 4))], s.names)
+    assert obs.labels["see_r1_r2"] is False and obs.labels["connectivity"] is False
+
+
+def test_covering_witness_agrees_with_kernel_visibility():
+    """Random configurations of the pinwheel: every uncovered verdict has a witness nobody sees."""
+    import random
+
+    s = load_system("examples/lemma1_counterexample.json")
+    g = Boundary.of(s.vertices)
+    rng = random.Random(7)
+    verdicts = set()
+    for _ in range(60):
+        spots = [(rng.randrange(g.n), F(rng.randrange(1, 997), 997)) for _ in range(3)]
+        try:
+            obs = g.observe(spots, s.names)
+        except NonGeneric:
+            continue
+        pts = [g.point(t) for t in spots]
+        x = g.uncovered_point(spots, pts, g.chords(spots))
+        assert (x is None) == obs.labels["covering"]
+        if x is not None:
+            assert not any(sees(p, x, s.vertices) for p in pts)
+        for a in range(3):
+            for b in range(a + 1, 3):
+                assert obs.labels[f"see_r{a + 1}_r{b + 1}"] == sees(pts[a], pts[b], s.vertices)
+        verdicts.add(obs.labels["covering"])
+    assert verdicts == {True, False}
+
+
+# --- the checker on hand-made LTSs ------------------------------------------------------------
+@pytest.fixture(scope="module")
+def quad():
+    return convex_lts(QUAD, ("r1", "r2"))
+
+
+def test_correct_lts_has_no_violation(quad):
+    report = validate(quad, samples=400, steps=1500, seed=3, workers=1)
+    assert report.violations == 0
+    assert report.states_hit == quad.num_states == 20
+    assert report.events > 50
+
+
+def test_report_is_deterministic_across_workers(quad):
+    one = validate(quad, samples=300, steps=300, seed=5, workers=1).to_dict()
+    two = validate(quad, samples=300, steps=300, seed=5, workers=2).to_dict()
+    for d in (one, two):
+        d.pop("seconds"), d.pop("workers")
+    assert one == two
+
+
+def test_dropped_transition_is_caught(quad):
+    t = quad.transitions
+    keep = np.ones(len(t), dtype=bool)
+    keep[7] = False
+    broken = replace(quad, transitions=t[keep])
+    report = validate(broken, samples=50, steps=3000, seed=3, workers=1)
+    assert report.counts["missing_transition"] >= 1
+    src, act, dst = (int(v) for v in t[7])
+    found = [w for w in report.witnesses["missing_transition"] if (w["source"], w["target"]) == (src, dst)]
+    assert found and found[0]["action"] == quad.actions[act]
+
+
+def test_flipped_label_is_caught(quad):
+    labels = np.array(quad.labels)
+    labels[4, quad.propositions.index("covering")] = False
+    report = validate(replace(quad, labels=labels), samples=400, steps=0, seed=3, workers=1)
+    assert report.counts["label"] >= 1
+    w = report.witnesses["label"][0]
+    assert w["state"] == 4 and w["labels"] == {"covering": {"lts": False, "geometry": True}}
+
+
+def test_missing_state_is_caught(quad):
+    seqs = list(quad.sequences)
+    seqs[2] = tuple(reversed(seqs[2]))
+    report = validate(replace(quad, sequences=tuple(seqs)), samples=400, steps=0, seed=3, workers=1)
+    assert report.counts["unknown_state"] >= 1
+
+
+# --- the command ---------------------------------------------------------------------------
+def test_cli_exit_codes_and_witness_files(quad, tmp_path):
+    good = tmp_path / "good.json"
+    write_json(quad, good)
+    runner = CliRunner()
+    res = runner.invoke(app, ["validate", str(good), "--samples", "100", "--steps", "100", "--json", "-j", "1"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["violations"] == 0
+    labels = np.array(quad.labels)
+    labels[:, quad.propositions.index("see_r1_r2")] = False
+    bad = tmp_path / "bad.json"
+    write_json(replace(quad, labels=labels), bad)
+    out = tmp_path / "wit"
+    res = runner.invoke(app, ["validate", str(bad), "--samples", "50", "--steps", "0", "-j", "1", "--witness-dir", str(out)])
+    assert res.exit_code == 1
+    assert "violations: " in res.stdout and "label" in res.stdout
+    files = sorted(out.glob("*.json"))
+    assert files
+    system = parse_system(json.loads(files[0].read_text()), str(files[0]))
+    assert len(system.robots) == 2
+    res = runner.invoke(app, ["validate", str(tmp_path / "missing.json")])
+    assert res.exit_code == 2 and res.stderr.startswith("error: ") and len(res.stderr.strip().splitlines()) == 1
