@@ -98,8 +98,8 @@ class Context:
             weights=geo.lengths,
         )
 
-    def observe(self, spots: Sequence[Spot]) -> Observation:
-        return self.geo.observe(spots, self.names, covering="covering" in self.labels)
+    def observe(self, spots: Sequence[Spot], full: bool = True) -> Observation:
+        return self.geo.observe(spots, self.names, covering="covering" in self.labels, full=full)
 
     def label_diff(self, state: int, obs: Observation) -> dict[str, dict[str, bool]]:
         diff = {}
@@ -226,7 +226,7 @@ def _classify(ctx: Context, spots: list[Spot], robot: int, u: Fraction) -> Obser
     moved = list(spots)
     moved[robot] = spot_at(u, ctx.geo.n)
     try:
-        return ctx.observe(moved)
+        return ctx.observe(moved, full=False)
     except NonGeneric:
         return None
 
@@ -294,6 +294,7 @@ def walk_chunk(task: tuple[int, int, int]) -> Tally:
             before_spots = list(spots)
             before_spots[robot] = spot_at(u, ctx.geo.n)
             spots[robot] = spot_at(where, ctx.geo.n)
+            after = ctx.observe(spots)
             new = check_state(ctx, spots, after, tally)
             if ctx.check_transitions and state is not None and new is not None:
                 if act is None or (state, act, new) not in ctx.transitions:
@@ -301,8 +302,10 @@ def walk_chunk(task: tuple[int, int, int]) -> Tally:
                     fine_at, fine = first_change(ctx, spots_before(spots, robot, u, ctx), robot, u, where, obs.sequence, FINE)
                     fine_state = ctx.states.get(fine.sequence)
                     if fine_state is not None and fine.sequence != after.sequence:
-                        where, after, new = fine_at, fine, fine_state
+                        where, new = fine_at, fine_state
                         spots[robot] = spot_at(where, ctx.geo.n)
+                        after = ctx.observe(spots)
+                        check_state(ctx, spots, after, tally)
                 if act is None or (state, act, new) not in ctx.transitions:
                     have = sorted(a for a, i in ctx.actions.items() if (state, i, new) in ctx.transitions)
                     key = ("missing_transition", state, action, new)

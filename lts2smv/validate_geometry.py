@@ -197,8 +197,8 @@ class Boundary:
         return self.ray_end(x, j)
 
     # --- one configuration ---------------------------------------------------------------
-    def observe(self, robots: Sequence[Spot], names: Sequence[str], covering: bool = True) -> Observation:
-        """Sequence and labels of robots at the given spots; raises NonGeneric."""
+    def observe(self, robots: Sequence[Spot], names: Sequence[str], covering: bool = True, full: bool = True) -> Observation:
+        """Sequence and (when ``full``) labels of robots at the given spots; raises NonGeneric."""
         vs = self.vertices
         points = [self.point(s) for s in robots]
         taken: dict[Spot, str] = {}
@@ -230,6 +230,8 @@ class Boundary:
         merged = dict(self.fixed)
         merged.update(taken)
         sequence = tuple(merged[s] for s in sorted(merged))
+        if not full:
+            return Observation(sequence, {})
         labels: dict[str, bool] = {}
         k = len(robots)
         parent = list(range(k))
@@ -256,11 +258,61 @@ class Boundary:
         return self.uncovered_point(robots, points, chords) is None
 
     def uncovered_point(self, robots: Sequence[Spot], points: Sequence[Point], chords: Sequence[Chord]) -> Point | None:
-        """An interior point no robot sees, or None when the robots cover P."""
-        for c, x in self.pocket_samples(chords):
-            if not any(self.visible(points[r], robots[r], x) for r in range(len(points)) if r != c.robot):
-                return x
+        """An interior point no robot sees, or None when the robots cover P.
+
+        The midpoint m of a window piece (between consecutive crossings with other robots'
+        windows) lies on no other robot's window, so every other robot sees either a whole
+        neighbourhood of m or none of it; the face beside the piece on the pocket side is
+        uncovered iff no other robot sees m. Returns a point of that face.
+        """
+        vs, n = self.vertices, self.n
+        k = len(points)
+        for ci, c in enumerate(chords):
+            d = c.b - c.a
+            params = {ZERO, ONE}
+            same_line: list[Chord] = []
+            for o in chords:
+                if o.robot == c.robot:
+                    continue
+                e = o.b - o.a
+                den = cross(d, e)
+                w = o.a - c.a
+                if den == 0:
+                    if cross(d, w) == 0:
+                        same_line.append(o)
+                    continue
+                t = cross(w, e) / den
+                s = cross(w, d) / den
+                if 0 < t < 1 and 0 < s < 1:
+                    params.add(t)
+            ts = sorted(params)
+            for t0, t1 in zip(ts, ts[1:]):
+                tm = (t0 + t1) / 2
+                m = Point(c.a.x + d.x * tm, c.a.y + d.y * tm)
+                if any(on_segment(m, vs[i], vs[(i + 1) % n]) for i in range(n)):
+                    continue  # this piece runs along the boundary: its pocket side is outside P
+                blind = {o.robot for o in same_line if on_segment(m, o.a, o.b) and dot(o.normal, c.normal) > 0}
+                if any(self.visible(points[r], robots[r], m) for r in range(k) if r != c.robot and r not in blind):
+                    continue
+                return self._beside(m, c, chords, ci, t1 - t0)
         return None
+
+    def _beside(self, m: Point, c: Chord, chords: Sequence[Chord], ci: int, width: Fraction) -> Point:
+        """A point of the face beside m on c's pocket side (certified: the way there crosses nothing)."""
+        vs, n = self.vertices, self.n
+        h = width / 4
+        for _ in range(400):
+            x = Point(m.x + c.normal.x * h, m.y + c.normal.y * h)
+            d = c.b - c.a
+            hit = any(segments_intersect(m, x, vs[i], vs[(i + 1) % n]) for i in range(n)) or any(
+                segments_intersect(m, x, o.a, o.b)
+                for j, o in enumerate(chords)
+                if j != ci and not (cross(d, o.b - o.a) == 0 and cross(d, o.a - c.a) == 0)
+            )
+            if not hit:
+                return x
+            h /= 2
+        raise RuntimeError(f"no free point beside window {c} at {m}")
 
     def chords(self, robots: Sequence[Spot]) -> list[Chord]:
         """The robots' windows (including those whose end coincides with a fixed point)."""
@@ -275,54 +327,6 @@ class Boundary:
                     dvec = end[1] - v
                     out.append(Chord(r, j, v, end[1], Point(-dvec.y * side, dvec.x * side)))
         return out
-
-    def pocket_samples(self, chords: Sequence[Chord]):
-        """One certified interior point beside each window piece, on its pocket side."""
-        vs, n = self.vertices, self.n
-        for ci, c in enumerate(chords):
-            d = c.b - c.a
-            params = {ZERO, ONE}
-            for cj, o in enumerate(chords):
-                if o.robot == c.robot:
-                    continue
-                e = o.b - o.a
-                den = cross(d, e)
-                if den == 0:
-                    continue
-                w = o.a - c.a
-                t = cross(w, e) / den
-                s = cross(w, d) / den
-                if 0 < t < 1 and 0 < s < 1:
-                    params.add(t)
-            ts = sorted(params)
-            for t0, t1 in zip(ts, ts[1:]):
-                tm = (t0 + t1) / 2
-                m = Point(c.a.x + d.x * tm, c.a.y + d.y * tm)
-                if any(on_segment(m, vs[i], vs[(i + 1) % n]) for i in range(n)):
-                    continue  # this piece runs along the boundary: its pocket side is outside P
-                h = (t1 - t0) / 4
-                for _ in range(400):
-                    x = Point(m.x + c.normal.x * h, m.y + c.normal.y * h)
-                    if not self._blocked(m, x, chords, ci):
-                        break
-                    h /= 2
-                else:
-                    raise RuntimeError(f"no free point beside window {c} at {m}")
-                yield c, x
-
-    def _blocked(self, m: Point, x: Point, chords: Sequence[Chord], skip: int) -> bool:
-        vs, n = self.vertices, self.n
-        for i in range(n):
-            if segments_intersect(m, x, vs[i], vs[(i + 1) % n]):
-                return True
-        c = chords[skip]
-        d = c.b - c.a
-        for cj, o in enumerate(chords):
-            if cj == skip or (cross(d, o.b - o.a) == 0 and cross(d, o.a - c.a) == 0):
-                continue  # the window itself, or another window on the same line
-            if segments_intersect(m, x, o.a, o.b):
-                return True
-        return False
 
 
 def merge_labels(labels: Sequence[str]) -> str:
