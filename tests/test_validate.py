@@ -178,3 +178,38 @@ def test_cli_exit_codes_and_witness_files(quad, tmp_path):
     assert len(system.robots) == 2
     res = runner.invoke(app, ["validate", str(tmp_path / "missing.json")])
     assert res.exit_code == 2 and res.stderr.startswith("error: ") and len(res.stderr.strip().splitlines()) == 1
+
+
+# --- Lemma 1 counterexample ------------------------------------------------------------------
+def test_lemma1_counterexample_same_sequence_different_covering():
+    """examples/lemma1_counterexample.json: moving r2 from (14,13/4) to (14,2) keeps the sequence
+    but makes P covered; the three windows r1>p3, r2>p6, r3>p9 are concurrent at r2=(14,44/21)."""
+    s = load_system("examples/lemma1_counterexample.json")
+    g = Boundary.of(s.vertices)
+    r1, r3 = s.robots[0], s.robots[2]
+    assert s.robots[1] == P(14, F(13, 4))
+
+    def at(y):
+        spots = [g.spot_of(r1), g.spot_of(P(14, y)), g.spot_of(r3)]
+        return spots, g.observe(spots, s.names)
+
+    spots_a, a = at(F(13, 4))
+    spots_b, b = at(F(2))
+    assert a.sequence == b.sequence
+    assert a.labels["covering"] is False and b.labels["covering"] is True
+    assert {k: v for k, v in a.labels.items() if k != "covering"} == {k: v for k, v in b.labels.items() if k != "covering"}
+    # no event on the way (exact intermediate positions), and the flip is at the concurrency
+    for i in range(1, 60):
+        y = 2 + F(5, 4) * F(i, 60)
+        _, mid = at(y)
+        assert mid.sequence == a.sequence
+        assert mid.labels["covering"] is (y < F(44, 21))
+    # the uncovered witness is seen by nobody, by the kernel's own predicate too
+    pts = [g.point(t) for t in spots_a]
+    x = g.uncovered_point(spots_a, pts, g.chords(spots_a))
+    assert x is not None and not any(sees(p, x, s.vertices) for p in pts)
+    # concurrency: the supporting lines of the three windows meet at (29/5, 6) when r2 = (14, 44/21)
+    from lts2smv.geometry import orient
+    apex = P(F(29, 5), 6)
+    assert orient(r1, P(4, 0), apex) == 0 and orient(r3, P(6, 10), apex) == 0
+    assert orient(P(14, F(44, 21)), P(10, 4), apex) == 0
