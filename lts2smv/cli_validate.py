@@ -18,6 +18,7 @@ def validate_command(
     samples: int = typer.Option(10_000, "--samples", "-n", help="Random configurations to check."),
     steps: int = typer.Option(10_000, "--steps", "-m", help="Exact motion steps to check."),
     seed: int = typer.Option(0, "--seed", help="Seed of the random configurations."),
+    witness_states: int = typer.Option(1000, "--witness-states", help="Also check the LTS's own witness configuration of this many states (0: none)."),
     as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
     workers: Optional[int] = typer.Option(None, "--workers", "-j", help="Worker processes (default: all cores)."),
     witness_dir: Optional[Path] = typer.Option(None, "--witness-dir", help="Where to write witness systems (default ./validate-witnesses, only on violations)."),
@@ -41,7 +42,7 @@ def validate_command(
         def progress(done: int, total: int) -> None:
             bar.update(task, completed=done, total=total)
 
-        report = validate(lts, samples=samples, steps=steps, seed=seed, workers=workers, progress=progress)
+        report = validate(lts, samples=samples, steps=steps, seed=seed, workers=workers, progress=progress, witness_states=witness_states)
     written: list[Path] = []
     if report.violations:
         written = write_witnesses(lts, report, witness_dir or Path("validate-witnesses"))
@@ -51,14 +52,13 @@ def validate_command(
         typer.echo(json.dumps(data, indent=1, sort_keys=True))
     else:
         fraction = data["states_hit_fraction"]
-        typer.echo(f"samples: {report.samples} (+{report.nongeneric} non-generic draws skipped)")
+        typer.echo(f"configurations: {report.samples} (random and state witnesses; +{report.nongeneric} non-generic draws skipped)")
         typer.echo(f"motion: {report.steps} steps, {report.events} sequence changes" + ("" if report.transitions_checked else f" (transitions not checked: policy {lts.policy!r})"))
         typer.echo(f"states hit: {report.states_hit} of {report.num_states} ({fraction:.1%})")
         typer.echo(f"checked: {', '.join(report.checked)}")
         typer.echo(f"violations: {report.violations}" + "".join(f", {k} {v}" for k, v in report.counts.items() if v))
         if written:
             typer.echo(f"witnesses: {len(written)} files in {written[0].parent} (load one with 'lts2smv info')")
-        rate = report.samples / report.seconds if report.seconds else 0.0
         typer.echo(f"time: {report.seconds:.1f} s on {report.workers} workers")
     if report.violations:
         raise typer.Exit(1)

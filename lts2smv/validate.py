@@ -37,7 +37,7 @@ TOLERANCE = Fraction(1, 2**30)  # bisection stops when the bracket is this short
 FINE = Fraction(1, 2**100)  # a missing transition is confirmed at this precision before it is reported
 KEEP = 25  # witnesses kept per violation kind
 
-KINDS = ("unknown_state", "label", "unknown_target", "missing_transition")
+KINDS = ("unknown_state", "label", "missing_transition", "witness_sequence", "witness_nongeneric")
 
 
 def load_lts(path: Path | str, policy: str = "free") -> LTS:
@@ -73,6 +73,7 @@ def boundary_of(lts: LTS) -> Boundary:
 @dataclass
 class Context:
     geo: Boundary
+    witnesses: object
     names: tuple[str, ...]
     states: dict[tuple[str, ...], int]
     labels: dict[str, list[bool]]  # proposition -> value per state, for the checked propositions
@@ -89,6 +90,7 @@ class Context:
         labels = {p: [bool(v) for v in lts.holds(p)] for p in checked}
         return cls(
             geo=geo,
+            witnesses=lts.witnesses,
             names=names,
             states={tuple(q): s for s, q in enumerate(lts.sequences)},
             labels=labels,
@@ -222,6 +224,38 @@ def sample_chunk(task: tuple[int, int, int]) -> Tally:
     return tally
 
 
+def witness_chunk(task: tuple[int, int, int]) -> Tally:
+    """The LTS's own witness configurations of states ``task[1]``..: same sequence, same labels?"""
+    _, first, count = task
+    ctx = _CTX
+    assert ctx is not None
+    tally = Tally()
+    sequences = {s: q for q, s in ctx.states.items()}
+    for state in range(first, first + count):
+        try:
+            pts = [Point(parse_number(x), parse_number(y)) for x, y in ctx.witnesses[state]]
+        except (ValueError, IndexError, TypeError):
+            continue
+        spots = [ctx.geo.spot_of(p) for p in pts]
+        if len(spots) != len(ctx.names) or any(t is None for t in spots):
+            continue
+        key = (state,)
+        try:
+            obs = ctx.observe(spots)
+        except NonGeneric as err:
+            tally.violation("witness_nongeneric", ("wn",) + key, {"key": repr(("wn",) + key), "state": state, "robots": config_record(ctx, spots), "reason": str(err)})
+            continue
+        tally.samples += 1
+        if obs.sequence != sequences[state]:
+            tally.violation("witness_sequence", ("ws",) + key, {
+                "key": repr(("ws",) + key), "state": state, "robots": config_record(ctx, spots),
+                "sequence": list(obs.sequence), "lts_sequence": list(sequences[state]),
+            })
+            continue
+        check_state(ctx, spots, obs, tally)
+    return tally
+
+
 def _classify(ctx: Context, spots: list[Spot], robot: int, u: Fraction) -> Observation | None:
     moved = list(spots)
     moved[robot] = spot_at(u, ctx.geo.n)
@@ -344,7 +378,7 @@ class Report:
 
     def to_dict(self) -> dict:
         return {
-            "samples": self.samples,
+            "samples": self.samples,  # random configurations and checked state witnesses
             "steps": self.steps,
             "events": self.events,
             "nongeneric_draws": self.nongeneric,
@@ -372,11 +406,19 @@ def validate(
     seed: int = 0,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    witness_states: int = 0,
 ) -> Report:
-    """Check states, labels and (for policy free) transitions of ``lts`` against the geometry."""
+    """Check states, labels and (for policy free) transitions of ``lts`` against the geometry.
+
+    ``witness_states`` > 0 also checks the LTS's own witness configuration of that many states
+    (the first ones, in id order): each must have exactly the state's sequence and labels.
+    """
     ctx = Context.of(lts)
     walks = (steps + WALK_STEPS - 1) // WALK_STEPS
-    jobs: list[tuple[Callable, tuple[int, int, int]]] = [(sample_chunk, t) for t in _tasks(seed, samples, SAMPLE_CHUNK)]
+    jobs: list[tuple[Callable, tuple[int, int, int]]] = []
+    count = min(witness_states, lts.num_states)
+    jobs += [(witness_chunk, (0, start, min(SAMPLE_CHUNK, count - start))) for start in range(0, count, SAMPLE_CHUNK)]
+    jobs += [(sample_chunk, t) for t in _tasks(seed, samples, SAMPLE_CHUNK)]
     jobs += [(walk_chunk, t) for t in _tasks(seed, walks, WALKS_PER_CHUNK)]
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
     start = time.perf_counter()

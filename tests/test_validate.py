@@ -213,3 +213,30 @@ def test_lemma1_counterexample_same_sequence_different_covering():
     apex = P(F(29, 5), 6)
     assert orient(r1, P(4, 0), apex) == 0 and orient(r3, P(6, 10), apex) == 0
     assert orient(P(14, F(44, 21)), P(10, 4), apex) == 0
+
+
+def test_unrefined_lemma1_state_is_caught():
+    """A state space that labels the counterexample's state by its first configuration is wrong:
+    validate finds the covered configuration (given as the state's witness) with the other label."""
+    from lts2smv.lts import LTS
+
+    s = load_system("examples/lemma1_counterexample.json")
+    g = Boundary.of(s.vertices)
+    spots = [g.spot_of(p) for p in s.robots]
+    a = g.observe(spots, s.names)
+    props = ("connectivity", "covering", "see_r1_r2", "see_r1_r3", "see_r2_r3", "deadlock")
+    row = [a.labels.get(p, False) for p in props]
+    covered = (("14/5", "-4"), ("14", "2"), ("31/5", "14"))
+    polygon = tuple((str(v.x), str(v.y)) for v in s.vertices)
+    lts = LTS(polygon=polygon, robots=covered, names=s.names, policy="free", actions=(),
+              propositions=props, sequences=(a.sequence,), labels=np.array([row]), robot_edges=np.zeros((1, 3)),
+              robot_intervals=np.zeros((1, 3)), witnesses=(covered,), initial=0, transitions=np.zeros((0, 3)))
+    report = validate(lts, samples=0, steps=0, witness_states=1, workers=1)
+    assert report.counts["label"] == 1
+    assert report.witnesses["label"][0]["labels"] == {"covering": {"lts": False, "geometry": True}}
+
+
+def test_state_witnesses_are_checked(quad):
+    wrong = tuple((("1", "0"), ("1/2", "0")) for _ in quad.sequences)  # both robots on edge p4-p1
+    report = validate(replace(quad, witnesses=wrong), samples=0, steps=0, witness_states=quad.num_states, workers=1)
+    assert report.counts["witness_sequence"] == quad.num_states - 1

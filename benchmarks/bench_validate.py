@@ -1,0 +1,66 @@
+"""Throughput of ``lts2smv validate``: configurations/s (states and labels) and motion steps/s.
+
+    python benchmarks/bench_validate.py [--samples N] [--steps M] [--workers W] [--out FILE]
+
+Systems: every examples/*.json that builds (the builder is timed separately and not counted).
+Writes a Markdown table to benchmarks/results/validate.md (or --out).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from lts2smv.validate import load_lts, validate  # noqa: E402
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=4000)
+    parser.add_argument("--steps", type=int, default=4000)
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--systems", nargs="*", default=None)
+    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "validate.md")
+    args = parser.parse_args()
+    systems = [Path(p) for p in args.systems] if args.systems else sorted((ROOT / "examples").glob("*.json"))
+    rows = []
+    for path in systems:
+        t0 = time.perf_counter()
+        try:
+            lts = load_lts(path)
+        except Exception as err:  # a system the builder refuses is reported, not fatal
+            rows.append(f"| {path.name} | – | – | – | build failed: {str(err).splitlines()[0][:80]} | | |")
+            continue
+        build = time.perf_counter() - t0
+        s = validate(lts, samples=args.samples, steps=0, seed=1, workers=args.workers)
+        m = validate(lts, samples=0, steps=args.steps, seed=1, workers=args.workers)
+        rows.append(
+            f"| {path.name} | {len(lts.polygon)} | {len(lts.names)} | {lts.num_states} | {build:.1f} s "
+            f"| {s.samples / s.seconds:.0f} | {m.steps / m.seconds:.0f} ({m.events} changes) | {s.violations + m.violations} |"
+        )
+        print(rows[-1], flush=True)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    text = [
+        "# validate throughput",
+        "",
+        f"`python benchmarks/bench_validate.py --samples {args.samples} --steps {args.steps} --workers {args.workers}`",
+        f"on {platform.python_implementation()} {platform.python_version()}, {os.cpu_count()} cores, load average {load:.1f} at the end.",
+        "",
+        "| system | n | k | states | build | configurations/s | motion steps/s | violations |",
+        "|---|---|---|---|---|---|---|---|",
+        *rows,
+        "",
+    ]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text("\n".join(text))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
