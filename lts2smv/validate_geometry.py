@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
+from math import gcd
 from typing import NamedTuple, Sequence
 
 from .geometry import Point, cross, dot, on_segment, orient, segments_intersect
@@ -45,6 +46,25 @@ class Observation(NamedTuple):
     labels: dict[str, bool]
 
 
+def _hom(p: Point) -> tuple[int, int, int]:
+    """Integer homogeneous coordinates (X, Y, W) with W > 0 of a rational point."""
+    x, y = Fraction(p.x), Fraction(p.y)
+    w = x.denominator * y.denominator // gcd(x.denominator, y.denominator)
+    return x.numerator * (w // x.denominator), y.numerator * (w // y.denominator), w
+
+
+def _line_signs(p: Point, q: Point, hom: Sequence[tuple[int, int, int]]) -> list[int]:
+    """For every point of ``hom``: sign of orient(p, q, v), in exact integer arithmetic."""
+    x1, y1, w1 = _hom(p)
+    x2, y2, w2 = _hom(q)
+    a, b, c = y1 * w2 - w1 * y2, w1 * x2 - x1 * w2, x1 * y2 - y1 * x2
+    out = []
+    for xv, yv, wv in hom:
+        det = a * xv + b * yv + c * wv
+        out.append((det > 0) - (det < 0))
+    return out
+
+
 def _ccw_open(u: Point, w: Point, d: Point) -> bool:
     """Whether direction d lies strictly inside the counterclockwise sweep from u to w."""
     c = cross(u, w)
@@ -63,6 +83,8 @@ class Boundary:
     reflex: tuple[int, ...]
     fixed: dict  # spot -> token of the fixed points (vertices, vertex projections) there
     lengths: tuple[float, ...]
+    hom: tuple[tuple[int, int, int], ...] = ()
+    lines: tuple[tuple[int, int, int], ...] = ()  # edge i: (a, b, c) with orient(v_i, v_i+1, X) = sign(a X + b Y + c W)
 
     @classmethod
     def of(cls, vertices: Sequence[Point]) -> "Boundary":
@@ -70,7 +92,12 @@ class Boundary:
         n = len(vs)
         reflex = tuple(i for i in range(n) if orient(vs[i - 1], vs[i], vs[(i + 1) % n]) > 0)
         lengths = tuple(float(dot(vs[(i + 1) % n] - vs[i], vs[(i + 1) % n] - vs[i])) ** 0.5 for i in range(n))
-        geo = cls(vs, reflex, {}, lengths)
+        hom = tuple(_hom(v) for v in vs)
+        lines = []
+        for i in range(n):
+            (x1, y1, w1), (x2, y2, w2) = hom[i], hom[(i + 1) % n]
+            lines.append((y1 * w2 - w1 * y2, w1 * x2 - x1 * w2, x1 * y2 - y1 * x2))
+        geo = cls(vs, reflex, {}, lengths, hom, tuple(lines))
         groups: dict[Spot, list[str]] = {}
         for i in range(n):
             groups.setdefault((i, ZERO), []).append(f"p{i + 1}")
@@ -86,6 +113,22 @@ class Boundary:
     @property
     def n(self) -> int:
         return len(self.vertices)
+
+    def edge_side(self, i: int, h: tuple[int, int, int]) -> int:
+        """orient(v_i, v_i+1, X) for X in homogeneous integer coordinates h."""
+        a, b, c = self.lines[i]
+        det = a * h[0] + b * h[1] + c * h[2]
+        return (det > 0) - (det < 0)
+
+    def on_boundary(self, p: Point) -> bool:
+        h = _hom(p)
+        vs, n = self.vertices, self.n
+        for i in range(n):
+            if self.edge_side(i, h) == 0:
+                a, b = vs[i], vs[(i + 1) % n]
+                if min(a.x, b.x) <= p.x <= max(a.x, b.x) and min(a.y, b.y) <= p.y <= max(a.y, b.y):
+                    return True
+        return False
 
     # --- boundary addressing -------------------------------------------------------------
     def point(self, spot: Spot) -> Point:
@@ -140,13 +183,14 @@ class Boundary:
             return False
         vs, n = self.vertices, self.n
         dd = dot(d, d)
-        sides = [cross(d, v - p) for v in vs]
+        sides = _line_signs(p, q, self.hom)
+        hp = hq = None
         for i in range(n):
             si, sj = sides[i], sides[(i + 1) % n]
             if (si > 0 and sj < 0) or (si < 0 and sj > 0):
-                a, b = vs[i], vs[(i + 1) % n]
-                op, oq = orient(a, b, p), orient(a, b, q)
-                if op * oq < 0:
+                if hp is None:
+                    hp, hq = _hom(p), _hom(q)
+                if self.edge_side(i, hp) * self.edge_side(i, hq) < 0:
                     return False
             elif si == 0:
                 along = dot(vs[i] - p, d)
@@ -160,7 +204,7 @@ class Boundary:
         d = vs[through] - origin
         dd = dot(d, d)
         hits: list[tuple[Fraction, Spot]] = []
-        sides = [cross(d, v - origin) for v in vs]
+        sides = _line_signs(origin, vs[through], self.hom)
         for i in range(n):
             si, sj = sides[i], sides[(i + 1) % n]
             if si == 0:
@@ -289,7 +333,7 @@ class Boundary:
             for t0, t1 in zip(ts, ts[1:]):
                 tm = (t0 + t1) / 2
                 m = Point(c.a.x + d.x * tm, c.a.y + d.y * tm)
-                if any(on_segment(m, vs[i], vs[(i + 1) % n]) for i in range(n)):
+                if self.on_boundary(m):
                     continue  # this piece runs along the boundary: its pocket side is outside P
                 blind = {o.robot for o in same_line if on_segment(m, o.a, o.b) and dot(o.normal, c.normal) > 0}
                 if any(self.visible(points[r], robots[r], m) for r in range(k) if r != c.robot and r not in blind):
