@@ -84,6 +84,7 @@ class Boundary:
     fixed: dict  # spot -> token of the fixed points (vertices, vertex projections) there
     lengths: tuple[float, ...]
     hom: tuple[tuple[int, int, int], ...] = ()
+    memo: dict = None  # type: ignore[assignment]
     lines: tuple[tuple[int, int, int], ...] = ()  # edge i: (a, b, c) with orient(v_i, v_i+1, X) = sign(a X + b Y + c W)
 
     @classmethod
@@ -97,7 +98,7 @@ class Boundary:
         for i in range(n):
             (x1, y1, w1), (x2, y2, w2) = hom[i], hom[(i + 1) % n]
             lines.append((y1 * w2 - w1 * y2, w1 * x2 - x1 * w2, x1 * y2 - y1 * x2))
-        geo = cls(vs, reflex, {}, lengths, hom, tuple(lines))
+        geo = cls(vs, reflex, {}, lengths, hom, {}, tuple(lines))
         groups: dict[Spot, list[str]] = {}
         for i in range(n):
             groups.setdefault((i, ZERO), []).append(f"p{i + 1}")
@@ -241,6 +242,29 @@ class Boundary:
         return self.ray_end(x, j)
 
     # --- one configuration ---------------------------------------------------------------
+    def projections(self, s: Spot) -> list[tuple[int, Spot, Point, int, bool]]:
+        """Windows of the boundary point at spot s: (pivot, end spot, end, pocket side, structural).
+
+        Memoised (walks move one robot; the others keep their spots)."""
+        found = self.memo.get(s)
+        if found is not None:
+            return found
+        vs, n = self.vertices, self.n
+        p = self.point(s)
+        ea, eb = vs[s[0]], vs[(s[0] + 1) % n]
+        found = []
+        for j in self.reflex:
+            end = self.window_end(p, s, j)
+            if end is None:
+                continue
+            v = vs[j]
+            side = orient(p, v, vs[j - 1]) or orient(p, v, vs[(j + 1) % n])
+            found.append((j, end[0], end[1], side, orient(ea, eb, v) == 0))
+        if len(self.memo) > 20000:
+            self.memo.clear()
+        self.memo[s] = found
+        return found
+
     def observe(self, robots: Sequence[Spot], names: Sequence[str], covering: bool = True, full: bool = True) -> Observation:
         """Sequence and (when ``full``) labels of robots at the given spots; raises NonGeneric."""
         vs = self.vertices
@@ -252,21 +276,14 @@ class Boundary:
             taken[s] = name
         chords: list[Chord] = []
         for r, (s, p, name) in enumerate(zip(robots, points, names)):
-            e = s[0]
-            ea, eb = vs[e], vs[(e + 1) % self.n]
-            for j in self.reflex:
-                end = self.window_end(p, s, j)
-                if end is None:
-                    continue
-                spot, q = end
+            for j, spot, q, side, structural in self.projections(s):
                 v = vs[j]
-                side = orient(p, v, vs[j - 1]) or orient(p, v, vs[(j + 1) % self.n])
                 dvec = q - v
                 chords.append(Chord(r, j, v, q, Point(-dvec.y * side, dvec.x * side)))
                 label = f"{name}>p{j + 1}"
                 if spot in self.fixed:
-                    if orient(ea, eb, v) == 0:
-                        continue  # structural: r's edge lies on a line through the pivot
+                    if structural:
+                        continue  # r's edge lies on a line through the pivot
                     raise NonGeneric(f"{label} falls on {self.fixed[spot]}")
                 if spot in taken:
                     raise NonGeneric(f"{label} falls on {taken[spot]}")
