@@ -313,12 +313,12 @@ def available_backends() -> list[str]:
 
 
 def check(lts: LTS, properties: Sequence[Property], backends: Sequence[str], *, fair: bool = False,
-          timeout: float | None = None) -> list[Result]:
+          timeout: float | None = None, encoding: str = DEFAULT_ENCODING) -> list[Result]:
     """Run every requested backend; results grouped by backend, properties in the given order."""
     results = []
     for backend in backends:
         if backend == "nusmv":
-            results += run_nusmv(lts, properties, fair=fair, timeout=timeout)
+            results += run_nusmv(lts, properties, fair=fair, timeout=timeout, encoding=encoding)
         elif backend == "storm":
             if fair:
                 raise CheckerError("--fair is only supported by the NuSMV backend (JUSTICE constraints)")
@@ -354,6 +354,7 @@ def trace_record(lts: LTS, result: Result) -> dict:
 
 def write_traces(lts: LTS, results: Sequence[Result], path: Path) -> None:
     """Write every counterexample in ``results`` to ``path`` as JSON (schema lts2smv-trace/1)."""
-    doc = {"schema": TRACE_SCHEMA, "robots": list(lts.names), "traces": [trace_record(lts, r) for r in results if r.trace]}
+    doc = {"schema": TRACE_SCHEMA, "robots": list(lts.names), "system": lts.system_dict(),
+           "traces": [trace_record(lts, r) for r in results if r.trace]}
     text = json.dumps(doc, indent=1, ensure_ascii=True) + "\n"
     _atomic_write(Path(path), lambda handle: handle.write(text.encode("ascii")))

@@ -40,6 +40,17 @@ _CTL = typer.Option([], "--ctl", help="CTL property (repeatable).")
 _INVAR = typer.Option([], "--invar", help="Invariant: a formula without temporal operators (repeatable).")
 _SPEC = typer.Option(None, "--spec-file", help="File of lines 'ltl: φ', 'ctl: φ', 'invar: φ'.")
 _POLICY = typer.Option("free", "--policy", help="Movement policy when SYSTEM is a robot system.")
+_ENCODING = typer.Option(None, "--encoding", help="NuSMV state encoding: factored (intervals per robot + residual) or flat (one word); default factored.")
+
+
+def _encoding(encoding):
+    from .export import DEFAULT_ENCODING, ENCODINGS
+
+    if encoding is None:
+        return DEFAULT_ENCODING
+    if encoding not in ENCODINGS:
+        raise InputError(f"--encoding {encoding!r} is unknown; use one of {', '.join(ENCODINGS)}")
+    return encoding
 
 
 @app.command("export")
@@ -55,6 +66,7 @@ def export_cmd(
     fair: bool = typer.Option(False, "--fair", help="NuSMV: a JUSTICE constraint per robot (it moves infinitely often)."),
     no_translate: bool = typer.Option(False, "--no-translate", help="NuSMV: keep LTL as LTLSPEC (no G p -> INVARSPEC etc.)."),
     max_states: int = typer.Option(1000, "--max-states", help="dot: refuse LTSs with more states."),
+    encoding: Optional[str] = _ENCODING,
     policy: str = _POLICY,
 ) -> None:
     """Write the LTS as a NuSMV / PRISM / Aldebaran / dot model."""
@@ -62,9 +74,10 @@ def export_cmd(
 
     if fmt not in FORMATS:
         raise InputError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
+    encoding = _encoding(encoding)
     lts = _load(source, policy)
     props = _properties(lts, ltl, ctl, invar, spec_file)
-    written = export(lts, fmt, out, props, fair=fair, translate=not no_translate, max_states=max_states)
+    written = export(lts, fmt, out, props, fair=fair, translate=not no_translate, max_states=max_states, encoding=encoding)
     for path, size in written.items():
         typer.echo(f"wrote {path} ({size} bytes)")
 
@@ -85,6 +98,7 @@ def check_cmd(
     fair: bool = typer.Option(False, "--fair", help="NuSMV only: every robot moves infinitely often."),
     trace_out: Optional[Path] = typer.Option(None, "--trace-out", help="Write counterexample traces as JSON."),
     timeout: Optional[float] = typer.Option(None, "--timeout", help="Seconds per external checker run."),
+    encoding: Optional[str] = _ENCODING,
     policy: str = _POLICY,
 ) -> None:
     """Model-check properties; exit 0 when all hold, 1 when some fail, 2 on error."""
@@ -99,11 +113,12 @@ def check_cmd(
         backends = [backend]
     else:
         raise CheckerError(f"--backend {backend!r} is unknown; use one of {', '.join(BACKENDS)} or all")
+    encoding = _encoding(encoding)
     lts = _load(source, policy)
     props = _properties(lts, ltl, ctl, invar, spec_file)
     if not props:
         raise PropertyError("no property given; pass --ltl, --ctl, --invar or --spec-file")
-    results = check(lts, props, backends, fair=fair, timeout=timeout)
+    results = check(lts, props, backends, fair=fair, timeout=timeout, encoding=encoding)
     rows = [(f"{r.prop.kind}: {display(r.prop.formula)}", r.backend, _verdict(r.holds)) for r in results]
     width = max(len("property"), *(len(r[0]) for r in rows))
     typer.echo(f"{'property':<{width}}  {'backend':<7}  verdict")

@@ -113,7 +113,8 @@ def write_all(folder: Path) -> list[Path]:
         for fmt in FORMATS:
             stem = folder / f"{name}.{fmt}"
             out = stem if fmt == "prism" else stem.with_name(stem.name + EXTENSIONS[fmt][0])
-            written += list(export(lts, fmt, out, props))
+            written += list(export(lts, fmt, out, props))  # NuSMV: the default (factored) encoding
+        written += list(export(lts, "nusmv", folder / f"{name}.nusmv-flat.smv", props, encoding="flat"))
     return sorted(written)
 
 

@@ -113,3 +113,24 @@ def test_nusmv_failure_is_a_checker_error(tmp_path):
     lts = SYSTEMS["square1"]()
     with pytest.raises(CheckerError, match=r"NuSMV failed \(exit 3\)"):
         run_nusmv(lts, battery(lts)[:1], binary=str(fake))
+
+
+def test_trace_file_carries_the_system_and_is_read_back(tmp_path):
+    """``--trace-out`` writes the system (polygon, robots, names), so ``show --trace`` can check it."""
+    import json
+
+    from lts2smv.checkers import write_traces
+    from lts2smv.picture import parse_trace
+    from lts2smv.system import parse_system
+
+    need_nusmv()
+    lts = SYSTEMS["two2"]()
+    results = run_nusmv(lts, [parse_property("G connectivity", "ltl", lts.propositions)])
+    path = tmp_path / "trace.json"
+    write_traces(lts, results, path)
+    doc = json.loads(path.read_text())
+    assert doc["system"] == lts.system_dict()
+    assert doc["traces"][0]["steps"][0]["state"] == lts.initial
+    system = parse_system({k: v for k, v in doc["system"].items() if k != "policy"}, "two2")
+    trace = parse_trace(doc, str(path), system)
+    assert len(trace.steps) == len(doc["traces"][0]["steps"])

@@ -41,9 +41,12 @@ def test_runs_by_hand():
 
 def test_nusmv_transitions_are_the_lts_transitions(tmp_path):
     lts = two_robots_deadlock()
-    text = (export(lts, "nusmv", tmp_path / "m.smv").popitem()[0]).read_text()
+    text = (export(lts, "nusmv", tmp_path / "m.smv", encoding="flat").popitem()[0]).read_text()
     found = set()
-    for src, body in re.findall(r"state = 0ud3_(\d+) :(.*);", text):
+    body_lines = text.split("TRANS\n")[1].split("\n  ;\n")[0].splitlines()
+    assert len(body_lines) == lts.num_states
+    assert sum(l.count("(") - l.count(")") for l in body_lines) == 0
+    for src, body in re.findall(r"state = 0ud3_(\d+) & \((.*)\)", text):
         for act, dst in re.findall(r"move = (\w+) & next\(state\) = 0ud3_(\d+)", body):
             found.add((int(src), act, int(dst)))
     expected = {(s, lts.actions[a], d) for s, a, d in lts.transitions.tolist()}
