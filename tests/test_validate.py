@@ -240,3 +240,26 @@ def test_state_witnesses_are_checked(quad):
     wrong = tuple((("1", "0"), ("1/2", "0")) for _ in quad.sequences)  # both robots on edge p4-p1
     report = validate(replace(quad, witnesses=wrong), samples=0, steps=0, witness_states=quad.num_states, workers=1)
     assert report.counts["witness_sequence"] == quad.num_states - 1
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 5), st.integers(1, 96)), min_size=2, max_size=3, unique=True))
+def test_permuting_robots_permutes_nothing_else(positions):
+    """Swapping which robot stands where (with its name) changes neither sequence nor labels."""
+    s = load_system(LSHAPE)
+    g = Boundary.of(s.vertices)
+    spots = [(e, F(t, 97)) for e, t in positions]
+    names = tuple(f"r{i + 1}" for i in range(len(spots)))
+    try:
+        a = g.observe(spots, names)
+    except NonGeneric:
+        with pytest.raises(NonGeneric):
+            g.observe(spots[::-1], names[::-1])
+        return
+    b = g.observe(spots[::-1], names[::-1])
+    assert a.sequence == b.sequence
+    norm = lambda labels: {("see",) + tuple(sorted(k[4:].split("_"))) if k.startswith("see_") else k: v for k, v in labels.items()}
+    assert norm(a.labels) == norm(b.labels)
