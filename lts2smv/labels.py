@@ -148,6 +148,18 @@ def configuration_labels(ev: Events, intervals: Sequence[int], params: Sequence[
     return Labels(see, see_graph_connected(k, see), covered(chords, Fraction(ev.n)))
 
 
+def _chord_points(ev: Events, interval: int, t: Fraction, pocket_index: int, arc: Arc) -> tuple[Point, Point]:
+    """End points of a pocket's chord, in the order of its arc."""
+    pocket = ev.pockets[interval][pocket_index]
+    p_start = ev.vertices[pocket.pivot]
+    if pocket.mover >= 0:
+        mv = ev.movers[interval][pocket.mover]
+        p_end = ev.point_at(mv.edge, mv.map(t))
+    else:
+        p_end = ev.point_at(*pocket.fixed)
+    return (p_start, p_end) if arc[0] == pocket.pivot else (p_end, p_start)
+
+
 class StateLabeler:
     """Labels of many states: pair facts are cached per pair cell (intervals and pair bits).
 
@@ -183,6 +195,22 @@ class StateLabeler:
             see[(i, j)], meets[(i, j)] = self._pair(intervals[i], intervals[j], bits[n], params[i], params[j])
         return Labels(see, see_graph_connected(k, see), self._covering(intervals, params, meets))
 
+    def _arcs(self, a: int, t: Fraction) -> list[Arc]:
+        """Pocket arcs of a robot in interval a at parameter t (no points computed)."""
+        iv = self.ev.intervals[a]
+        here = iv.edge + t
+        movers = self.ev.movers[a]
+        out = []
+        for pocket in self.ev.pockets[a]:
+            start = pocket.pivot
+            if pocket.mover >= 0:
+                mv = movers[pocket.mover]
+                end = mv.edge + mv.map(t)
+            else:
+                end = pocket.fixed[0] + pocket.fixed[1]
+            out.append((end, start) if _inside(here, (start, end)) else (start, end))
+        return out
+
     def _covering(self, intervals, params, meets) -> bool:
         if not all(self._has_pockets[a] for a in intervals):
             return True
@@ -194,9 +222,15 @@ class StateLabeler:
         choices = [(x, y, z) for x, y in meets[(0, 1)] for (y2, z) in meets[(1, 2)] if y2 == y and (x, z) in meets[(0, 2)]]
         if not choices:
             return True
-        chords = [robot_chords(self.ev, a, t) for a, t in zip(intervals, params)]
+        arcs = [self._arcs(a, t) for a, t in zip(intervals, params)]
         for x, y, z in choices:
-            trio = (chords[0][x], chords[1][y], chords[2][z])
-            if _common([c.arc for c in trio], self.total) or _triple_meets(*trio):
+            trio_arcs = (arcs[0][x], arcs[1][y], arcs[2][z])
+            if _common(trio_arcs, self.total):
+                return False
+            trio = tuple(
+                Chord(arc, _chord_points(self.ev, intervals[r], params[r], idx, arc))
+                for r, (idx, arc) in enumerate(zip((x, y, z), trio_arcs))
+            )
+            if _triple_meets(*trio):
                 return False
         return True
