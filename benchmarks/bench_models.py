@@ -1,8 +1,12 @@
-"""Export size/time and NuSMV / Storm build+check time on random LTSs; writes results/models.md.
+"""Export size/time and NuSMV / Storm build+check time, per NuSMV encoding; writes results/models.md.
 
-    python benchmarks/bench_models.py [--sizes 1000,10000,100000] [--storm-sizes ...,1000000] [--nusmv-timeout 600]
+    python benchmarks/bench_models.py [--sizes 1000,10000,100000] [--factored-sizes 1000,10000]
+        [--storm-sizes ...,1000000] [--real fig1b,fig1d,fig1a,fig1c,lemma1_counterexample] [--nusmv-timeout 900]
 
-Peak memory of NuSMV is its maximum resident set size (ru_maxrss of the child).
+Random LTSs (3 moves per state to uniform random states) and the LTSs of real robot systems
+(benchmarks/polygons/*.json, examples/*.json, built with the free policy). NuSMV time is reported
+as wall clock and as the CPU time of the NuSMV process (user+sys of the child): the machine may be
+shared, and CPU time is what the run costs. Peak memory is the child's maximum resident set size.
 """
 from __future__ import annotations
 
@@ -23,7 +27,11 @@ from lts2smv.lts import LTS
 from lts2smv.properties import parse_property
 
 HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
 PROPS = [("ltl", "G connectivity"), ("ctl", "AG EF covering"), ("ltl", "G F covering")]
+REAL = {"fig1a": HERE / "polygons" / "fig1a.json", "fig1b": HERE / "polygons" / "fig1b.json",
+        "fig1c": HERE / "polygons" / "fig1c.json", "fig1d": HERE / "polygons" / "fig1d.json",
+        "lshape": ROOT / "examples" / "lshape.json", "lemma1_counterexample": ROOT / "examples" / "lemma1_counterexample.json"}
 
 
 def random_lts(n: int, seed: int = 0, degree: int = 3) -> LTS:
@@ -45,57 +53,93 @@ def random_lts(n: int, seed: int = 0, degree: int = 3) -> LTS:
     )
 
 
-def child_maxrss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+def child_usage() -> tuple[float, float]:
+    """(CPU seconds, max RSS in MB) of all finished children so far."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024
+
+
+def bench_nusmv(name: str, lts: LTS, props, encoding: str, timeout: float, rows: list) -> None:
+    cpu0, _ = child_usage()
+    t = time.perf_counter()
+    try:
+        res = run_nusmv(lts, props, timeout=timeout, encoding=encoding)
+        verdicts = " ".join("T" if r.holds else "F" for r in res)
+    except CheckerError as err:
+        verdicts = f"error: {err}"[:70]
+    wall = time.perf_counter() - t
+    cpu, rss = child_usage()
+    rows.append((name, lts.num_states, len(lts.transitions), encoding, wall, cpu - cpu0, rss, verdicts))
+    print("nusmv", rows[-1], flush=True)
+
+
+def bench_storm(name: str, lts: LTS, props, via: str, rows: list) -> None:
+    t, c = time.perf_counter(), time.process_time()
+    res = run_storm(lts, props, via=via)
+    rows.append((name, lts.num_states, via, time.perf_counter() - t, time.process_time() - c, " ".join("T" if r.holds else "F" for r in res)))
+    print("storm", rows[-1], flush=True)
 
 
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", default="1000,10000,100000")
+    ap.add_argument("--factored-sizes", default="1000,10000", help="random sizes also run with --encoding factored")
     ap.add_argument("--storm-sizes", default="1000,10000,100000,1000000")
-    ap.add_argument("--nusmv-timeout", type=float, default=600)
+    ap.add_argument("--storm-file-sizes", default="1000,10000,100000", help="sizes also checked through the PRISM-language file")
+    ap.add_argument("--real", default="fig1b,fig1d,fig1a,fig1c,lemma1_counterexample")
+    ap.add_argument("--nusmv-timeout", type=float, default=900)
     args = ap.parse_args()
-    sizes = [int(x) for x in args.sizes.split(",")]
-    storm_sizes = [int(x) for x in args.storm_sizes.split(",")]
+    ints = lambda text: [int(x) for x in text.split(",") if x]
+    sizes, factored_sizes, storm_sizes, file_sizes = ints(args.sizes), ints(args.factored_sizes), ints(args.storm_sizes), ints(args.storm_file_sizes)
+    real = [x for x in args.real.split(",") if x]
     rows_export, rows_nusmv, rows_storm = [], [], []
+    have_nusmv = find_nusmv() is not None
     with tempfile.TemporaryDirectory() as tmp:
-        for n in sorted(set(sizes) | set(storm_sizes)):
-            lts = random_lts(n)
+        cases = [(f"random {n}", lambda n=n: random_lts(n)) for n in sorted(set(sizes) | set(storm_sizes))]
+        for key in real:
+            from lts2smv.build import load_lts
+
+            cases.append((key, lambda key=key: load_lts(REAL[key])))
+        for name, make in cases:
+            lts = make()
+            n = lts.num_states
+            is_random = name.startswith("random")
             props = [parse_property(t, k, lts.propositions) for k, t in PROPS]
-            for fmt in ("nusmv", "prism", "prism-lang", "aut"):
+            encodings = ["flat", "factored"] if (not is_random or n in factored_sizes) else ["flat"]
+            for fmt, enc in [("nusmv", e) for e in encodings] + [("prism", None), ("prism-lang", None), ("aut", None)]:
                 t = time.perf_counter()
-                written = export(lts, fmt, Path(tmp) / f"m.{fmt}", props)
+                written = export(lts, fmt, Path(tmp) / f"m.{fmt}", props, **({"encoding": enc} if enc else {}))
                 dt = time.perf_counter() - t
                 size = sum(written.values())
-                rows_export.append((n, fmt, size, dt, size / dt / 1e6))
-                print("export", n, fmt, size, f"{dt:.2f}s", flush=True)
-            if n in sizes and find_nusmv():
-                t = time.perf_counter()
-                try:
-                    res = run_nusmv(lts, props, timeout=args.nusmv_timeout)
-                    verdicts = " ".join("T" if r.holds else "F" for r in res)
-                except CheckerError as err:
-                    verdicts = f"error: {err}"[:60]
-                rows_nusmv.append((n, time.perf_counter() - t, child_maxrss_mb(), verdicts))
-                print("nusmv", rows_nusmv[-1], flush=True)
-            if n in storm_sizes:
-                t = time.perf_counter()
-                res = run_storm(lts, props)
-                rows_storm.append((n, time.perf_counter() - t, " ".join("T" if r.holds else "F" for r in res)))
-                print("storm", rows_storm[-1], flush=True)
+                label = f"nusmv {enc}" if enc else fmt
+                rows_export.append((name, n, label, size, dt, size / dt / 1e6))
+                print("export", rows_export[-1], flush=True)
+            if have_nusmv and (not is_random or n in sizes):
+                for enc in encodings:
+                    bench_nusmv(name, lts, props, enc, args.nusmv_timeout, rows_nusmv)
+            if not is_random or n in storm_sizes:
+                bench_storm(name, lts, props, "memory", rows_storm)
+            if not is_random or n in file_sizes:
+                bench_storm(name, lts, props, "prism", rows_storm)
+    cmd = (f"python benchmarks/bench_models.py --sizes {args.sizes} --factored-sizes {args.factored_sizes} --storm-sizes {args.storm_sizes} "
+           f"--storm-file-sizes {args.storm_file_sizes} --real {args.real}")
     out = ["# Model export and checking benchmarks", "",
-           f"Command: `python benchmarks/bench_models.py --sizes {args.sizes} --storm-sizes {args.storm_sizes}`  ",
-           f"Machine: {platform.machine()}, Python {platform.python_version()}; random LTS, 3 moves per state, "
-           "properties: " + "; ".join(f"{k} `{t}`" for k, t in PROPS) + ".", "",
-           "## Export (flat NuSMV encoding, PRISM explicit = 4 files)", "",
-           "| states | format | bytes | seconds | MB/s |", "|---:|---|---:|---:|---:|"]
-    out += [f"| {n} | {f} | {b} | {s:.2f} | {r:.1f} |" for n, f, b, s, r in rows_export]
-    out += ["", "## NuSMV 2.5.4 (export + parse + build + 3 checks, one run)", "",
-            "| states | seconds | peak RSS of children (MB) | verdicts |", "|---:|---:|---:|---|"]
-    out += [f"| {n} | {s:.1f} | {m:.0f} | {v} |" for n, s, m, v in rows_nusmv]
-    out += ["", "## Storm (stormpy 2.0.0, model built in memory, 3 checks)", "",
-            "| states | seconds | verdicts |", "|---:|---:|---|"]
-    out += [f"| {n} | {s:.1f} | {v} |" for n, s, v in rows_storm]
+           f"Command: `{cmd}`  ",
+           f"Machine: {platform.machine()}, {__import__('os').cpu_count()} cores (shared with other jobs: wall times are inflated, "
+           f"CPU times are the real cost), Python {platform.python_version()}, NuSMV 2.5.4, stormpy 2.0.0.  ",
+           "LTSs: `random N` = N states, 3 moves each to uniformly random states; the others are the real LTSs of "
+           "benchmarks/polygons/*.json and examples/*.json (free policy). Properties: "
+           + "; ".join(f"{k} `{t}`" for k, t in PROPS) + ".", "",
+           "## Export", "",
+           "| LTS | states | format | bytes | seconds | MB/s |", "|---|---:|---|---:|---:|---:|"]
+    out += [f"| {name} | {n} | {f} | {b} | {s:.2f} | {r:.1f} |" for name, n, f, b, s, r in rows_export]
+    out += ["", "## NuSMV 2.5.4 (export + parse + build + 3 checks + traces, one run), per encoding", "",
+            "| LTS | states | transitions | encoding | wall s | NuSMV CPU s | peak RSS of NuSMV runs so far (MB) | verdicts |",
+            "|---|---:|---:|---|---:|---:|---:|---|"]
+    out += [f"| {name} | {n} | {t} | {e} | {w:.1f} | {c:.1f} | {m:.0f} | {v} |" for name, n, t, e, w, c, m, v in rows_nusmv]
+    out += ["", "## Storm (stormpy 2.0.0, 3 checks): model built in memory from the arrays, or parsed from the PRISM-language export", "",
+            "| LTS | states | model from | wall s | CPU s (this process) | verdicts |", "|---|---:|---|---:|---:|---|"]
+    out += [f"| {name} | {n} | {'arrays' if via == 'memory' else 'prism-lang file'} | {w:.1f} | {c:.1f} | {v} |" for name, n, via, w, c, v in rows_storm]
     (HERE / "results").mkdir(exist_ok=True)
     (HERE / "results" / "models.md").write_text("\n".join(out) + "\n")
     print("\n".join(out))

@@ -17,7 +17,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import CheckerError
-from .export import DEFAULT_ENCODING, export, factoring, names_for, nusmv_specs
+from .export import DEFAULT_ENCODING, export, factoring, names_for, nusmv_specs, resolve_encoding
 from .lts import LTS, _atomic_write
 from .properties import Property, _ltl_as_ctl, display, to_storm
 
@@ -164,6 +164,7 @@ def run_nusmv(lts: LTS, properties: Sequence[Property], *, fair: bool = False, t
     with tempfile.TemporaryDirectory(prefix="lts2smv-nusmv-") as tmp:
         work = Path(keep) if keep else Path(tmp)
         work.mkdir(parents=True, exist_ok=True)
+        encoding = resolve_encoding(lts, encoding)
         export(lts, "nusmv", work / "model.smv", properties, fair=fair, translate=translate, encoding=encoding)
         (work / "cmds").write_text(nusmv_commands(specs))
         start = time.perf_counter()

@@ -40,7 +40,7 @@ _CTL = typer.Option([], "--ctl", help="CTL property (repeatable).")
 _INVAR = typer.Option([], "--invar", help="Invariant: a formula without temporal operators (repeatable).")
 _SPEC = typer.Option(None, "--spec-file", help="File of lines 'ltl: φ', 'ctl: φ', 'invar: φ'.")
 _POLICY = typer.Option("free", "--policy", help="Movement policy when SYSTEM is a robot system.")
-_ENCODING = typer.Option(None, "--encoding", help="NuSMV state encoding: factored (intervals per robot + residual) or flat (one word); default factored.")
+_ENCODING = typer.Option(None, "--encoding", help="NuSMV state encoding: auto (default: factored when it pays), factored (interval per robot + residual) or flat (one word).")
 
 
 def _encoding(encoding):

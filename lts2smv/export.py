@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator, Sequence
@@ -15,8 +16,9 @@ from .properties import Property, display, to_nusmv, to_prism, to_storm
 from .render import generate
 
 FORMATS = ("nusmv", "prism", "prism-lang", "aut", "dot")
-ENCODINGS = ("flat", "factored")
-DEFAULT_ENCODING = "factored"
+ENCODINGS = ("auto", "factored", "flat")
+DEFAULT_ENCODING = "auto"
+AUTO_KINDS = 64  # auto picks factored up to max(64, transitions/20) transition kinds
 DOT_MAX_STATES = 1000
 _TERMS_PER_LINE = 6
 
@@ -248,17 +250,25 @@ class _SetWriter:
         self.fact = fact
         self.memo: dict[tuple[int, bytes], str] = {}
 
-    def _tree(self, rows: np.ndarray, level: int) -> str:
-        if level == rows.shape[1]:
+    def _tree(self, rows: list[tuple[int, ...]], level: int) -> str:
+        """``rows``: sorted distinct coordinate tuples from ``level`` on."""
+        if level == len(self.fact.domains):
             return "TRUE"
-        key = (level, rows.tobytes())
+        key = (level, tuple(rows))
         hit = self.memo.get(key)
         if hit is not None:
             return hit
-        col = rows[:, level]
-        bounds = np.flatnonzero(np.diff(col)) + 1
-        values = col[np.concatenate(([0], bounds))].tolist()
-        subs = [self._tree(part[:, :], level + 1) for part in np.split(rows, bounds)] if len(rows) else []
+        values: list[int] = []
+        subs: list[str] = []
+        i = 0
+        while i < len(rows):
+            v = rows[i][0]
+            j = i
+            while j < len(rows) and rows[j][0] == v:
+                j += 1
+            values.append(v)
+            subs.append(self._tree([r[1:] for r in rows[i:j]], level + 1))
+            i = j
         var, dom = self.fact.variables[level], self.fact.domains[level]
         terms: list[str] = []
         i = 0
@@ -296,26 +306,51 @@ class _SetWriter:
         return pos
 
 
-def _sorted_rows(rows: np.ndarray) -> np.ndarray:
+def _sorted_rows(rows: np.ndarray) -> list[tuple[int, ...]]:
     order = np.lexsort(tuple(rows[:, c] for c in reversed(range(rows.shape[1]))))
-    return np.ascontiguousarray(rows[order])
+    return [tuple(r) for r in rows[order].tolist()]
+
+
+_BREAK = re.compile(r"(?<= [|&] )")
 
 
 def _split_lines(expr: str, width: int = 100) -> list[str]:
     """Break a long expression after ``|`` / ``&`` so lines stay short (the text is unchanged)."""
-    lines, start, last = [], 0, 0
-    i = 0
-    while i < len(expr):
-        if expr.startswith((" | ", " & "), i):
-            if i + 2 - start > width and last > start:
-                lines.append(expr[start:last].rstrip())
-                start = last
-            last = i + 3
-            i += 3
-            continue
-        i += 1
-    lines.append(expr[start:])
+    if len(expr) <= width:
+        return [expr]
+    lines, current = [], ""
+    for piece in _BREAK.split(expr):
+        if current and len(current) + len(piece) > width:
+            lines.append(current.rstrip())
+            current = ""
+        current += piece
+    lines.append(current)
     return lines
+
+
+def transition_kinds(lts: LTS, fact: Factoring) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct rows (action, change of each interval mod M_r, residual after) and each transition's row."""
+    k = len(lts.names)
+    src, act, dst = lts.transitions[:, 0], lts.transitions[:, 1], lts.transitions[:, 2]
+    coords, doms = fact.coords, fact.domains
+    delta = (coords[dst, :k] - coords[src, :k]) % np.asarray(doms[:k], dtype=np.int64)
+    kinds = np.concatenate([act[:, None], delta, coords[dst, k:]], axis=1)
+    if not len(kinds):
+        return kinds, np.zeros(0, dtype=np.int64)
+    unique, inverse = np.unique(kinds, axis=0, return_inverse=True)
+    return unique, inverse.reshape(-1)
+
+
+def resolve_encoding(lts: LTS, encoding: str) -> str:
+    """``auto``: factored when transitions fall into few kinds (robot systems), else flat (e.g. random LTSs)."""
+    if encoding not in ENCODINGS:
+        raise ExportError(f"unknown NuSMV encoding {encoding!r}; use one of {', '.join(ENCODINGS)}")
+    if encoding != "auto":
+        return encoding
+    if (np.asarray(lts.robot_intervals) < 0).any():
+        return "flat"
+    unique, _ = transition_kinds(lts, factoring(lts, names_for(lts, "nusmv")))
+    return "factored" if len(unique) <= max(AUTO_KINDS, len(lts.transitions) // 20) else "flat"
 
 
 def nusmv_factored_context(lts: LTS, properties: Sequence[Property] = (), fair: bool = False, translate: bool = True) -> dict:
@@ -327,25 +362,22 @@ def nusmv_factored_context(lts: LTS, properties: Sequence[Property] = (), fair: 
     writer = _SetWriter(fact)
     coords, doms, var = fact.coords, fact.domains, fact.variables
     k = len(lts.names)
-    src, act, dst = lts.transitions[:, 0], lts.transitions[:, 1], lts.transitions[:, 2]
-    delta = (coords[dst, :k] - coords[src, :k]) % np.asarray(doms[:k], dtype=np.int64)
-    kinds = np.concatenate([act[:, None], delta, coords[dst, k:]], axis=1)
-    trans = []
-    for a in range(len(lts.actions)):
-        rows = kinds[act == a]
-        branches = []
-        for kind in np.unique(rows, axis=0).tolist() if len(rows) else []:
-            members = np.all(kinds == np.asarray(kind), axis=1)
-            guard = np.zeros(n, dtype=bool)
-            guard[src[members]] = True
-            nxt = []
-            for c in range(k):
-                d = kind[1 + c]
-                nxt.append(f"next({var[c]}) = {var[c]}" if d == 0 else f"next({var[c]}) = ({var[c]} + {d}) mod {doms[c]}")
-            if doms[k] > 1:
-                nxt.append(f"next({var[k]}) = {kind[1 + k]}")
-            branches.append({"guard": _split_lines(writer.expr(guard)), "next": " & ".join(nxt)})
-        trans.append({"action": names.actions[a], "branches": branches})
+    src = lts.transitions[:, 0]
+    unique, inverse = transition_kinds(lts, fact)
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.searchsorted(inverse[order], np.arange(len(unique) + 1))
+    by_action: dict[int, list[dict]] = {a: [] for a in range(len(lts.actions))}
+    for u, kind in enumerate(unique.tolist()):
+        guard = np.zeros(n, dtype=bool)
+        guard[src[order[bounds[u]:bounds[u + 1]]]] = True
+        nxt = []
+        for c in range(k):
+            d = kind[1 + c]
+            nxt.append(f"next({var[c]}) = {var[c]}" if d == 0 else f"next({var[c]}) = ({var[c]} + {d}) mod {doms[c]}")
+        if doms[k] > 1:
+            nxt.append(f"next({var[k]}) = {kind[1 + k]}")
+        by_action[kind[0]].append({"guard": _split_lines(writer.expr(guard)), "next": " & ".join(nxt)})
+    trans = [{"action": names.actions[a], "branches": by_action[a]} for a in range(len(lts.actions))]
     robot_moves = []
     if fair:
         for r, robot in enumerate(lts.names):
@@ -522,6 +554,8 @@ def export(lts: LTS, fmt: str, out: Path, properties: Sequence[Property] = (), *
         raise ExportError(f"unknown format {fmt!r}; use one of {', '.join(FORMATS)}")
     if encoding not in ENCODINGS:
         raise ExportError(f"unknown NuSMV encoding {encoding!r}; use one of {', '.join(ENCODINGS)}")
+    if fmt == "nusmv":
+        encoding = resolve_encoding(lts, encoding)
     paths = output_paths(fmt, out)
     for path in paths:
         if not path.parent.is_dir():

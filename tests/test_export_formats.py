@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from lts2smv.errors import ExportError
-from lts2smv.export import FORMATS, export, runs
+from lts2smv.export import FORMATS, export, resolve_encoding, runs
 from lts2smv.lts import LTS
 
 from regen_golden import GOLDEN, SYSTEMS, golden_properties, random_lts, square_one_robot, two_robots_deadlock, write_all
@@ -32,6 +32,32 @@ def test_output_is_deterministic(tmp_path):
         b = export(lts, fmt, tmp_path / f"b.{fmt}")
         for pa, pb in zip(a, b):
             assert pa.read_bytes() == pb.read_bytes()
+
+
+def test_both_nusmv_encodings_are_deterministic(tmp_path):
+    lts = random_lts(60, seed=3, degree=3)
+    for encoding in ("flat", "factored"):
+        a = export(lts, "nusmv", tmp_path / "a.smv", encoding=encoding).popitem()[0].read_bytes()
+        b = export(lts, "nusmv", tmp_path / "b.smv", encoding=encoding).popitem()[0].read_bytes()
+        assert a == b and (b"interval_r1 : 0.." in a) == (encoding == "factored")
+
+
+def test_auto_encoding_is_factored_for_robot_systems_and_flat_for_random_ones():
+    assert resolve_encoding(two_robots_deadlock(), "auto") == "factored"
+    assert resolve_encoding(random_lts(2000, seed=1, degree=2), "auto") == "flat"
+    assert resolve_encoding(random_lts(2000, seed=1, degree=2), "factored") == "factored"
+    with pytest.raises(ExportError, match="unknown NuSMV encoding 'bdd'"):
+        resolve_encoding(two_robots_deadlock(), "bdd")
+
+
+def test_factored_states_are_intervals_plus_residual():
+    from lts2smv.export import factoring, names_for
+
+    lts = random_lts(200, seed=5, degree=2)
+    fact = factoring(lts, names_for(lts, "nusmv"))
+    assert fact.variables == ("interval_r1", "interval_r2", "residual")
+    assert len(fact.state_of()) == lts.num_states  # injective
+    assert (fact.coords[:, :2] == lts.robot_intervals).all()
 
 
 def test_runs_by_hand():
