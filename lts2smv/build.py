@@ -10,7 +10,7 @@ from collections.abc import Sequence as SequenceABC
 
 import numpy as np
 
-from .errors import InputError, NotGenericError
+from .errors import CoveringUndeterminedError, InputError, NotGenericError
 from .events import Events, boundary_pos, compute_events
 from .exact import format_number
 from .labels import StateLabeler, configuration_labels
@@ -226,13 +226,25 @@ def build_lts(
     props = propositions(names)
     slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
     labels = np.zeros((n, len(props)), dtype=bool)
+    unsure = []
     for i, old in enumerate(order.tolist()):
         lab = labels_of(old)
+        if lab.unsure:
+            unsure.append((i, lab.unsure[0]))
         labels[i, 0] = lab.connectivity
         labels[i, 1] = lab.covering
         for p, slot in enumerate(slots):
             labels[i, 2 + p] = lab.see[slot]
     labels[:, -1] = dead
+    if unsure:
+        state, trio = unsure[0]
+        windows = ", ".join(f"{names[r]}>p{pivot + 1}" for r, pivot in trio)
+        raise CoveringUndeterminedError(
+            f"{system.source}: covering is not decided by the boundary sequence in {len(unsure)} of {n} reachable states "
+            f"(e.g. state {state}: the windows {windows} can meet in one point while the sequence stays the same, "
+            f"so Lemma 1 fails here); lts2smv does not split such states yet and will not export a possibly wrong "
+            f"label: use fewer robots or change the polygon"
+        )
     key_rows = np.array([space.keys[old][:k] for old in order.tolist()], dtype=np.int32).reshape(n, k)
     edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     old_of = order.tolist()

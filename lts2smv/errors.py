@@ -23,3 +23,7 @@ class ExportError(Lts2SmvError):
 
 class NotGenericError(InputError):
     """A robot stands exactly on an event point."""
+
+
+class CoveringUndeterminedError(Lts2SmvError):
+    """Covering differs between configurations of one state (three windows turn concurrent)."""

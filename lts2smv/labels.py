@@ -92,12 +92,21 @@ def _in_pocket_of(chord: Chord, point_param: Fraction, pocket: Chord) -> bool:
     return point_param < cut if start_inside else point_param > cut
 
 
-def _triple_meets(a: Chord, b: Chord, c: Chord) -> bool:
-    """Pairwise crossing chords: do their three pockets share an interior point?"""
+def _triangle_inside(a: Chord, b: Chord, c: Chord) -> int:
+    """Pairwise crossing chords: in how many of the three pockets their small triangle lies.
+
+    0: the pockets share no point; 3: they share the triangle. Either flips when the three
+    lines pass through one point. 1 or 2: they share a point whatever the triangle does.
+    """
     x_ab = _param_on(a, b)
     y_bc = _param_on(b, c)
     z_ca = _param_on(c, a)
-    return _in_pocket_of(a, x_ab, c) or _in_pocket_of(b, y_bc, a) or _in_pocket_of(c, z_ca, b)
+    return _in_pocket_of(a, x_ab, c) + _in_pocket_of(b, y_bc, a) + _in_pocket_of(c, z_ca, b)
+
+
+def _triple_meets(a: Chord, b: Chord, c: Chord) -> bool:
+    """Pairwise crossing chords: do their three pockets share an interior point?"""
+    return _triangle_inside(a, b, c) > 0
 
 
 def covered(chords: Sequence[Sequence[Chord]], total: Fraction) -> bool:
@@ -138,6 +147,23 @@ class Labels(NamedTuple):
     see: dict[tuple[int, int], bool]
     connectivity: bool
     covering: bool
+    unsure: tuple = ()  # windows (robot, pivot) of triples that can turn concurrent in this state
+
+
+def _window_line(ev: Events, interval: int, pocket_index: int, t) -> tuple:
+    """Homogeneous coefficients of the line through a robot (at t) and a pocket's pivot."""
+    iv = ev.intervals[interval]
+    r = ev.point_at(iv.edge, t)
+    p = ev.vertices[ev.pockets[interval][pocket_index].pivot]
+    return (p.y - r.y, r.x - p.x, p.x * r.y - p.y * r.x)
+
+
+def _det3(l1, l2, l3):
+    return (
+        l1[0] * (l2[1] * l3[2] - l2[2] * l3[1])
+        - l1[1] * (l2[0] * l3[2] - l2[2] * l3[0])
+        + l1[2] * (l2[0] * l3[1] - l2[1] * l3[0])
+    )
 
 
 def configuration_labels(ev: Events, intervals: Sequence[int], params: Sequence[Fraction]) -> Labels:
@@ -175,6 +201,7 @@ class StateLabeler:
         self.slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
         self._pairs: dict = {}
         self._has_pockets = [bool(p) for p in ev.pockets]
+        self._concurrency: dict = {}
 
     def _pair(self, a: int, b: int, bits: int, t: Fraction, s: Fraction) -> tuple[bool, frozenset]:
         key = (a, b, bits)
@@ -193,7 +220,32 @@ class StateLabeler:
         meets = {}
         for n, (i, j) in enumerate(self.slots):
             see[(i, j)], meets[(i, j)] = self._pair(intervals[i], intervals[j], bits[n], params[i], params[j])
-        return Labels(see, see_graph_connected(k, see), self._covering(intervals, params, meets))
+        covering, unsure = self._covering(intervals, params, meets)
+        return Labels(see, see_graph_connected(k, see), covering, unsure)
+
+    def concurrency_can_change(self, intervals: Sequence[int], pockets: Sequence[int]) -> bool:
+        """Whether three robots' windows can become concurrent while each stays in its interval.
+
+        The concurrency determinant of three lines, each through a fixed pivot and a robot
+        moving linearly along its edge, is multilinear in the robots' edge parameters, so its
+        extremes over the box of intervals are at the box's corners: equal strict signs at all
+        eight corners prove the triple's triangle keeps its orientation in the whole box.
+        """
+        key = (tuple(intervals), tuple(pockets))
+        hit = self._concurrency.get(key)
+        if hit is None:
+            ends = [(self.ev.intervals[a].lo, self.ev.intervals[a].hi) for a in intervals]
+            signs = set()
+            for t0 in ends[0]:
+                l0 = _window_line(self.ev, intervals[0], pockets[0], t0)
+                for t1 in ends[1]:
+                    l1 = _window_line(self.ev, intervals[1], pockets[1], t1)
+                    for t2 in ends[2]:
+                        d = _det3(l0, l1, _window_line(self.ev, intervals[2], pockets[2], t2))
+                        signs.add((d > 0) - (d < 0))
+            hit = len(signs) != 1 or 0 in signs
+            self._concurrency[key] = hit
+        return hit
 
     def _arcs(self, a: int, t: Fraction) -> list[Arc]:
         """Pocket arcs of a robot in interval a at parameter t (no points computed)."""
@@ -211,26 +263,35 @@ class StateLabeler:
             out.append((end, start) if _inside(here, (start, end)) else (start, end))
         return out
 
-    def _covering(self, intervals, params, meets) -> bool:
+    def _covering(self, intervals, params, meets) -> tuple[bool, tuple]:
+        """Covering, and the window triples whose concurrency could change it in this state."""
         if not all(self._has_pockets[a] for a in intervals):
-            return True
+            return True, ()
         k = self.k
         if k == 1:
-            return False
+            return False, ()
         if k == 2:
-            return not meets[(0, 1)]
+            return not meets[(0, 1)], ()
         choices = [(x, y, z) for x, y in meets[(0, 1)] for (y2, z) in meets[(1, 2)] if y2 == y and (x, z) in meets[(0, 2)]]
         if not choices:
-            return True
+            return True, ()
         arcs = [self._arcs(a, t) for a, t in zip(intervals, params)]
+        unsure = []
         for x, y, z in choices:
             trio_arcs = (arcs[0][x], arcs[1][y], arcs[2][z])
             if _common(trio_arcs, self.total):
-                return False
+                return False, ()
             trio = tuple(
                 Chord(arc, _chord_points(self.ev, intervals[r], params[r], idx, arc))
                 for r, (idx, arc) in enumerate(zip((x, y, z), trio_arcs))
             )
-            if _triple_meets(*trio):
-                return False
-        return True
+            inside = _triangle_inside(*trio)
+            if inside in (1, 2):
+                return False, ()
+            if self.concurrency_can_change(intervals, (x, y, z)):
+                unsure.append(tuple((r, self.ev.pockets[intervals[r]][idx].pivot) for r, idx in enumerate((x, y, z))))
+            elif inside == 3:
+                return False, ()
+        if unsure:
+            return True, tuple(unsure)
+        return True, ()
