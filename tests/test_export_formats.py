@@ -152,3 +152,24 @@ def test_wheel_ships_the_templates(tmp_path):
     names = set(zipfile.ZipFile(wheel).namelist())
     templates = {p.name for p in (ROOT / "templates").glob("*.j2")}
     assert templates and {f"lts2smv/templates/{t}" for t in templates} <= names
+
+
+def test_cli_encoding_option(tmp_path):
+    from typer.testing import CliRunner
+
+    from lts2smv.cli import app
+    from lts2smv.lts import write_json
+
+    source = tmp_path / "two2.lts.json"
+    write_json(two_robots_deadlock(), source)
+    runner = CliRunner()
+    for encoding, golden in (("flat", "two2.nusmv-flat.smv"), ("auto", "two2.nusmv.smv"), ("factored", "two2.nusmv.smv")):
+        out = tmp_path / f"{encoding}.smv"
+        spec = tmp_path / "spec.txt"
+        spec.write_text("ltl: G connectivity\nctl: EF deadlock\nctl: A[ !deadlock U covering ]\nltl: F G deadlock\n")
+        result = runner.invoke(app, ["export", str(source), "-f", "nusmv", "-o", str(out), "--spec-file", str(spec), "--encoding", encoding])
+        assert result.exit_code == 0, result.output
+        assert out.read_bytes() == (GOLDEN / golden).read_bytes(), encoding
+    result = runner.invoke(app, ["export", str(source), "-f", "nusmv", "-o", str(tmp_path / "x.smv"), "--encoding", "bdd"])
+    assert result.exit_code == 2 and "--encoding 'bdd' is unknown" in result.output
+    assert not (tmp_path / "x.smv").exists()
