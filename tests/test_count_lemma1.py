@@ -1,0 +1,92 @@
+"""Counting against the builder, the convex formula at k = 4, and the Lemma 1 refusal."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from lts2smv.build import build_lts
+from lts2smv.cli import app
+from lts2smv.count import count_states
+from lts2smv.errors import CoveringUndeterminedError
+from lts2smv.events import compute_events
+from lts2smv.labels import StateLabeler
+from lts2smv.statespace import Walker
+from lts2smv.system import load_system, parse_system
+
+ROOT = Path(__file__).resolve().parents[1]
+LSHAPE = [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]]
+COMB = [[0, 0], [5, 0], [5, 3], [4, 3], [4, 1], [3, 1], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]
+ARROW = [[0, 0], [8, 0], [8, 8], [5, 3], [3, 7], [0, 8]]
+
+
+def events_of(polygon):
+    return compute_events(parse_system({"polygon": polygon}, "test", require_robots=False))
+
+
+@pytest.mark.parametrize("polygon", [LSHAPE, COMB, ARROW], ids=["lshape", "comb", "arrow"])
+@pytest.mark.parametrize("k", [2, 3])
+def test_count_equals_the_builders_states(polygon, k):
+    ev = events_of(polygon)
+    assert count_states(ev, k) == len(Walker(ev, k).run().keys)
+
+
+@pytest.mark.parametrize("n", [3, 4, 5])
+def test_convex_count_at_four_robots(n):
+    polygon = [[round(100 * math.cos(2 * math.pi * i / n)), round(100 * math.sin(2 * math.pi * i / n))] for i in range(n)]
+    assert count_states(events_of(polygon), 4) == n * (n + 1) * (n + 2) * (n + 3)
+
+
+@pytest.mark.parametrize("polygon", [LSHAPE, COMB, ARROW], ids=["lshape", "comb", "arrow"])
+def test_four_robots_at_least_the_product(polygon):
+    ev = events_of(polygon)
+    assert count_states(ev, 4) >= len(ev.events) ** 4
+
+
+def test_count_in_two_processes_equals_one():
+    ev = events_of(COMB)
+    assert count_states(ev, 3, workers=2) == count_states(ev, 3, workers=1)
+
+
+def test_two_robots_never_leave_covering_undecided():
+    ev = events_of(COMB)
+    space = Walker(ev, 2).run()
+    labeler = StateLabeler(ev, 2)
+    assert not any(labeler.labels(key[:2], w, key[2:]).unsure for key, w in zip(space.keys, space.witness))
+
+
+def test_lemma1_counterexample_is_refused_not_mislabelled(tmp_path):
+    system = load_system(ROOT / "examples" / "lemma1_counterexample.json")
+    with pytest.raises(CoveringUndeterminedError, match="Lemma 1 fails"):
+        build_lts(system)
+    out = tmp_path / "out.json"
+    result = CliRunner().invoke(app, ["build", str(ROOT / "examples" / "lemma1_counterexample.json"), "-o", str(out)])
+    assert result.exit_code == 2
+    assert result.stderr.count("\n") == 1 and result.stderr.startswith("error: ")
+    assert not out.exists()
+
+
+def test_the_undecided_state_holds_both_covering_values():
+    """The two configurations of the counterexample (same state, different covering) are flagged."""
+    from lts2smv.events import boundary_pos
+    from lts2smv.exact import parse_number
+    from lts2smv.geometry import Point
+    from lts2smv.labels import configuration_labels
+
+    system = load_system(ROOT / "examples" / "lemma1_counterexample.json")
+    ev = compute_events(system)
+    walker = Walker(ev, 3)
+    labeler = StateLabeler(ev, 3)
+    keys, covers = set(), set()
+    for r2 in ("13/4", "2"):
+        robots = [system.robots[0], Point(parse_number("14"), parse_number(r2)), system.robots[2]]
+        pos = [boundary_pos(p, system.vertices) for p in robots]
+        intervals = [ev.interval_of(p) for p in pos]
+        params = [p[1] for p in pos]
+        key = walker.key_of(intervals, params)
+        keys.add(key)
+        covers.add(configuration_labels(ev, intervals, params).covering)
+        assert labeler.labels(intervals, params, key[3:]).unsure
+    assert len(keys) == 1 and covers == {True, False}
