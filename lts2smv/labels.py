@@ -207,9 +207,10 @@ class StateLabeler:
         key = (a, b, bits)
         hit = self._pairs.get(key)
         if hit is None:
-            ci, cj = robot_chords(self.ev, a, t), robot_chords(self.ev, b, s)
-            see = sees_robot(ci, self.ev.intervals[b].edge + s)
-            meet = frozenset((x, y) for x, p in enumerate(ci) for y, q in enumerate(cj) if _overlap(p.arc, q.arc))
+            ai, aj = self._arcs(a, t), self._arcs(b, s)
+            where_j = self.ev.intervals[b].edge + s
+            see = not any(_inside(where_j, arc) for arc in ai)
+            meet = frozenset((x, y) for x, p in enumerate(ai) for y, q in enumerate(aj) if _overlap(p, q))
             hit = (see, meet)
             self._pairs[key] = hit
         return hit
