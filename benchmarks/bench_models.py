@@ -80,47 +80,7 @@ def bench_storm(name: str, lts: LTS, props, via: str, rows: list) -> None:
     print("storm", rows[-1], flush=True)
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--sizes", default="1000,10000,100000")
-    ap.add_argument("--factored-sizes", default="1000,10000", help="random sizes also run with --encoding factored")
-    ap.add_argument("--storm-sizes", default="1000,10000,100000,1000000")
-    ap.add_argument("--storm-file-sizes", default="1000,10000,100000", help="sizes also checked through the PRISM-language file")
-    ap.add_argument("--real", default="fig1b,fig1d,fig1a,fig1c,lemma1_counterexample")
-    ap.add_argument("--nusmv-timeout", type=float, default=900)
-    args = ap.parse_args()
-    ints = lambda text: [int(x) for x in text.split(",") if x]
-    sizes, factored_sizes, storm_sizes, file_sizes = ints(args.sizes), ints(args.factored_sizes), ints(args.storm_sizes), ints(args.storm_file_sizes)
-    real = [x for x in args.real.split(",") if x]
-    rows_export, rows_nusmv, rows_storm = [], [], []
-    have_nusmv = find_nusmv() is not None
-    with tempfile.TemporaryDirectory() as tmp:
-        cases = [(f"random {n}", lambda n=n: random_lts(n)) for n in sorted(set(sizes) | set(storm_sizes))]
-        for key in real:
-            from lts2smv.build import load_lts
-
-            cases.append((key, lambda key=key: load_lts(REAL[key])))
-        for name, make in cases:
-            lts = make()
-            n = lts.num_states
-            is_random = name.startswith("random")
-            props = [parse_property(t, k, lts.propositions) for k, t in PROPS]
-            encodings = ["flat", "factored"] if (not is_random or n in factored_sizes) else ["flat"]
-            for fmt, enc in [("nusmv", e) for e in encodings] + [("prism", None), ("prism-lang", None), ("aut", None)]:
-                t = time.perf_counter()
-                written = export(lts, fmt, Path(tmp) / f"m.{fmt}", props, **({"encoding": enc} if enc else {}))
-                dt = time.perf_counter() - t
-                size = sum(written.values())
-                label = f"nusmv {enc}" if enc else fmt
-                rows_export.append((name, n, label, size, dt, size / dt / 1e6))
-                print("export", rows_export[-1], flush=True)
-            if have_nusmv and (not is_random or n in sizes):
-                for enc in encodings:
-                    bench_nusmv(name, lts, props, enc, args.nusmv_timeout, rows_nusmv)
-            if not is_random or n in storm_sizes:
-                bench_storm(name, lts, props, "memory", rows_storm)
-            if not is_random or n in file_sizes:
-                bench_storm(name, lts, props, "prism", rows_storm)
+def write_results(args, rows_export, rows_nusmv, rows_storm) -> None:
     cmd = (f"python benchmarks/bench_models.py --sizes {args.sizes} --factored-sizes {args.factored_sizes} --storm-sizes {args.storm_sizes} "
            f"--storm-file-sizes {args.storm_file_sizes} --real {args.real}")
     out = ["# Model export and checking benchmarks", "",
@@ -142,7 +102,49 @@ def main() -> int:
     out += [f"| {name} | {n} | {'arrays' if via == 'memory' else 'prism-lang file'} | {w:.1f} | {c:.1f} | {v} |" for name, n, via, w, c, v in rows_storm]
     (HERE / "results").mkdir(exist_ok=True)
     (HERE / "results" / "models.md").write_text("\n".join(out) + "\n")
-    print("\n".join(out))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", default="1000,10000,100000")
+    ap.add_argument("--factored-sizes", default="1000,10000", help="random sizes also run with --encoding factored")
+    ap.add_argument("--storm-sizes", default="1000,10000,100000,1000000")
+    ap.add_argument("--storm-file-sizes", default="1000,10000", help="random sizes (and real LTSs up to the largest) also checked through the PRISM-language file")
+    ap.add_argument("--real", default="fig1b,fig1d,fig1a,fig1c,lemma1_counterexample")
+    ap.add_argument("--nusmv-timeout", type=float, default=900)
+    args = ap.parse_args()
+    ints = lambda text: [int(x) for x in text.split(",") if x]
+    sizes, factored_sizes, storm_sizes, file_sizes = ints(args.sizes), ints(args.factored_sizes), ints(args.storm_sizes), ints(args.storm_file_sizes)
+    real = [x for x in args.real.split(",") if x]
+    rows_export, rows_nusmv, rows_storm = [], [], []
+    have_nusmv = find_nusmv() is not None
+    with tempfile.TemporaryDirectory() as tmp:
+        from lts2smv.build import load_lts
+
+        cases = [(key, lambda key=key: load_lts(REAL[key])) for key in real]
+        cases += [(f"random {n}", lambda n=n: random_lts(n)) for n in sorted(set(sizes) | set(storm_sizes))]
+        for name, make in cases:
+            lts = make()
+            n = lts.num_states
+            is_random = name.startswith("random")
+            props = [parse_property(t, k, lts.propositions) for k, t in PROPS]
+            encodings = ["flat", "factored"] if (not is_random or n in factored_sizes) else ["flat"]
+            for fmt, enc in [("nusmv", e) for e in encodings] + [("prism", None), ("prism-lang", None), ("aut", None)]:
+                t = time.perf_counter()
+                written = export(lts, fmt, Path(tmp) / f"m.{fmt}", props, **({"encoding": enc} if enc else {}))
+                dt = time.perf_counter() - t
+                size = sum(written.values())
+                label = f"nusmv {enc}" if enc else fmt
+                rows_export.append((name, n, label, size, dt, size / dt / 1e6))
+                print("export", rows_export[-1], flush=True)
+            if have_nusmv and (not is_random or n in sizes):
+                for enc in encodings:
+                    bench_nusmv(name, lts, props, enc, args.nusmv_timeout, rows_nusmv)
+            if not is_random or n in storm_sizes:
+                bench_storm(name, lts, props, "memory", rows_storm)
+            if n in file_sizes or (not is_random and n <= max(file_sizes, default=0)):
+                bench_storm(name, lts, props, "prism", rows_storm)
+            write_results(args, rows_export, rows_nusmv, rows_storm)  # after every LTS: partial runs keep their rows
     return 0
 
 
