@@ -424,21 +424,29 @@ class Walker:
         for c3, maps in dynamic.items():
             crit.extend(coincidences(maps, fixed[c3]))
         for c2 in range(geo.m):
-            dyn = list(dynamic.get(c2, ()))
-            fix = list(fixed[c2])
+            own_dyn = list(dynamic.get(c2, ()))
+            own_fix = fixed[c2]
+            if own_dyn:
+                crit.extend(coincidences(own_dyn, own_fix))
             for c3 in range(geo.m):
                 maps = geo.curves(c2, c3)
                 if not maps:
                     continue
+                # the (c2, c3) box: its curves, and the vertical / horizontal lines that the
+                # robot in b1 induces; only coincidences inside one box change its cells
+                box_fix = list(own_fix)
+                box_dyn = list(own_dyn)
                 for g in maps:
-                    fix.extend(preimages(g, fixed[c3]))
+                    box_fix.extend(preimages(g, fixed[c3]))
                     inv = g.inverse()
-                    dyn.extend(inv.after(h) for h in dynamic.get(c3, ()))
+                    box_dyn.extend(inv.after(h) for h in dynamic.get(c3, ()))
                 for x in range(len(maps)):
                     for y in range(x + 1, len(maps)):
-                        fix.extend(meeting_points(maps[x], maps[y]))
-            if dyn:
-                crit.extend(coincidences(dyn, fix))
+                        box_fix.extend(meeting_points(maps[x], maps[y]))
+                if len(box_dyn) > len(own_dyn):
+                    crit.extend(coincidences(box_dyn, box_fix))
+                elif own_dyn:
+                    crit.extend(coincidences(own_dyn, box_fix[len(own_fix):]))
         lo, hi = Quad(iv.lo), Quad(iv.hi)
         crit = sorted_unique(q for q in crit if lo < q < hi)
         for s1 in samples_between(iv.lo, iv.hi, crit):
