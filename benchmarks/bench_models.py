@@ -1,7 +1,7 @@
 """Export size/time and NuSMV / Storm build+check time, per NuSMV encoding; writes results/models.md.
 
     python benchmarks/bench_models.py [--sizes 1000,10000,100000] [--factored-sizes 1000,10000]
-        [--storm-sizes ...,1000000] [--real fig1b,fig1d,fig1a,fig1c,lemma1_counterexample] [--nusmv-timeout 900]
+        [--storm-sizes ...,1000000] [--real fig1b,fig1d,fig1a,fig1c]  (also: lshape, lemma1_counterexample) [--nusmv-timeout 900]
 
 Random LTSs (3 moves per state to uniform random states) and the LTSs of real robot systems
 (benchmarks/polygons/*.json, examples/*.json, built with the free policy). NuSMV time is reported
@@ -110,7 +110,7 @@ def main() -> int:
     ap.add_argument("--factored-sizes", default="1000,10000", help="random sizes also run with --encoding factored")
     ap.add_argument("--storm-sizes", default="1000,10000,100000,1000000")
     ap.add_argument("--storm-file-sizes", default="1000,10000", help="random sizes (and real LTSs up to the largest) also checked through the PRISM-language file")
-    ap.add_argument("--real", default="fig1b,fig1d,fig1a,fig1c,lemma1_counterexample")
+    ap.add_argument("--real", default="fig1b,fig1d,fig1a,fig1c")
     ap.add_argument("--nusmv-timeout", type=float, default=900)
     args = ap.parse_args()
     ints = lambda text: [int(x) for x in text.split(",") if x]
