@@ -350,11 +350,21 @@ class Walker:
                 link(trivial_id(prev), ids[0])
 
     def count_with_first_other_in(self, b: int) -> int:
-        """Number of states whose robot 1 lies in interval b (robot 0 walks)."""
+        """Number of states whose robot 1 lies in interval b (robot 0 walks).
+
+        Robot 0's arcs in an interval a depend only on the robots that can meet it there, so
+        they are computed once per (a, those robots' intervals and parameters); a state of the
+        others and such an arc set already counted together are not counted again.
+        """
         m = self.geo.m
-        others = range(1, self.k)
-        seen_fixed: set[Key] = set()
-        seen_active: set[Key] = set()
+        k = self.k
+        others = range(1, k)
+        own_slots = [self.slot_index[(0, o)] for o in others]
+        seen_fixed: set = set()
+        seen_combo: set = set()
+        seen_active: set = set()
+        arcs_cache: dict = {}
+        partner_sets = self.geo.partner_sets
         total = 0
         for sample in self.samples_of_others(b):
             fixed = dict(zip(others, sample))
@@ -367,8 +377,21 @@ class Walker:
                 seen_fixed.add(fixed_key)
                 total += m - len(active)
             for a in active:
-                for _, bits in self.interval_arcs(0, a, fixed, base):
-                    seen_active.add((a, *fixed_key, *bits))
+                near = tuple((o, bo, so) for o, (bo, so) in fixed.items() if bo in partner_sets[a])
+                ckey = (a, near)
+                patterns = arcs_cache.get(ckey)
+                if patterns is None:
+                    zero = [0] * len(self.slots)
+                    patterns = tuple(tuple(bits[n] for n in own_slots) for _, bits in self.interval_arcs(0, a, {o: (bo, so) for o, bo, so in near}, zero))
+                    if len(arcs_cache) > 2_000_000:
+                        arcs_cache.clear()
+                    arcs_cache[ckey] = patterns
+                combo = (fixed_key, a, patterns)
+                if combo in seen_combo:
+                    continue
+                seen_combo.add(combo)
+                for bits in patterns:
+                    seen_active.add((a, fixed_key, bits))
         return total + len(seen_active)
 
     # -- samples of the other robots -----------------------------------------------------------
