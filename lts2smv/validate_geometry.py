@@ -346,12 +346,21 @@ class Boundary:
                 s = cross(w, d) / den
                 if 0 < t < 1 and 0 < s < 1:
                     params.add(t)
+            # Boundary contacts: the window lies in closed P and leaves it only at its end, so it
+            # meets the boundary in between only at vertices (grazed, or ends of edges it runs
+            # along). Split there: a piece is then wholly on the boundary or wholly interior.
+            dd = dot(d, d)
+            for i, side in enumerate(_line_signs(c.a, c.b, self.hom)):
+                if side == 0:
+                    t = dot(vs[i] - c.a, d) / dd
+                    if 0 < t < 1:
+                        params.add(t)
             ts = sorted(params)
             for t0, t1 in zip(ts, ts[1:]):
                 tm = (t0 + t1) / 2
                 m = Point(c.a.x + d.x * tm, c.a.y + d.y * tm)
                 if self.on_boundary(m):
-                    continue  # this piece runs along the boundary: its pocket side is outside P
+                    continue  # this piece runs along the boundary: it bounds no face
                 blind = {o.robot for o in same_line if on_segment(m, o.a, o.b) and dot(o.normal, c.normal) > 0}
                 if any(self.visible(points[r], robots[r], m) for r in range(k) if r != c.robot and r not in blind):
                     continue

@@ -107,6 +107,29 @@ def test_covering_witness_agrees_with_kernel_visibility():
     assert verdicts == {True, False}
 
 
+def test_window_along_the_boundary_bounds_only_its_interior_piece():
+    """fig1b: r1's window through p8 = (3,2) runs down its own edge line x = 3 to p11 = (3,1),
+    then along the edge (3,1)-(3,0). Only the chord piece (3,2)-(3,1) bounds r1's pocket, the
+    right corridor [3,4] x [1,2], which r2 (in the top corridor, on its wall x = 2) cannot see
+    either: P is uncovered. (The old face test took the midpoint of the whole window, p11,
+    found it on the boundary and skipped the window.)"""
+    vertices = [P(x, y) for x, y in json.load(open("benchmarks/polygons/fig1b.json"))["polygon"]]
+    g = Boundary.of(vertices)  # already clockwise: p1..p12 as listed
+    assert g.vertices == tuple(vertices)
+    r1, r2 = P(3, F(8127416432, 2147483647)), P(2, F(9147401088, 2147483647))
+    spots = [g.spot_of(r1), g.spot_of(r2)]
+    assert spots[0][0] == 6 and spots[1][0] == 4  # r1 on p7->p8, r2 on p5->p6
+    by_hand = P(F(7, 2), F(3, 2))
+    assert not sees(r1, by_hand, vertices) and not sees(r2, by_hand, vertices)
+    chords = g.chords(spots)
+    assert any(c.robot == 0 and c.a == P(3, 2) and c.b == P(3, 0) for c in chords)
+    obs = g.observe(spots, ["r1", "r2"])
+    assert obs.labels == {"see_r1_r2": False, "connectivity": False, "covering": False}
+    x = g.uncovered_point(spots, [r1, r2], chords)
+    assert x is not None and 3 < x.x < 4 and 1 < x.y < 2  # in the corridor
+    assert not sees(r1, x, vertices) and not sees(r2, x, vertices)
+
+
 # --- the checker on hand-made LTSs ------------------------------------------------------------
 @pytest.fixture(scope="module")
 def quad():
