@@ -1,8 +1,11 @@
 """Throughput of ``lts2smv validate``: configurations/s (states and labels) and motion steps/s.
 
     python benchmarks/bench_validate.py [--samples N] [--steps M] [--workers W] [--out FILE]
+                                        [--systems FILE ...] [--midpoints NAME:K ...]
 
-Systems: every examples/*.json that builds (the builder is timed separately and not counted).
+Systems: every examples/*.json that builds (the builder is timed separately and not counted),
+or the given files; ``--midpoints fig1b:3`` builds benchmarks/polygons/fig1b.json with k robots
+at the midpoints of event intervals 0, m//3+1, 2m//3+2 (as tests/test_validate_tables.py).
 Writes a Markdown table to benchmarks/results/validate.md (or --out).
 """
 from __future__ import annotations
@@ -20,40 +23,67 @@ sys.path.insert(0, str(ROOT))
 from lts2smv.validate import load_lts, validate  # noqa: E402
 
 
+def midpoint_lts(spec: str):
+    """The LTS of benchmarks/polygons/NAME.json with K robots at event-interval midpoints."""
+    import json
+
+    from lts2smv.build import build_lts
+    from lts2smv.events import compute_events
+    from lts2smv.system import parse_system
+
+    name, k = spec.split(":")
+    polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
+    ev = compute_events(parse_system({"polygon": polygon}, name, require_robots=False))
+    m = len(ev.intervals)
+    robots = []
+    for i in (0, m // 3 + 1, 2 * m // 3 + 2)[: int(k)]:
+        iv = ev.intervals[i]
+        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
+        robots.append([str(p.x), str(p.y)])
+    return build_lts(parse_system({"polygon": polygon, "robots": robots}, name), nudge=True, events=ev)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=4000)
     parser.add_argument("--steps", type=int, default=4000)
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--systems", nargs="*", default=None)
+    parser.add_argument("--midpoints", nargs="*", default=None, metavar="NAME:K")
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "validate.md")
     args = parser.parse_args()
-    systems = [Path(p) for p in args.systems] if args.systems else sorted((ROOT / "examples").glob("*.json"))
+    if args.midpoints:
+        systems = list(args.midpoints)
+    else:
+        systems = [Path(p) for p in args.systems] if args.systems else sorted((ROOT / "examples").glob("*.json"))
     rows = []
     for path in systems:
         t0 = time.perf_counter()
         try:
-            lts = load_lts(path)
+            lts = midpoint_lts(path) if isinstance(path, str) else load_lts(path)
         except Exception as err:  # a system the builder refuses is reported, not fatal
-            rows.append(f"| {path.name} | – | – | – | build failed: {str(err).splitlines()[0][:80]} | | |")
+            label = path if isinstance(path, str) else path.name
+            rows.append(f"| {label} | – | – | – | build failed: {str(err).splitlines()[0][:80]} | | | |")
             continue
         build = time.perf_counter() - t0
         s = validate(lts, samples=args.samples, steps=0, seed=1, workers=args.workers)
         m = validate(lts, samples=0, steps=args.steps, seed=1, workers=args.workers)
         rows.append(
-            f"| {path.name} | {len(lts.polygon)} | {len(lts.names)} | {lts.num_states} | {build:.1f} s "
-            f"| {s.samples / s.seconds:.0f} | {m.steps / m.seconds:.0f} ({m.events} changes) | {s.violations + m.violations} |"
+            f"| {path if isinstance(path, str) else path.name} | {len(lts.polygon)} | {len(lts.names)} | {lts.num_states} | {build:.1f} s "
+            f"| {s.samples / s.seconds:.0f} | {m.steps / m.seconds:.0f} ({m.events} changes) | {s.violations + m.violations} "
+            f"| {s.states_hit}/{lts.num_states} |"
         )
         print(rows[-1], flush=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     text = [
         "# validate throughput",
         "",
-        f"`python benchmarks/bench_validate.py --samples {args.samples} --steps {args.steps} --workers {args.workers}`",
+        f"`python benchmarks/bench_validate.py --samples {args.samples} --steps {args.steps} --workers {args.workers}"
+        + (f" --midpoints {' '.join(args.midpoints)}`" if args.midpoints else "`"),
         f"on {platform.python_implementation()} {platform.python_version()}, {os.cpu_count()} cores, load average {load:.1f} at the end.",
         "",
-        "| system | n | k | states | build | configurations/s | motion steps/s | violations |",
-        "|---|---|---|---|---|---|---|---|",
+        "| system | n | k | states | build | configurations/s | motion steps/s | violations | states hit |",
+        "|---|---|---|---|---|---|---|---|---|",
         *rows,
         "",
     ]

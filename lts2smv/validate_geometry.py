@@ -321,8 +321,9 @@ class Boundary:
     def uncovered_point(self, robots: Sequence[Spot], points: Sequence[Point], chords: Sequence[Chord]) -> Point | None:
         """An interior point no robot sees, or None when the robots cover P.
 
-        The midpoint m of a window piece (between consecutive crossings with other robots'
-        windows) lies on no other robot's window, so every other robot sees either a whole
+        Windows are cut into pieces at their crossings with other robots' windows and at their
+        boundary contacts; pieces on the boundary bound no face and are skipped. The midpoint m
+        of an interior piece lies on no other robot's window, so every other robot sees either a whole
         neighbourhood of m or none of it; the face beside the piece on the pocket side is
         uncovered iff no other robot sees m. Returns a point of that face.
         """
