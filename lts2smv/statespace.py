@@ -399,7 +399,7 @@ class Walker:
         iv = self.ev.intervals[b]
         return samples_between(iv.lo, iv.hi, self.geo.constants(b))
 
-    def samples_2d(self, b: int, extra_j: dict[int, list[Quad]] | None = None, extra_l: dict[int, list[Quad]] | None = None) -> Iterable[tuple[Fraction, int, Fraction]]:
+    def samples_2d(self, b: int, extra_j: dict[int, list[Quad]] | None = None, extra_l: dict[int, list[Quad]] | None = None, only: set[int] | None = None) -> Iterable[tuple[Fraction, int, Fraction]]:
         """(s_j, c, s_l): a sample of every cell of two other robots' arrangement, j in b.
 
         ``extra_j`` / ``extra_l`` add cut points per interval (events that a further, fixed
@@ -421,9 +421,22 @@ class Walker:
                 for y in range(x + 1, len(maps)):
                     crit.extend(meeting_points(maps[x], maps[y]))
         crit = sorted_unique(q for q in crit if lo_b < q < hi_b)
+        # Boxes without curves look the same for every s_j between two of b's own cut points
+        # (no event of this robot can meet one of the other's there): sample them once per
+        # such piece. ``only`` restricts the output to the boxes of those intervals c.
+        coarse = sorted_unique([*geo.constants(b), *extra_j.get(b, ())])
+        curved = {c for c, _ in boxes}
+        last_piece = -1
         for s_j in samples_between(iv.lo, iv.hi, crit):
+            piece = sum(1 for q in coarse if q.sign_minus(Quad(s_j)) < 0)
+            fresh = piece != last_piece
+            last_piece = piece
             on_curve = {c: [f(s_j) for f in maps if f.b0 + f.b1 * s_j != 0] for c, maps in boxes}
-            for c, ic in enumerate(ev.intervals):
+            wanted = range(geo.m) if fresh else sorted(curved)
+            for c in wanted:
+                if only is not None and c not in only:
+                    continue
+                ic = ev.intervals[c]
                 cuts = list(geo.constants(c))
                 more = extra_l.get(c)
                 if more:
@@ -472,6 +485,8 @@ class Walker:
                     crit.extend(coincidences(own_dyn, box_fix[len(own_fix):]))
         lo, hi = Quad(iv.lo), Quad(iv.hi)
         crit = sorted_unique(q for q in crit if lo < q < hi)
+        coarse = list(geo.constants(b1))
+        last_piece = -1
         for s1 in samples_between(iv.lo, iv.hi, crit):
             extra: dict[int, list[Quad]] = {}
             for c, maps in dynamic.items():
@@ -480,8 +495,17 @@ class Walker:
                 vals = [q for q in vals if ic.lo < q.a < ic.hi]
                 if vals:
                     extra[c] = vals
+            piece = sum(1 for q in coarse if q.sign_minus(Quad(s1)) < 0)
+            fresh = piece != last_piece
+            last_piece = piece
             for b2 in range(geo.m):
-                for s2, b3, s3 in self.samples_2d(b2, extra, extra):
+                if fresh or b2 in dynamic:
+                    inner = self.samples_2d(b2, extra, extra)
+                elif extra:
+                    inner = self.samples_2d(b2, extra, extra, only=set(extra))
+                else:
+                    continue
+                for s2, b3, s3 in inner:
                     yield s1, b2, s2, b3, s3
 
     def samples_of_others(self, b: int) -> Iterable[tuple[tuple[int, Fraction], ...]]:
