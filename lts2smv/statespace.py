@@ -450,63 +450,67 @@ class Walker:
                     yield s_j, c, s_l
 
     def samples_3d(self, b1: int) -> Iterable[tuple[Fraction, int, Fraction, int, Fraction]]:
-        """(s1, b2, s2, b3, s3): a sample of every cell of three other robots' arrangement, s1 in b1."""
+        """(s1, b2, s2, b3, s3): a sample of every cell of three other robots' arrangement, s1 in b1.
+
+        Box by box (b2, b3): within a piece of s1 between the box's own critical values (its
+        curves, the lines the robot in b1 induces on it, their coincidences, b1's own cut
+        points) the box's slice at s1 has the same cells, so one s1 per piece suffices.
+        """
         geo, ev = self.geo, self.ev
-        iv = ev.intervals[b1]
+        iv1 = ev.intervals[b1]
+        lo1, hi1 = Quad(iv1.lo), Quad(iv1.hi)
         dynamic = {c: geo.curves(b1, c) for c in range(geo.m)}
         dynamic = {c: f for c, f in dynamic.items() if f}
-        fixed = {c: [Quad(ic.lo), Quad(ic.hi), *geo.constants(c)] for c, ic in enumerate(ev.intervals)}
-        crit: list[Quad] = list(geo.constants(b1))
-        for c3, maps in dynamic.items():
-            crit.extend(coincidences(maps, fixed[c3]))
-        for c2 in range(geo.m):
-            own_dyn = list(dynamic.get(c2, ()))
-            own_fix = fixed[c2]
-            if own_dyn:
-                crit.extend(coincidences(own_dyn, own_fix))
-            for c3 in range(geo.m):
-                maps = geo.curves(c2, c3)
-                if not maps:
-                    continue
-                # the (c2, c3) box: its curves, and the vertical / horizontal lines that the
-                # robot in b1 induces; only coincidences inside one box change its cells
-                box_fix = list(own_fix)
-                box_dyn = list(own_dyn)
+        fixed = [[Quad(ic.lo), Quad(ic.hi), *geo.constants(c)] for c, ic in enumerate(ev.intervals)]
+        own = list(geo.constants(b1))
+        for b2 in range(geo.m):
+            for b3 in range(geo.m):
+                maps = geo.curves(b2, b3)
+                dyn2, dyn3 = dynamic.get(b2, []), dynamic.get(b3, [])
+                crit = list(own)
+                if dyn3:
+                    crit.extend(coincidences(dyn3, fixed[b3]))
+                box_fix = list(fixed[b2])
+                box_dyn = list(dyn2)
                 for g in maps:
-                    box_fix.extend(preimages(g, fixed[c3]))
+                    box_fix.extend(preimages(g, fixed[b3]))
                     inv = g.inverse()
-                    box_dyn.extend(inv.after(h) for h in dynamic.get(c3, ()))
+                    box_dyn.extend(inv.after(h) for h in dyn3)
                 for x in range(len(maps)):
                     for y in range(x + 1, len(maps)):
                         box_fix.extend(meeting_points(maps[x], maps[y]))
-                if len(box_dyn) > len(own_dyn):
+                if box_dyn:
                     crit.extend(coincidences(box_dyn, box_fix))
-                elif own_dyn:
-                    crit.extend(coincidences(own_dyn, box_fix[len(own_fix):]))
-        lo, hi = Quad(iv.lo), Quad(iv.hi)
-        crit = sorted_unique(q for q in crit if lo < q < hi)
-        coarse = list(geo.constants(b1))
-        last_piece = -1
-        for s1 in samples_between(iv.lo, iv.hi, crit):
-            extra: dict[int, list[Quad]] = {}
-            for c, maps in dynamic.items():
-                ic = ev.intervals[c]
-                vals = [Quad(f(s1)) for f in maps if f.b0 + f.b1 * s1 != 0]
-                vals = [q for q in vals if ic.lo < q.a < ic.hi]
-                if vals:
-                    extra[c] = vals
-            piece = sum(1 for q in coarse if q.sign_minus(Quad(s1)) < 0)
-            fresh = piece != last_piece
-            last_piece = piece
-            for b2 in range(geo.m):
-                if fresh or b2 in dynamic:
-                    inner = self.samples_2d(b2, extra, extra)
-                elif extra:
-                    inner = self.samples_2d(b2, extra, extra, only=set(extra))
-                else:
-                    continue
-                for s2, b3, s3 in inner:
-                    yield s1, b2, s2, b3, s3
+                crit = sorted_unique(q for q in crit if lo1 < q < hi1)
+                for s1 in samples_between(iv1.lo, iv1.hi, crit):
+                    yield from self._box_slice(s1, b2, b3, maps, dyn2, dyn3)
+
+    def _box_slice(self, s1, b2: int, b3: int, maps, dyn2, dyn3):
+        """Samples of the (b2, b3) box's cells with the robot in b1 fixed at s1."""
+        geo, ev = self.geo, self.ev
+        i2, i3 = ev.intervals[b2], ev.intervals[b3]
+        v2 = [Quad(f(s1)) for f in dyn2 if f.b0 + f.b1 * s1 != 0]
+        v2 = [q for q in v2 if i2.lo < q.a < i2.hi]
+        v3 = [Quad(f(s1)) for f in dyn3 if f.b0 + f.b1 * s1 != 0]
+        v3 = [q for q in v3 if i3.lo < q.a < i3.hi]
+        ends3 = [Quad(i3.lo), Quad(i3.hi), *geo.constants(b3), *v3]
+        crit = [*geo.constants(b2), *v2]
+        for g in maps:
+            crit.extend(preimages(g, ends3))
+        for x in range(len(maps)):
+            for y in range(x + 1, len(maps)):
+                crit.extend(meeting_points(maps[x], maps[y]))
+        crit = sorted_unique(q for q in crit if Quad(i2.lo) < q < Quad(i2.hi))
+        base3 = sorted_unique([*geo.constants(b3), *v3])
+        for s2 in samples_between(i2.lo, i2.hi, crit):
+            cuts = base3
+            if maps:
+                values = [f(s2) for f in maps if f.b0 + f.b1 * s2 != 0]
+                values = [Quad(v) for v in values if i3.lo < v < i3.hi]
+                if values:
+                    cuts = sorted_unique([*base3, *values])
+            for s3 in samples_between(i3.lo, i3.hi, cuts):
+                yield s1, b2, s2, b3, s3
 
     def samples_of_others(self, b: int) -> Iterable[tuple[tuple[int, Fraction], ...]]:
         """Samples of every cell of the k-1 other robots' arrangement, the first of them in b."""
