@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -84,7 +85,9 @@ def count(
         raise InputError(f"-k {k}: the number of robots must be at least 1")
     start = time.perf_counter()
     ev = compute_events(system)
-    states = count_states(ev, k)
+    workers = 1 if k == 1 else min(2, os.cpu_count() or 1)
+    with progress_bar(f"counting k={k}", len(ev.intervals)) as advance:
+        states = count_states(ev, k, workers=workers, progress=advance)
     seconds = time.perf_counter() - start
     if as_json:
         typer.echo(json.dumps({"states": states, "robots": k, "event_points": len(ev.events), "seconds": round(seconds, 3)}, sort_keys=True))
