@@ -2,6 +2,9 @@
 from __future__ import annotations
 
 import json
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
 from collections import deque
 from fractions import Fraction
 from pathlib import Path
@@ -139,6 +142,52 @@ def _view(names, intervals, params, ev: Events, labels_now) -> StateView:
     )
 
 
+_shared: dict = {}
+
+
+def _label_rows(task: tuple[int, int]) -> tuple[np.ndarray, list]:
+    """Label rows for states order[lo:hi] (run in a forked worker sharing ``_shared``)."""
+    lo, hi = task
+    space, ev, k, order = _shared["space"], _shared["ev"], _shared["k"], _shared["order"]
+    labeler = StateLabeler(ev, k)
+    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    rows = np.zeros((hi - lo, 3 + len(slots)), dtype=bool)
+    unsure = []
+    for i in range(lo, hi):
+        old = int(order[i])
+        key = space.keys[old]
+        lab = labeler.labels(key[:k], space.witness[old], key[k:])
+        if lab.unsure:
+            unsure.append((i, lab.unsure[0]))
+        rows[i - lo, 0] = lab.connectivity
+        rows[i - lo, 1] = lab.covering
+        for p, slot in enumerate(slots):
+            rows[i - lo, 2 + p] = lab.see[slot]
+    return rows, unsure
+
+
+def state_labels(space: Space, ev: Events, k: int, order: np.ndarray) -> tuple[np.ndarray, list]:
+    """Label matrix in BFS order (last column, deadlock, left False) and the undecided states.
+
+    Large spaces are labelled by two forked processes that share the space copy-on-write.
+    """
+    n = len(order)
+    workers = min(2, os.cpu_count() or 1)
+    _shared.update(space=space, ev=ev, k=k, order=order)
+    try:
+        if n < 200_000 or workers < 2:
+            results = [_label_rows((0, n))]
+        else:
+            chunks = [(lo, min(n, lo + 100_000)) for lo in range(0, n, 100_000)]
+            with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
+                results = list(pool.map(_label_rows, chunks))
+    finally:
+        _shared.clear()
+    rows = np.concatenate([r for r, _ in results])
+    unsure = [u for _, us in results for u in us]
+    return rows, unsure
+
+
 BUILTIN_MOVES = {"free": ("cw", "ccw"), "cw": ("cw",), "ccw": ("ccw",)}
 
 
@@ -225,16 +274,7 @@ def build_lts(
     trans = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
     props = propositions(names)
     slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
-    labels = np.zeros((n, len(props)), dtype=bool)
-    unsure = []
-    for i, old in enumerate(order.tolist()):
-        lab = labels_of(old)
-        if lab.unsure:
-            unsure.append((i, lab.unsure[0]))
-        labels[i, 0] = lab.connectivity
-        labels[i, 1] = lab.covering
-        for p, slot in enumerate(slots):
-            labels[i, 2 + p] = lab.see[slot]
+    labels, unsure = state_labels(space, ev, k, order)
     labels[:, -1] = dead
     if unsure:
         state, trio = unsure[0]
