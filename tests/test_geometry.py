@@ -204,7 +204,7 @@ def _star_polygon(rng: random.Random, n: int) -> tuple[Point, ...] | None:
     pts = set()
     while len(pts) < n:
         pts.add((rng.randint(-9, 9), rng.randint(-9, 9)))
-    pts.discard((0, 0))
+        pts.discard((0, 0))
     ordered = sorted(pts, key=lambda p: (math.atan2(p[1], p[0]), p[0] ** 2 + p[1] ** 2))
     shape = SPolygon(ordered)
     if not shape.is_valid or shape.area == 0:
@@ -215,7 +215,7 @@ def _star_polygon(rng: random.Random, n: int) -> tuple[Point, ...] | None:
 FIXED_SHAPES = [LSHAPE, SPIKES, SQUARE, tuple(reversed(SPIKES))]
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 @given(st.integers(0, 10**6), st.fractions(-11, 11, max_denominator=97), st.fractions(-11, 11, max_denominator=97))
 def test_locate_agrees_with_shapely(seed, x, y):
     rng = random.Random(seed)
