@@ -21,7 +21,9 @@ HERE = Path(__file__).resolve().parent
 
 def cell(polygon: str, k: int) -> dict:
     from lts2smv.events import compute_events
-    from lts2smv.labels import StateLabeler
+    import numpy as np
+
+    from lts2smv.build import state_labels
     from lts2smv.statespace import Walker
     from lts2smv.system import parse_system
 
@@ -35,11 +37,8 @@ def cell(polygon: str, k: int) -> dict:
     t2 = time.perf_counter()
     rows = space.transitions()
     t3 = time.perf_counter()
-    labeler = StateLabeler(ev, k)
-    unsure = 0
-    for key, witness in zip(space.keys, space.witness):
-        if labeler.labels(key[:k], witness, key[k:]).unsure:
-            unsure += 1
+    labels, undecided = state_labels(space, ev, k, np.arange(len(space.keys)))
+    unsure = len(undecided)
     t4 = time.perf_counter()
     return {
         "polygon": polygon,
@@ -74,7 +73,7 @@ def main() -> None:
         "",
         f"`python benchmarks/bench_statespace.py {' '.join(sys.argv[1:])}`".replace(" `", "`"),
         f"(one cell at a time, load average at the end {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores).",
-        "Times exclude the one-robot events (computed once per polygon). `unsure` = states whose",
+        "Times exclude the one-robot events (computed once per polygon); labels use two processes. `unsure` = states whose",
         "covering the sequence does not decide (three windows can turn concurrent); `build` refuses those.",
         "",
         "| polygon | \\|I\\| | k | states | transitions | unsure | walks | dedupe | labels | total | states/s | peak RSS |",
