@@ -21,7 +21,7 @@ from .lts import LTS, read_lts
 from .policy import StateView, resolve_policy
 from .sequence import configuration_sequence
 from .statespace import Space, Walker
-from .system import RobotSystem, fmt_point, load_system, parse_system
+from .system import RobotSystem, fmt_point, load_system, parse_system, read_json
 
 
 def propositions(names: Sequence[str]) -> tuple[str, ...]:
@@ -322,12 +322,7 @@ def load_lts(path: Path | str, policy: str = "free", nudge: bool = False, warn: 
     path = Path(path)
     if path.suffix == ".npz":
         return read_lts(path)
-    try:
-        head = json.loads(path.read_text())
-    except OSError as err:
-        raise InputError(f"{path}: cannot read the file ({err.strerror}); check the path") from err
-    except json.JSONDecodeError as err:
-        raise InputError(f"{path}: not valid JSON at line {err.lineno} column {err.colno} ({err.msg})") from err
+    head = read_json(path)
     if isinstance(head, dict) and "schema" in head:
         return read_lts(path)
     return build_lts(parse_system(head, str(path)), policy=policy, nudge=nudge, warn=warn)

@@ -17,7 +17,7 @@ from typing import Sequence
 from .errors import InputError
 from .exact import parse_number
 from .geometry import Point, on_segment, segment_parameter, sees, signed_area2
-from .system import RobotSystem, fmt_point
+from .system import RobotSystem, fmt_point, read_json
 from .windows import reflex_vertices, windows
 
 CW, CCW = "cw", "ccw"
@@ -416,14 +416,7 @@ def parse_trace(data: object, source: str, system: RobotSystem, index: int = 0) 
 
 
 def load_trace(path: Path | str, system: RobotSystem, index: int = 0) -> Trace:
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except OSError as err:
-        raise InputError(f"{path}: cannot read the file ({err.strerror}); check the path") from err
-    except json.JSONDecodeError as err:
-        raise InputError(f"{path}: not valid JSON at line {err.lineno} column {err.colno} ({err.msg})") from err
-    return parse_trace(data, str(path), system, index)
+    return parse_trace(read_json(path), str(path), system, index)
 
 
 def _direction(action: str | None, name: str, before: Point, after: Point, vertices: Sequence[Point]) -> str:

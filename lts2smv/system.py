@@ -153,14 +153,18 @@ def parse_system(data: object, source: str = "<system>", require_robots: bool = 
     return RobotSystem(vertices, robots, tuple(names), source)
 
 
-def load_system(path: Path | str, require_robots: bool = True) -> RobotSystem:
+def read_json(path: Path | str) -> object:
+    """A JSON file's content; an unreadable or malformed file is one InputError line."""
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as err:
         raise InputError(f"{path}: cannot read the file ({err.strerror}); check the path") from err
     try:
-        data = json.loads(text)
+        return json.loads(text)
     except json.JSONDecodeError as err:
         raise InputError(f"{path}: not valid JSON at line {err.lineno} column {err.colno} ({err.msg})") from err
-    return parse_system(data, str(path), require_robots)
+
+
+def load_system(path: Path | str, require_robots: bool = True) -> RobotSystem:
+    return parse_system(read_json(path), str(path), require_robots)
