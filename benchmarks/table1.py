@@ -321,6 +321,7 @@ def console_table(run: Run, max_k: int, anonymous: bool):
 
 # -- main ------------------------------------------------------------------------------------
 def main(argv: list[str] | None = None) -> int:
+    from lts2smv.count import progress_total
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -365,7 +366,7 @@ def main(argv: list[str] | None = None) -> int:
                 except Empty:
                     return
                 if (n, k) not in bars:
-                    bars[(n, k)] = progress.add_task(f"  ({n}) k={k}", total=run.polys[n]["events"])
+                    bars[(n, k)] = progress.add_task(f"  ({n}) k={k}", total=progress_total(run.polys[n]["ev"], k))
                 progress.advance(bars[(n, k)], step)
 
         # one process per cell, so ru_maxrss is that cell's peak

@@ -78,7 +78,7 @@ def count(
     as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
 ) -> None:
     """Number of states of the free system with K labelled robots."""
-    from .count import count_states
+    from .count import count_states, progress_total
 
     system = load_system(system_file, require_robots=False)
     if k < 1:
@@ -86,7 +86,7 @@ def count(
     start = time.perf_counter()
     ev = compute_events(system)
     workers = 1 if k == 1 else min(2, os.cpu_count() or 1)
-    with progress_bar(f"counting k={k}", len(ev.intervals)) as advance:
+    with progress_bar(f"counting k={k}", progress_total(ev, k)) as advance:
         states = count_states(ev, k, workers=workers, progress=advance)
     seconds = time.perf_counter() - start
     if as_json:

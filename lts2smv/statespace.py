@@ -78,18 +78,28 @@ class Space:
 class Geometry:
     """Index-level view of the events: comparisons, partners and the curves between intervals."""
 
-    def __init__(self, events: Events):
+    def __init__(self, events: Events, allowed: frozenset[int] | None = None, caches: tuple[dict, dict] | None = None):
         self.ev = events
         self.m = len(events.intervals)
         self.comparisons = events.comparisons
         partners: list[set[int]] = [set() for _ in range(self.m)]
         for a, b in self.comparisons:
-            partners[a].add(b)
-            partners[b].add(a)
+            if allowed is None or (a in allowed and b in allowed):
+                partners[a].add(b)
+                partners[b].add(a)
         self.partners = [sorted(p) for p in partners]
         self.partner_sets = [frozenset(p) for p in partners]
-        self._constants: dict[int, list[Quad]] = {}
-        self._curves: dict[tuple[int, int], list[Mobius]] = {}
+        self._constants, self._curves = caches if caches is not None else ({}, {})
+
+    def restricted(self, allowed: Iterable[int]) -> "Geometry":
+        """The same polygon with only the robots in ``allowed`` intervals present (shared caches)."""
+        view = Geometry.__new__(Geometry)
+        view.ev, view.m, view.comparisons = self.ev, self.m, self.comparisons
+        allowed = frozenset(allowed)
+        view.partners = [[c for c in p if c in allowed] if a in allowed else [] for a, p in enumerate(self.partners)]
+        view.partner_sets = [frozenset(p) for p in view.partners]
+        view._constants, view._curves = self._constants, self._curves
+        return view
 
     def comps(self, a: int, b: int) -> Sequence:
         return self.comparisons.get((a, b), ())
@@ -105,7 +115,8 @@ class Geometry:
 
     def constants(self, b: int) -> list[Quad]:
         """Parameters in interval b where two events of another robot coincide or reach its interval end."""
-        found = self._constants.get(b)
+        cache_key = (b, tuple(self.partners[b]))
+        found = self._constants.get(cache_key)
         if found is not None:
             return found
         iv = self.ev.intervals[b]
@@ -124,19 +135,19 @@ class Geometry:
                 for y in range(x + 1, len(maps)):
                     out.extend(meeting_points(maps[x][0], maps[y][0]))
         found = sorted_unique(q for q in out if lo < q < hi)
-        self._constants[b] = found
+        self._constants[cache_key] = found
         return found
 
     def curves(self, b: int, c: int) -> list[Mobius]:
         """Maps s_b -> s_c: where two robots' movers meet, or where two events of a third coincide."""
-        key = (b, c)
+        common = self.partner_sets[b] & self.partner_sets[c]
+        key = (b, c, tuple(sorted(common)))
         found = self._curves.get(key)
         if found is not None:
             return found
         maps: list[Mobius] = []
         for B, C in self.mover_pairs(b, c):
             maps.append(C.map.inverse().after(B.map))
-        common = set(self.partners[b]) & set(self.partners[c])
         for a in sorted(common):
             for A1, B1 in self.mover_pairs(a, b):
                 tau1 = self.threshold_map(A1, B1)
@@ -191,10 +202,10 @@ def samples_between(lo: Fraction, hi: Fraction, cuts: Sequence[Quad]) -> list[Fr
 class Walker:
     """Enumerates states and transitions of k <= 3 robots on one polygon."""
 
-    def __init__(self, events: Events, k: int):
+    def __init__(self, events: Events, k: int, geometry: Geometry | None = None):
         if not 1 <= k <= 4:
             raise ValueError("exact enumeration is implemented for 1 to 4 robots")
-        self.geo = Geometry(events)
+        self.geo = geometry if geometry is not None else Geometry(events)
         self.ev = events
         self.k = k
         self.slots = pair_slots(k)
@@ -349,72 +360,22 @@ class Walker:
             if prev not in arcs_of:
                 link(trivial_id(prev), ids[0])
 
-    def count_with_first_other_in(self, b: int) -> int:
-        """Number of states whose robot 1 lies in interval b (robot 0 walks).
-
-        Robot 0's arcs in an interval a depend only on the robots that can meet it there, so
-        they are computed once per (a, those robots' intervals and parameters); a state of the
-        others and such an arc set already counted together are not counted again.
-        """
-        m = self.geo.m
-        k = self.k
-        others = range(1, k)
-        own_slots = [self.slot_index[(0, o)] for o in others]
-        seen_fixed: set = set()
-        seen_combo: set = set()
-        seen_active: set = set()
-        arcs_cache: dict = {}
-        partner_sets = self.geo.partner_sets
-        total = 0
-        for sample in self.samples_of_others(b):
-            fixed = dict(zip(others, sample))
-            base = self.fixed_bits(0, fixed)
-            fixed_key = (*(iv for iv, _ in sample), *base)
-            active = set()
-            for c, _ in sample:
-                active.update(self.geo.partners[c])
-            if fixed_key not in seen_fixed:
-                seen_fixed.add(fixed_key)
-                total += m - len(active)
-            for a in active:
-                near = tuple((o, bo, so) for o, (bo, so) in fixed.items() if bo in partner_sets[a])
-                ckey = (a, near)
-                patterns = arcs_cache.get(ckey)
-                if patterns is None:
-                    zero = [0] * len(self.slots)
-                    patterns = tuple(tuple(bits[n] for n in own_slots) for _, bits in self.interval_arcs(0, a, {o: (bo, so) for o, bo, so in near}, zero))
-                    if len(arcs_cache) > 2_000_000:
-                        arcs_cache.clear()
-                    arcs_cache[ckey] = patterns
-                combo = (fixed_key, a, patterns)
-                if combo in seen_combo:
-                    continue
-                seen_combo.add(combo)
-                for bits in patterns:
-                    seen_active.add((a, fixed_key, bits))
-        return total + len(seen_active)
-
     # -- samples of the other robots -----------------------------------------------------------
     def samples_1d(self, b: int) -> list[Fraction]:
         iv = self.ev.intervals[b]
         return samples_between(iv.lo, iv.hi, self.geo.constants(b))
 
-    def samples_2d(self, b: int, extra_j: dict[int, list[Quad]] | None = None, extra_l: dict[int, list[Quad]] | None = None, only: set[int] | None = None) -> Iterable[tuple[Fraction, int, Fraction]]:
-        """(s_j, c, s_l): a sample of every cell of two other robots' arrangement, j in b.
-
-        ``extra_j`` / ``extra_l`` add cut points per interval (events that a further, fixed
-        robot induces), so the same routine samples three-robot slices.
-        """
+    def samples_2d(self, b: int) -> Iterable[tuple[Fraction, int, Fraction]]:
+        """(s_j, c, s_l): a sample of every cell of two other robots' arrangement, j in b."""
         geo, ev = self.geo, self.ev
-        extra_j, extra_l = extra_j or {}, extra_l or {}
         iv = ev.intervals[b]
         boxes = [(c, geo.curves(b, c)) for c in range(geo.m)]
         boxes = [(c, f) for c, f in boxes if f]
-        crit: list[Quad] = list(geo.constants(b)) + list(extra_j.get(b, ()))
+        crit: list[Quad] = list(geo.constants(b))
         lo_b, hi_b = Quad(iv.lo), Quad(iv.hi)
         for c, maps in boxes:
             ic = ev.intervals[c]
-            ends = [Quad(ic.lo), Quad(ic.hi), *geo.constants(c), *extra_l.get(c, ())]
+            ends = [Quad(ic.lo), Quad(ic.hi), *geo.constants(c)]
             for f in maps:
                 crit.extend(preimages(f, ends))
             for x in range(len(maps)):
@@ -423,8 +384,8 @@ class Walker:
         crit = sorted_unique(q for q in crit if lo_b < q < hi_b)
         # Boxes without curves look the same for every s_j between two of b's own cut points
         # (no event of this robot can meet one of the other's there): sample them once per
-        # such piece. ``only`` restricts the output to the boxes of those intervals c.
-        coarse = sorted_unique([*geo.constants(b), *extra_j.get(b, ())])
+        # such piece.
+        coarse = geo.constants(b)
         curved = {c for c, _ in boxes}
         last_piece = -1
         for s_j in samples_between(iv.lo, iv.hi, crit):
@@ -432,58 +393,77 @@ class Walker:
             fresh = piece != last_piece
             last_piece = piece
             on_curve = {c: [f(s_j) for f in maps if f.b0 + f.b1 * s_j != 0] for c, maps in boxes}
-            wanted = range(geo.m) if fresh else sorted(curved)
-            for c in wanted:
-                if only is not None and c not in only:
-                    continue
+            for c in (range(geo.m) if fresh else sorted(curved)):
                 ic = ev.intervals[c]
-                cuts = list(geo.constants(c))
-                more = extra_l.get(c)
-                if more:
-                    cuts.extend(more)
+                cuts = geo.constants(c)
                 values = on_curve.get(c)
                 if values:
-                    cuts.extend(Quad(v) for v in values if ic.lo < v < ic.hi)
-                if more or values:
-                    cuts = sorted_unique(cuts)
+                    cuts = sorted_unique([*cuts, *(Quad(v) for v in values if ic.lo < v < ic.hi)])
                 for s_l in samples_between(ic.lo, ic.hi, cuts):
                     yield s_j, c, s_l
 
     def samples_3d(self, b1: int) -> Iterable[tuple[Fraction, int, Fraction, int, Fraction]]:
-        """(s1, b2, s2, b3, s3): a sample of every cell of three other robots' arrangement, s1 in b1.
+        """(s1, b2, s2, b3, s3): a sample of every cell of three other robots' arrangement, s1 in b1."""
+        for b2 in range(self.geo.m):
+            for b3 in range(self.geo.m):
+                for s1, s2, s3 in self.box_samples_3d(b1, b2, b3):
+                    yield s1, b2, s2, b3, s3
 
-        Box by box (b2, b3): within a piece of s1 between the box's own critical values (its
-        curves, the lines the robot in b1 induces on it, their coincidences, b1's own cut
-        points) the box's slice at s1 has the same cells, so one s1 per piece suffices.
+    def box_samples_2d(self, b: int, c: int) -> Iterable[tuple[Fraction, Fraction]]:
+        """(s_b, s_c): a sample of every cell of two robots' arrangement in the box b x c."""
+        geo, ev = self.geo, self.ev
+        ib, ic = ev.intervals[b], ev.intervals[c]
+        maps = geo.curves(b, c)
+        ends = [Quad(ic.lo), Quad(ic.hi), *geo.constants(c)]
+        crit = list(geo.constants(b))
+        for f in maps:
+            crit.extend(preimages(f, ends))
+        for x in range(len(maps)):
+            for y in range(x + 1, len(maps)):
+                crit.extend(meeting_points(maps[x], maps[y]))
+        crit = sorted_unique(q for q in crit if Quad(ib.lo) < q < Quad(ib.hi))
+        base = geo.constants(c)
+        for s_b in samples_between(ib.lo, ib.hi, crit):
+            cuts = base
+            if maps:
+                values = [Quad(v) for v in (f(s_b) for f in maps if f.b0 + f.b1 * s_b != 0) if ic.lo < v < ic.hi]
+                if values:
+                    cuts = sorted_unique([*base, *values])
+            for s_c in samples_between(ic.lo, ic.hi, cuts):
+                yield s_b, s_c
+
+    def box_samples_3d(self, b1: int, b2: int, b3: int) -> Iterable[tuple[Fraction, Fraction, Fraction]]:
+        """(s1, s2, s3): a sample of every cell of three robots' arrangement in the box b1 x b2 x b3.
+
+        Within a piece of s1 between the box's critical values (its curves, the lines the robot
+        in b1 induces on it, their coincidences, b1's own cut points) the slice at s1 has the
+        same cells, so one s1 per piece suffices.
         """
         geo, ev = self.geo, self.ev
         iv1 = ev.intervals[b1]
         lo1, hi1 = Quad(iv1.lo), Quad(iv1.hi)
-        dynamic = {c: geo.curves(b1, c) for c in range(geo.m)}
-        dynamic = {c: f for c, f in dynamic.items() if f}
-        fixed = [[Quad(ic.lo), Quad(ic.hi), *geo.constants(c)] for c, ic in enumerate(ev.intervals)]
-        own = list(geo.constants(b1))
-        for b2 in range(geo.m):
-            for b3 in range(geo.m):
-                maps = geo.curves(b2, b3)
-                dyn2, dyn3 = dynamic.get(b2, []), dynamic.get(b3, [])
-                crit = list(own)
-                if dyn3:
-                    crit.extend(coincidences(dyn3, fixed[b3]))
-                box_fix = list(fixed[b2])
-                box_dyn = list(dyn2)
-                for g in maps:
-                    box_fix.extend(preimages(g, fixed[b3]))
-                    inv = g.inverse()
-                    box_dyn.extend(inv.after(h) for h in dyn3)
-                for x in range(len(maps)):
-                    for y in range(x + 1, len(maps)):
-                        box_fix.extend(meeting_points(maps[x], maps[y]))
-                if box_dyn:
-                    crit.extend(coincidences(box_dyn, box_fix))
-                crit = sorted_unique(q for q in crit if lo1 < q < hi1)
-                for s1 in samples_between(iv1.lo, iv1.hi, crit):
-                    yield from self._box_slice(s1, b2, b3, maps, dyn2, dyn3)
+        fixed2 = [Quad(ev.intervals[b2].lo), Quad(ev.intervals[b2].hi), *geo.constants(b2)]
+        fixed3 = [Quad(ev.intervals[b3].lo), Quad(ev.intervals[b3].hi), *geo.constants(b3)]
+        maps = geo.curves(b2, b3)
+        dyn2, dyn3 = geo.curves(b1, b2), geo.curves(b1, b3)
+        crit = list(geo.constants(b1))
+        if dyn3:
+            crit.extend(coincidences(dyn3, fixed3))
+        box_fix = list(fixed2)
+        box_dyn = list(dyn2)
+        for g in maps:
+            box_fix.extend(preimages(g, fixed3))
+            inv = g.inverse()
+            box_dyn.extend(inv.after(h) for h in dyn3)
+        for x in range(len(maps)):
+            for y in range(x + 1, len(maps)):
+                box_fix.extend(meeting_points(maps[x], maps[y]))
+        if box_dyn:
+            crit.extend(coincidences(box_dyn, box_fix))
+        crit = sorted_unique(q for q in crit if lo1 < q < hi1)
+        for s1 in samples_between(iv1.lo, iv1.hi, crit):
+            for _, b2_, s2, b3_, s3 in self._box_slice(s1, b2, b3, maps, dyn2, dyn3):
+                yield s1, s2, s3
 
     def _box_slice(self, s1, b2: int, b3: int, maps, dyn2, dyn3):
         """Samples of the (b2, b3) box's cells with the robot in b1 fixed at s1."""

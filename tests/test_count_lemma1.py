@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -9,7 +10,7 @@ from typer.testing import CliRunner
 
 from lts2smv.build import build_lts
 from lts2smv.cli import app
-from lts2smv.count import count_states
+from lts2smv.count import _PARTITIONS, ClusterCounter, arrangements, count_states, set_partitions
 from lts2smv.errors import CoveringUndeterminedError
 from lts2smv.events import compute_events
 from lts2smv.labels import StateLabeler
@@ -33,6 +34,40 @@ def test_count_equals_the_builders_states(polygon, k):
     assert count_states(ev, k) == len(Walker(ev, k).run().keys)
 
 
+@pytest.mark.parametrize("polygon", [LSHAPE, ARROW], ids=["lshape", "arrow"])
+def test_four_robot_count_equals_the_full_enumeration(polygon):
+    # The full walker samples every cell of all four robots, interacting or not.
+    ev = events_of(polygon)
+    assert count_states(ev, 4) == len(Walker(ev, 4).run().keys)
+
+
+def test_states_of_each_interval_tuple_match_the_enumeration():
+    ev = events_of(COMB)
+    per_tuple = Counter(tuple(sorted(key[:3])) for key in Walker(ev, 3).run().keys)
+    counter = ClusterCounter(ev)
+    for t, n in per_tuple.items():
+        assert counter.states(t) * arrangements(t) == n, t
+
+
+def test_far_apart_robots_multiply():
+    # Sampling a disconnected tuple as if it were one cluster gives the product of its clusters.
+    ev = events_of(COMB)
+    counter = ClusterCounter(ev)
+    partners = counter.geo.partner_sets
+    a, b = next((a, b) for a in range(len(ev.intervals)) for b in partners[a] if a != b and counter.connected_states((a, b)) > 1)
+    c = next(c for c in range(len(ev.intervals)) if c not in partners[a] and c not in partners[b] and counter.connected_states((c, c)) > 1)
+    assert counter.connected_states(tuple(sorted((a, b, c, c)))) == counter.connected_states((a, b)) * counter.connected_states((c, c))
+
+
+@pytest.mark.parametrize("n, bell", [(1, 1), (2, 2), (3, 5), (4, 15)])
+def test_set_partitions_and_their_block_sizes(n, bell):
+    parts = list(set_partitions(list(range(n))))
+    assert len(parts) == bell
+    assert len({tuple(sorted(map(tuple, p))) for p in parts}) == bell
+    by_sizes = Counter(tuple(sorted((len(b) for b in p), reverse=True)) for p in parts)
+    assert by_sizes == {sizes: number for number, sizes in _PARTITIONS[n]}
+
+
 @pytest.mark.parametrize("n", [3, 4, 5])
 def test_convex_count_at_four_robots(n):
     polygon = [[round(100 * math.cos(2 * math.pi * i / n)), round(100 * math.sin(2 * math.pi * i / n))] for i in range(n)]
@@ -47,7 +82,7 @@ def test_four_robots_at_least_the_product(polygon):
 
 def test_count_in_two_processes_equals_one():
     ev = events_of(COMB)
-    assert count_states(ev, 3, workers=2) == count_states(ev, 3, workers=1)
+    assert count_states(ev, 4, workers=2) == count_states(ev, 4, workers=1)
 
 
 def test_two_robots_never_leave_covering_undecided():
