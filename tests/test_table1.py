@@ -1,4 +1,4 @@
-"""The Table 1 polygons: valid systems, exact one-robot counts, and count(2) >= count(1)^2."""
+"""The Table 1 polygons: valid systems, exact one-robot counts, count(k) >= count(1)^k."""
 from __future__ import annotations
 
 import json
@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from lts2smv.count import count_states
+from lts2smv.statespace import Walker
 from lts2smv.events import boundary_pos, compute_events
 from lts2smv.system import load_system, parse_system
 
@@ -52,10 +53,17 @@ def test_robots_stand_on_generic_points(events, name):
 
 
 @pytest.mark.parametrize("name", sorted(TARGETS))
-def test_two_robots_at_least_the_product(events, name):
+def test_counts_at_least_the_product(events, name):
     _, ev = events[name]
     one = count_states(ev, 1)
-    assert count_states(ev, 2) >= one * one
+    for k in (2, 3, 4):
+        assert count_states(ev, k, workers=2) >= one**k, k
+
+
+def test_four_robots_on_polygon_b_match_the_full_enumeration(events):
+    # Walker(ev, 4) samples every cell of all four robots; the counter only connected clusters.
+    _, ev = events["b"]
+    assert count_states(ev, 4) == len(Walker(ev, 4).run().keys)
 
 
 def _table1_module():
