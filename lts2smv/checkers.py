@@ -333,15 +333,25 @@ def check(lts: LTS, properties: Sequence[Property], backends: Sequence[str], *, 
     return results
 
 
-def trace_record(lts: LTS, result: Result) -> dict:
-    """The documented JSON form of one counterexample (see docs/models.md)."""
+def trace_record(lts: LTS, result: Result, events) -> dict:
+    """The documented JSON form of one counterexample (see docs/models.md).
+
+    Robot positions are replayed along the path: only the acting robot moves, to its first
+    exit, so robots that stand still keep their place from frame to frame.
+    """
+    from .exact import format_number
+    from .replay import replay
+
+    states = [step.state for step in result.trace.steps]
+    actions = [step.action for step in result.trace.steps]
+    positions = replay(lts, events, states, actions)
     steps = []
-    for step in result.trace.steps:
+    for state, action, points in zip(states, actions, positions):
         steps.append({
-            "state": step.state,
-            "action": step.action,
-            "robots": [list(p) for p in lts.witnesses[step.state]],
-            "labels": list(lts.state_labels(step.state)),
+            "state": state,
+            "action": action,
+            "robots": [[format_number(c) for c in p] for p in points],
+            "labels": list(lts.state_labels(state)),
         })
     return {
         "property": display(result.prop.formula),
@@ -353,9 +363,21 @@ def trace_record(lts: LTS, result: Result) -> dict:
     }
 
 
-def write_traces(lts: LTS, results: Sequence[Result], path: Path) -> None:
-    """Write every counterexample in ``results`` to ``path`` as JSON (schema lts2smv-trace/1)."""
-    doc = {"schema": TRACE_SCHEMA, "robots": list(lts.names), "system": lts.system_dict(),
-           "traces": [trace_record(lts, r) for r in results if r.trace]}
+def trace_records(lts: LTS, results: Sequence[Result]) -> list[dict]:
+    """The counterexamples among ``results``, each as ``trace_record``."""
+    from .events import compute_events
+    from .system import parse_system
+
+    failing = [r for r in results if r.trace]
+    if not failing:
+        return []
+    system = {k: v for k, v in lts.system_dict().items() if k != "policy"}
+    events = compute_events(parse_system(system, "the LTS's system"))
+    return [trace_record(lts, r, events) for r in failing]
+
+
+def write_traces(lts: LTS, records: Sequence[dict], path: Path) -> None:
+    """Write the counterexample ``records`` to ``path`` as JSON (schema lts2smv-trace/1)."""
+    doc = {"schema": TRACE_SCHEMA, "robots": list(lts.names), "system": lts.system_dict(), "traces": list(records)}
     text = json.dumps(doc, indent=1, ensure_ascii=True) + "\n"
     _atomic_write(Path(path), lambda handle: handle.write(text.encode("ascii")))

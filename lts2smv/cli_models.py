@@ -102,7 +102,7 @@ def check_cmd(
     policy: str = _POLICY,
 ) -> None:
     """Model-check properties; exit 0 when all hold, 1 when some fail, 2 on error."""
-    from .checkers import BACKENDS, available_backends, check, write_traces
+    from .checkers import BACKENDS, available_backends, check, trace_records, write_traces
     from .properties import display
 
     if backend == "all":
@@ -124,16 +124,16 @@ def check_cmd(
     typer.echo(f"{'property':<{width}}  {'backend':<7}  verdict")
     for text, name, verdict in rows:
         typer.echo(f"{text:<{width}}  {name:<7}  {verdict}")
-    for r in results:
-        if r.trace:
-            typer.echo(f"counterexample ({r.backend}) for {r.prop.kind}: {display(r.prop.formula)}")
-            for i, step in enumerate(r.trace.steps):
-                robots = " ".join(f"{name}=({x}, {y})" for name, (x, y) in zip(lts.names, lts.witnesses[step.state]))
-                loop = "  <- loop starts here" if r.trace.loop == i else ""
-                move = step.action or "start"
-                typer.echo(f"  {i}: {move:<8} state {step.state}  {robots}  [{' '.join(lts.state_labels(step.state))}]{loop}")
+    records = trace_records(lts, results)
+    for record in records:
+        typer.echo(f"counterexample ({record['backend']}) for {record['kind']}: {record['property']}")
+        for i, step in enumerate(record["steps"]):
+            robots = " ".join(f"{name}=({x}, {y})" for name, (x, y) in zip(lts.names, step["robots"]))
+            loop = "  <- loop starts here" if record["loop_start"] == i else ""
+            move = step["action"] or "start"
+            typer.echo(f"  {i}: {move:<8} state {step['state']}  {robots}  [{' '.join(step['labels'])}]{loop}")
     if trace_out is not None:
-        write_traces(lts, results, trace_out)
+        write_traces(lts, records, trace_out)
         typer.echo(f"wrote {trace_out}")
     verdicts = {r.holds for r in results}
     if len({(r.prop, r.holds) for r in results}) != len(props):

@@ -293,6 +293,15 @@ class Walker:
             arcs.append(((tau + nxt) / 2, list(bits_now)))
         return arcs
 
+    def cut_points(self, m: int, a: int, fixed: dict[int, tuple[int, Fraction]]) -> list[Fraction]:
+        """Sorted distinct parameters in interval a where robot m's sequence changes, others fixed."""
+        partners = self.geo.partner_sets[a]
+        cuts = set()
+        for o, (b, s_o) in fixed.items():
+            if b in partners:
+                cuts.update(tau for tau, _ in self.thresholds(a, b, s_o, m < o)[1])
+        return sorted(cuts)
+
     def fixed_bits(self, m: int, fixed: dict[int, tuple[int, Fraction]]) -> list[int]:
         """Pair bits among the fixed robots (zero for the pairs involving m)."""
         base = [0] * len(self.slots)

@@ -119,7 +119,7 @@ def test_trace_file_carries_the_system_and_is_read_back(tmp_path):
     """``--trace-out`` writes the system (polygon, robots, names), so ``show --trace`` can check it."""
     import json
 
-    from lts2smv.checkers import write_traces
+    from lts2smv.checkers import trace_records, write_traces
     from lts2smv.picture import parse_trace
     from lts2smv.system import parse_system
 
@@ -127,7 +127,7 @@ def test_trace_file_carries_the_system_and_is_read_back(tmp_path):
     lts = SYSTEMS["two2"]()
     results = run_nusmv(lts, [parse_property("G connectivity", "ltl", lts.propositions)])
     path = tmp_path / "trace.json"
-    write_traces(lts, results, path)
+    write_traces(lts, trace_records(lts, results), path)
     doc = json.loads(path.read_text())
     assert doc["system"] == lts.system_dict()
     assert doc["traces"][0]["steps"][0]["state"] == lts.initial
