@@ -23,6 +23,8 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
+from gmpy2 import mpq
+
 from .errors import InputError
 from .exact import format_number, parse_number
 from .geometry import Point, signed_area2
@@ -33,8 +35,8 @@ PRIME = 2147483647  # positions are k / PRIME: never dyadic, rarely an event poi
 SAMPLE_CHUNK = 200
 WALK_STEPS = 24  # steps per walk (one robot, one direction)
 WALKS_PER_CHUNK = 4
-TOLERANCE = Fraction(1, 2**30)  # bisection stops when the bracket is this short (in edge units)
-FINE = Fraction(1, 2**100)  # a missing transition is confirmed at this precision before it is reported
+TOLERANCE = mpq(1, 2**30)  # bisection stops when the bracket is this short (in edge units)
+FINE = mpq(1, 2**100)  # a missing transition is confirmed at this precision before it is reported
 KEEP = 25  # witnesses kept per violation kind
 
 KINDS = ("unknown_state", "label", "missing_transition", "witness_sequence", "witness_nongeneric")
@@ -126,7 +128,7 @@ def _init(ctx: Context) -> None:
 # --- positions --------------------------------------------------------------------------
 def random_spot(rng: random.Random, ctx: Context) -> Spot:
     e = rng.choices(range(ctx.geo.n), weights=ctx.weights)[0]
-    return (e, Fraction(rng.randrange(1, PRIME), PRIME))
+    return (e, mpq(rng.randrange(1, PRIME), PRIME))
 
 
 def spot_at(u: Fraction, n: int) -> Spot:
@@ -310,7 +312,7 @@ def walk_chunk(task: tuple[int, int, int]) -> Tally:
         direction = rng.choice((1, -1))
         action = f"{ctx.names[robot]}_{'cw' if direction > 0 else 'ccw'}"
         act = ctx.actions.get(action)
-        step = Fraction(rng.randrange(PRIME // 2, PRIME), PRIME) / 16
+        step = mpq(rng.randrange(PRIME // 2, PRIME), PRIME) / 16
         u = coordinate(spots[robot])
         state = check_state(ctx, spots, obs, tally)
         for _ in range(WALK_STEPS):

@@ -1,7 +1,8 @@
 """Independent exact geometry for ``lts2smv validate``: boundary sequences and labels.
 
 Nothing here shares the builder's event logic. Visibility, ray exits, windows, the boundary
-sequence of a configuration and its labels are computed from scratch with exact Fractions,
+sequence of a configuration and its labels are computed from scratch with exact rationals
+(gmpy2 ``mpq``, several times faster than ``Fraction``),
 using only the basic predicates ``cross``/``dot``/``orient``/``segments_intersect`` of
 ``geometry``. Boundary points are addressed by a *spot* ``(e, t)``: edge ``e`` (from vertex
 ``e`` to vertex ``e+1``, 0-based, clockwise) and parameter ``0 <= t < 1``; vertex ``i`` is
@@ -18,11 +19,13 @@ from fractions import Fraction
 from math import gcd
 from typing import NamedTuple, Sequence
 
+from gmpy2 import mpq
+
 from .geometry import Point, cross, dot, on_segment, orient, segments_intersect
 
 Spot = tuple[int, Fraction]
-ZERO = Fraction(0)
-ONE = Fraction(1)
+ZERO = mpq(0)
+ONE = mpq(1)
 
 
 class NonGeneric(Exception):
@@ -48,7 +51,7 @@ class Observation(NamedTuple):
 
 def _hom(p: Point) -> tuple[int, int, int]:
     """Integer homogeneous coordinates (X, Y, W) with W > 0 of a rational point."""
-    x, y = Fraction(p.x), Fraction(p.y)
+    x, y = mpq(p.x), mpq(p.y)
     w = x.denominator * y.denominator // gcd(x.denominator, y.denominator)
     return x.numerator * (w // x.denominator), y.numerator * (w // y.denominator), w
 
@@ -89,7 +92,7 @@ class Boundary:
 
     @classmethod
     def of(cls, vertices: Sequence[Point]) -> "Boundary":
-        vs = tuple(Point(Fraction(p.x), Fraction(p.y)) for p in vertices)
+        vs = tuple(Point(mpq(p.x), mpq(p.y)) for p in vertices)
         n = len(vs)
         reflex = tuple(i for i in range(n) if orient(vs[i - 1], vs[i], vs[(i + 1) % n]) > 0)
         lengths = tuple(float(dot(vs[(i + 1) % n] - vs[i], vs[(i + 1) % n] - vs[i])) ** 0.5 for i in range(n))
