@@ -9,7 +9,6 @@ cumulants of connected j-tuples. Only connected tuples are ever sampled.
 from __future__ import annotations
 
 from concurrent.futures import ProcessPoolExecutor
-from itertools import combinations
 from math import factorial
 from typing import Callable, Iterable, Sequence
 
@@ -18,14 +17,6 @@ from .events import Events
 from .statespace import Geometry, Walker
 
 Tuple = tuple[int, ...]
-
-# Set partitions of k labelled robots grouped by block sizes: (number of partitions, sizes).
-_PARTITIONS = {
-    1: [(1, (1,))],
-    2: [(1, (2,)), (1, (1, 1))],
-    3: [(1, (3,)), (3, (2, 1)), (1, (1, 1, 1))],
-    4: [(1, (4,)), (4, (3, 1)), (3, (2, 2)), (6, (2, 1, 1)), (1, (1, 1, 1, 1))],
-}
 
 
 def set_partitions(items: Sequence[int]) -> Iterable[list[Tuple]]:
@@ -167,10 +158,10 @@ def count_states(ev: Events, k: int, workers: int = 1, progress: Callable[[int],
                         progress(len(chunk))
         sums[j] = total
     result = 0
-    for number, sizes in _PARTITIONS[k]:
-        prod = number
-        for size in sizes:
-            prod *= sums[size]
+    for part in set_partitions(list(range(k))):
+        prod = 1
+        for block in part:
+            prod *= sums[len(block)]
         result += prod
     return result
 

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from lts2smv.build import build_lts
 from lts2smv.cli import app
-from lts2smv.count import _PARTITIONS, ClusterCounter, arrangements, count_states, set_partitions
+from lts2smv.count import ClusterCounter, arrangements, count_states, set_partitions
 from lts2smv.errors import CoveringUndeterminedError
 from lts2smv.events import compute_events
 from lts2smv.labels import StateLabeler
@@ -60,12 +60,13 @@ def test_far_apart_robots_multiply():
 
 
 @pytest.mark.parametrize("n, bell", [(1, 1), (2, 2), (3, 5), (4, 15)])
-def test_set_partitions_and_their_block_sizes(n, bell):
+def test_set_partitions_are_all_distinct_partitions(n, bell):
     parts = list(set_partitions(list(range(n))))
-    assert len(parts) == bell
-    assert len({tuple(sorted(map(tuple, p))) for p in parts}) == bell
-    by_sizes = Counter(tuple(sorted((len(b) for b in p), reverse=True)) for p in parts)
-    assert by_sizes == {sizes: number for number, sizes in _PARTITIONS[n]}
+    assert len({tuple(sorted(map(tuple, p))) for p in parts}) == len(parts) == bell
+    assert all(sorted(i for b in p for i in b) == list(range(n)) for p in parts)
+    if n == 4:  # count(4) = K4 + 4 K3 K1 + 3 K2^2 + 6 K2 K1^2 + K1^4
+        by_sizes = Counter(tuple(sorted((len(b) for b in p), reverse=True)) for p in parts)
+        assert by_sizes == {(4,): 1, (3, 1): 4, (2, 2): 3, (2, 1, 1): 6, (1, 1, 1, 1): 1}
 
 
 @pytest.mark.parametrize("n", [3, 4, 5])
