@@ -384,12 +384,7 @@ class Walker:
         lo_b, hi_b = Quad(iv.lo), Quad(iv.hi)
         for c, maps in boxes:
             ic = ev.intervals[c]
-            ends = [Quad(ic.lo), Quad(ic.hi), *geo.constants(c)]
-            for f in maps:
-                crit.extend(preimages(f, ends))
-            for x in range(len(maps)):
-                for y in range(x + 1, len(maps)):
-                    crit.extend(meeting_points(maps[x], maps[y]))
+            crit.extend(coincidences(maps, [Quad(ic.lo), Quad(ic.hi), *geo.constants(c)]))
         crit = sorted_unique(q for q in crit if lo_b < q < hi_b)
         # Boxes without curves look the same for every s_j between two of b's own cut points
         # (no event of this robot can meet one of the other's there): sample them once per
@@ -423,13 +418,7 @@ class Walker:
         geo, ev = self.geo, self.ev
         ib, ic = ev.intervals[b], ev.intervals[c]
         maps = geo.curves(b, c)
-        ends = [Quad(ic.lo), Quad(ic.hi), *geo.constants(c)]
-        crit = list(geo.constants(b))
-        for f in maps:
-            crit.extend(preimages(f, ends))
-        for x in range(len(maps)):
-            for y in range(x + 1, len(maps)):
-                crit.extend(meeting_points(maps[x], maps[y]))
+        crit = [*geo.constants(b), *coincidences(maps, [Quad(ic.lo), Quad(ic.hi), *geo.constants(c)])]
         crit = sorted_unique(q for q in crit if Quad(ib.lo) < q < Quad(ib.hi))
         base = geo.constants(c)
         for s_b in samples_between(ib.lo, ib.hi, crit):
@@ -458,15 +447,8 @@ class Walker:
         crit = list(geo.constants(b1))
         if dyn3:
             crit.extend(coincidences(dyn3, fixed3))
-        box_fix = list(fixed2)
-        box_dyn = list(dyn2)
-        for g in maps:
-            box_fix.extend(preimages(g, fixed3))
-            inv = g.inverse()
-            box_dyn.extend(inv.after(h) for h in dyn3)
-        for x in range(len(maps)):
-            for y in range(x + 1, len(maps)):
-                box_fix.extend(meeting_points(maps[x], maps[y]))
+        box_fix = [*fixed2, *coincidences(maps, fixed3)]
+        box_dyn = [*dyn2, *(g.inverse().after(h) for g in maps for h in dyn3)]
         if box_dyn:
             crit.extend(coincidences(box_dyn, box_fix))
         crit = sorted_unique(q for q in crit if lo1 < q < hi1)
@@ -483,12 +465,7 @@ class Walker:
         v3 = [Quad(f(s1)) for f in dyn3 if f.b0 + f.b1 * s1 != 0]
         v3 = [q for q in v3 if i3.lo < q.a < i3.hi]
         ends3 = [Quad(i3.lo), Quad(i3.hi), *geo.constants(b3), *v3]
-        crit = [*geo.constants(b2), *v2]
-        for g in maps:
-            crit.extend(preimages(g, ends3))
-        for x in range(len(maps)):
-            for y in range(x + 1, len(maps)):
-                crit.extend(meeting_points(maps[x], maps[y]))
+        crit = [*geo.constants(b2), *v2, *coincidences(maps, ends3)]
         crit = sorted_unique(q for q in crit if Quad(i2.lo) < q < Quad(i2.hi))
         base3 = sorted_unique([*geo.constants(b3), *v3])
         for s2 in samples_between(i2.lo, i2.hi, crit):
