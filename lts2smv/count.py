@@ -83,7 +83,7 @@ class ClusterCounter:
         walker = self._walkers[k]
         walker.geo = self.geo.restricted(t)
         # The walking robot is the one with most partners in the tuple; the rest is sampled.
-        w = max(range(k), key=lambda i: (sum(t[j] in self.partners[t[i]] for j in range(k)), -i))
+        w = max(range(k), key=lambda i: sum(t[j] in self.partners[t[i]] for j in range(k)))
         a, rest = t[w], t[:w] + t[w + 1:]
         if k == 2:
             samples = ((s,) for s in walker.samples_1d(rest[0]))
