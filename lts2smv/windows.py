@@ -1,7 +1,10 @@
 """Reflex vertices, windows and projections of single boundary points (exact)."""
 from __future__ import annotations
 
+from fractions import Fraction
 from typing import NamedTuple, Sequence
+
+from gmpy2 import mpq
 
 from .geometry import Point, orient, ray_exit, sees
 
@@ -38,7 +41,16 @@ def window(p: Point, pivot: int, vertices: Sequence[Point]) -> Window | None:
 
 
 def windows(p: Point, vertices: Sequence[Point], reflex: Sequence[int] | None = None) -> tuple[Window, ...]:
-    """All windows of boundary point p, by pivot index."""
+    """All windows of boundary point p, by pivot index.
+
+    The visibility and ray tests run on gmpy2 rationals (the same exact values, several times
+    faster than Fractions); the window ends come back as Fractions.
+    """
     reflex = reflex_vertices(vertices) if reflex is None else reflex
-    found = (window(p, r, vertices) for r in reflex)
-    return tuple(w for w in found if w is not None)
+    fast = tuple(map(_mpq_point, vertices))
+    found = (window(_mpq_point(p), r, fast) for r in reflex)
+    return tuple(Window(w.pivot, Point(*(Fraction(int(c.numerator), int(c.denominator)) for c in w.end))) for w in found if w is not None)
+
+
+def _mpq_point(p: Point) -> Point:
+    return Point(*(mpq(int(c.numerator), int(c.denominator)) for c in p))
