@@ -577,12 +577,17 @@ def plugin_path(monkeypatch):
     monkeypatch.syspath_prepend(str(REPO))
 
 
-def test_plugin_policy_only_r1(tmp_path, plugin_path):
+def build_lshape_with(tmp_path, policy: str):
+    """``lts2smv build`` of the L-shape (robots of seed 4) under ``policy``: (robots, CLI result, output path)."""
     robots = generic_robots(LPOLY, 2, seed=4)
     path = tmp_path / "sys.json"
     path.write_text(json.dumps({"polygon": LPOLY, "robots": robots}))
-    out = tmp_path / "only.json"
-    result = runner.invoke(app, ["build", str(path), "--policy", "tests.policies_fixture:only_r1", "-o", str(out)])
+    out = tmp_path / "out.json"
+    return robots, runner.invoke(app, ["build", str(path), "--policy", policy, "-o", str(out)]), out
+
+
+def test_plugin_policy_only_r1(tmp_path, plugin_path):
+    robots, result, out = build_lshape_with(tmp_path, "tests.policies_fixture:only_r1")
     assert result.exit_code == 0, result.stderr
     lts = read_lts(out)
     assert {lts.actions[a] for a in set(lts.transitions[:, 1].tolist())} == {"r1_cw", "r1_ccw"}
@@ -611,11 +616,7 @@ def test_plugin_policy_sees_labels(plugin_path):
 
 
 def test_policy_enabling_nothing_deadlocks(tmp_path, plugin_path):
-    robots = generic_robots(LPOLY, 2, seed=4)
-    path = tmp_path / "sys.json"
-    path.write_text(json.dumps({"polygon": LPOLY, "robots": robots}))
-    out = tmp_path / "dead.json"
-    result = runner.invoke(app, ["build", str(path), "--policy", "tests.policies_fixture:nothing", "-o", str(out)])
+    _, result, out = build_lshape_with(tmp_path, "tests.policies_fixture:nothing")
     assert result.exit_code == 0, result.stderr
     warnings = [line for line in result.stderr.splitlines() if line.startswith("warning:")]
     assert len(warnings) == 1 and "deadlock" in warnings[0] and "idle" in warnings[0]
