@@ -157,17 +157,27 @@ def nusmv_specs(properties: Sequence[Property], names: Names, translate: bool = 
     return out
 
 
+def fair_moves(lts: LTS, names: Names) -> list[dict]:
+    """Per robot: its moves (cw, ccw, and stay in an algorithm product) and, when the LTS has an
+    ``enabled_<robot>`` proposition, its define, so that JUSTICE is weak fairness."""
+    out = []
+    for r, robot in enumerate(lts.names):
+        mine = (f"{robot}_cw", f"{robot}_ccw", f"{robot}_stay")
+        acts = [names.actions[i] for i, a in enumerate(lts.actions) if a in mine]
+        enabled = f"enabled_{robot}"
+        unless = names.props[lts.propositions.index(enabled)] if enabled in lts.propositions else None
+        out.append({"index": r + 1, "robot": _comment(robot), "moves": acts or ["FALSE"], "unless": unless,
+                    "note": " (unless it is disabled: weak fairness)" if unless else ""})
+    return out
+
+
 def nusmv_context(lts: LTS, properties: Sequence[Property] = (), fair: bool = False, translate: bool = True) -> dict:
     """Context of ``nusmv.smv.j2`` for the flat word encoding (one state variable)."""
     _require_total(lts, "NuSMV")
     n = lts.num_states
     names = names_for(lts, "nusmv")
     width = max(1, math.ceil(math.log2(n))) if n > 1 else 1
-    robot_moves = []
-    if fair:
-        for r, robot in enumerate(lts.names):
-            acts = [names.actions[i] for i, a in enumerate(lts.actions) if a in (f"{robot}_cw", f"{robot}_ccw")]
-            robot_moves.append({"index": r + 1, "robot": _comment(robot), "moves": acts or ["FALSE"]})
+    robot_moves = fair_moves(lts, names) if fair else []
     return {
         "header": _comment(f"lts2smv: {n} states, {len(lts.transitions)} transitions, robots {', '.join(lts.names)}, policy {lts.policy}"),
         "actions": list(names.actions),
@@ -378,11 +388,7 @@ def nusmv_factored_context(lts: LTS, properties: Sequence[Property] = (), fair: 
             nxt.append(f"next({var[k]}) = {kind[1 + k]}")
         by_action[kind[0]].append({"guard": _split_lines(writer.expr(guard)), "next": " & ".join(nxt)})
     trans = [{"action": names.actions[a], "branches": by_action[a]} for a in range(len(lts.actions))]
-    robot_moves = []
-    if fair:
-        for r, robot in enumerate(lts.names):
-            acts = [names.actions[i] for i, a in enumerate(lts.actions) if a in (f"{robot}_cw", f"{robot}_ccw")]
-            robot_moves.append({"index": r + 1, "robot": _comment(robot), "moves": acts or ["FALSE"]})
+    robot_moves = fair_moves(lts, names) if fair else []
     initial = coords[lts.initial].tolist()
     # the states are exactly the coordinate tuples that occur: INVAR unless that is the full product
     product = int(np.prod(doms, dtype=object))

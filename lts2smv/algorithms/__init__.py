@@ -1,0 +1,1 @@
+"""Navigation algorithms: algorithm files, their observations, and the product with the free LTS."""

@@ -1,0 +1,421 @@
+"""The product of a free geometric LTS with an algorithm's controllers: an MDP with exact probabilities.
+
+A product state is (free state, modes). In each one the scheduler picks a robot (or the central
+controller picks one), the robot's first matching rule gives its choices, a random choice is drawn
+(or picked nondeterministically), and the adversary picks among the geometric exits of the move.
+The adversary's choice after the draw is folded into the MDP action: one action per tuple of
+exits (see docs/algorithms.md), so every MDP step is one robot step. Probabilities are integers
+over one common denominator, so sums are exact. Exploration is breadth-first by levels, with
+numpy over the whole frontier.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Callable
+
+import numpy as np
+
+from ..errors import InputError
+from ..lts import LTS
+from .model import Algorithm, Controller, Rule
+from .observations import ObservationTable, evaluate
+
+MOVE_CODES = {"cw": 0, "ccw": 1, "stay": 2}
+IDLE = -1
+MAX_KEYS = 600_000_000
+
+
+@dataclass(frozen=True, slots=True)
+class Component:
+    """One controller of the product: its robot (None: central) and its mode radix."""
+
+    robot: int | None
+    controller: Controller
+    radix: int
+
+
+@dataclass(frozen=True, slots=True)
+class Product:
+    """The reachable product MDP.
+
+    States 0..n-1 in BFS order (0 is initial): ``free_state[p]`` and ``modes[p, c]`` (mode index of
+    component c). Actions sorted by source: ``act_src``, ``act_name`` (index into ``action_names``),
+    ``act_moves`` (expected number of cw/ccw moves, over ``denominator``). Entries of actions:
+    ``ent_act`` (sorted), ``ent_dst``, ``ent_num`` (probability = ent_num / denominator), and
+    ``ent_move`` (robot * 3 + move code, or IDLE). Two entries of one action may share a
+    destination (different moves, or equal choices); exports to probabilistic formats sum them.
+    """
+
+    algorithm: Algorithm
+    free: LTS
+    components: tuple[Component, ...]
+    free_state: np.ndarray
+    modes: np.ndarray
+    act_src: np.ndarray
+    act_name: np.ndarray
+    act_moves: np.ndarray
+    action_names: tuple[str, ...]
+    ent_act: np.ndarray
+    ent_dst: np.ndarray
+    ent_num: np.ndarray
+    ent_move: np.ndarray
+    denominator: int
+
+    @property
+    def num_states(self) -> int:
+        return len(self.free_state)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self.free.names
+
+    @property
+    def is_dtmc(self) -> bool:
+        return len(self.act_src) == self.num_states
+
+    @property
+    def deadlocks(self) -> np.ndarray:
+        """Boolean vector: states whose only action is idle."""
+        dead = np.zeros(self.num_states, dtype=bool)
+        idle = self.ent_move == IDLE
+        dead[self.act_src[self.ent_act[idle]]] = True
+        return dead
+
+    def mode_names(self, state: int) -> tuple[str, ...]:
+        return tuple(c.controller.modes[int(m)] for c, m in zip(self.components, self.modes[state]))
+
+    def prob(self, entry: int) -> Fraction:
+        return Fraction(int(self.ent_num[entry]), self.denominator)
+
+
+def components_for(algorithm: Algorithm, names: tuple[str, ...]) -> tuple[Component, ...]:
+    """Bind the controllers to the system's robots; unknown or missing robots are errors."""
+    src = algorithm.source
+    if algorithm.kind == "central":
+        ctrl = dict(algorithm.controllers)["central"]
+        for rules in ctrl.rules:
+            for rule in rules:
+                for ch in rule.choices:
+                    if ch.robot not in names:
+                        raise InputError(f"{src}: {rule.where}: unknown robot {ch.robot!r}; the system's robots are {', '.join(names)}")
+        return (Component(None, ctrl, 1),)
+    for key, _ in algorithm.controllers:
+        if key != "default" and key not in names:
+            raise InputError(f"{src}: robots.{key}: the system has no robot {key!r} (robots: {', '.join(names)}); rename the table or use robots.default")
+    comps, radix = [], 1
+    for r, name in enumerate(names):
+        ctrl = algorithm.controller_for(name)
+        if ctrl is None:
+            raise InputError(f"{src}: robot {name!r} has no controller; add [robots.{name}] or [robots.default]")
+        comps.append(Component(r, ctrl, radix))
+        radix *= len(ctrl.modes)
+    return tuple(comps)
+
+
+def _rule_tables(comps, table: ObservationTable, src: str) -> list[np.ndarray]:
+    """Per component: (modes, N) int16 array of the first matching rule, -1 where none."""
+    out = []
+    for c in comps:
+        arr = np.full((len(c.controller.modes), table.size), -1, dtype=np.int16)
+        for m, (mode, rules) in enumerate(zip(c.controller.modes, c.controller.rules)):
+            free = np.ones(table.size, dtype=bool)
+            for i, rule in enumerate(rules):
+                hit = free & evaluate(rule.guard, table, c.robot, mode, f"{src}: {rule.where}")
+                arr[m, hit] = i
+                free &= ~hit
+        out.append(arr)
+    return out
+
+
+def _denominator(comps, uniform: bool, k: int) -> int:
+    den = 1
+    for c in comps:
+        for rules in c.controller.rules:
+            for rule in rules:
+                for ch in rule.choices:
+                    if ch.prob is not None:
+                        den = math.lcm(den, ch.prob.denominator)
+    if uniform:
+        den *= math.lcm(*range(1, k + 1))
+    return den
+
+
+class _Options:
+    """Alternative distributions of one component for frontier positions (columnar)."""
+
+    def __init__(self):
+        self.pos, self.ents = [], []  # per option: position; per entry: (option, dst_key, num, move)
+
+    def add(self, pos, ent_opt, dst_key, num, move):
+        base = sum(len(p) for p in self.pos)
+        self.pos.append(pos)
+        self.ents.append((ent_opt + base, dst_key, num, move))
+
+    def arrays(self):
+        if not self.pos:
+            z = np.zeros(0, np.int64)
+            return z, z, z, z, z
+        pos = np.concatenate(self.pos)
+        eo, ed, en, em = (np.concatenate([e[i] for e in self.ents]) for i in range(4))
+        # options sorted by position (stable: rule order, then exit tuple order)
+        order = np.argsort(pos, kind="stable")
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        eo = rank[eo]
+        eorder = np.argsort(eo, kind="stable")
+        return pos[order], eo[eorder], ed[eorder], en[eorder], em[eorder]
+
+
+def _exits(free_dst, offs, states, robot, move, A):
+    """Start index into free_dst and number of geometric exits of a move from each state."""
+    if move == "stay":
+        return None, np.ones(len(states), dtype=np.int64)
+    a = 2 * robot + MOVE_CODES[move]
+    key = states * A + a
+    start = offs[key]
+    return start, offs[key + 1] - start
+
+
+def _rule_options(opts: _Options, rule: Rule, comp: Component, pos, states, codes, digit, ctx) -> None:
+    """Add the options of ``rule`` for the frontier positions ``pos`` (states, mode codes)."""
+    free_dst, offs, A, M, den, src, _names = ctx
+    if not rule.choices:
+        return
+    chs = rule.choices
+    exits = []
+    for ch in chs:
+        robot = comp.robot if comp.robot is not None else ctx_robot(ctx, ch.robot)
+        start, cnt = _exits(free_dst, offs, states, robot, ch.move, A)
+        if np.any(cnt == 0):
+            bad = int(states[np.flatnonzero(cnt == 0)[0]])
+            raise InputError(f"{src}: {rule.where}: move {ch.move} of {ctx[6][robot]} has no successor in free state {bad}; "
+                             f"the free LTS is incomplete, rebuild it (--no-cache)")
+        new_code = codes if ch.goto is None else codes + (comp.controller.mode_index(ch.goto) - digit) * comp.radix
+        exits.append((robot, start, cnt, new_code, ch))
+    if rule.probabilistic:
+        total = np.ones(len(pos), dtype=np.int64)
+        for e in exits:
+            total *= e[2]
+        opt = np.repeat(np.arange(len(pos)), total)
+        local = np.arange(len(opt)) - np.repeat(np.cumsum(total) - total, total)
+        stride = np.ones(len(opt), dtype=np.int64)
+        ent = ([], [], [], [])
+        for robot, start, cnt, new_code, ch in exits:
+            c = cnt[opt]
+            d = (local // stride) % c
+            stride *= c
+            dst = states[opt] if start is None else free_dst[start[opt] + d]
+            ent[0].append(np.arange(len(opt)))
+            ent[1].append(dst * M + new_code[opt])
+            ent[2].append(np.full(len(opt), int(ch.prob * den), dtype=np.int64))
+            ent[3].append(np.full(len(opt), robot * 3 + MOVE_CODES[ch.move], dtype=np.int64))
+        opts.add(pos[opt], *(np.concatenate(x) for x in ent))
+    else:
+        for robot, start, cnt, new_code, ch in exits:
+            opt = np.repeat(np.arange(len(pos)), cnt)
+            local = np.arange(len(opt)) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+            dst = states[opt] if start is None else free_dst[start[opt] + local]
+            opts.add(pos[opt], np.arange(len(opt)), dst * M + new_code[opt],
+                     np.full(len(opt), den, dtype=np.int64), np.full(len(opt), robot * 3 + MOVE_CODES[ch.move], dtype=np.int64))
+
+
+def ctx_robot(ctx, name: str) -> int:
+    return ctx[6].index(name)
+
+
+def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | None = None,
+                  warn: Callable[[str], None] | None = None) -> Product:
+    """Explore the product reachable from (free initial state, initial modes)."""
+    names = free.names
+    src = algorithm.source
+    k = len(names)
+    comps = components_for(algorithm, names)
+    table = table or ObservationTable(free)
+    rules_of = _rule_tables(comps, table, src)
+    uniform = algorithm.kind == "robots" and algorithm.scheduler == "uniform"
+    den = _denominator(comps, uniform, k)
+    n_free = free.num_states
+    A = 2 * k
+    M = 1
+    for c in comps:
+        M *= len(c.controller.modes)
+    if n_free * M > MAX_KEYS:
+        raise InputError(f"{src}: {n_free} free states x {M} mode combinations is too large a product; use fewer modes or robots")
+    trans = free.transitions
+    if np.any(trans[:, 1] >= A):
+        raise InputError(f"{src}: the free LTS has moves other than cw/ccw (policy {free.policy!r}); build the product on the free LTS")
+    key = trans[:, 0] * A + trans[:, 1]
+    offs = np.searchsorted(key, np.arange(n_free * A + 1))
+    free_dst = trans[:, 2].astype(np.int64)
+    ctx = (free_dst, offs, A, M, den, src, names)
+
+    ident = np.full(n_free * M, -1, dtype=np.int32 if n_free * M < 2**31 else np.int64)
+    init_code = sum(c.controller.mode_index(c.controller.initial) * c.radix for c in comps)
+    keys = [np.array([free.initial * M + init_code], dtype=np.int64)]
+    ident[keys[0]] = 0
+    count = 1
+    level_start = 0
+    A_src, A_name, A_moves, E_act, E_dst, E_num, E_move = [], [], [], [], [], [], []
+    action_names: dict[tuple, int] = {}
+    n_actions = 0
+    frontier = keys[0]
+    while len(frontier):
+        states, codes = frontier // M, frontier % M
+        per_comp = []
+        for ci, c in enumerate(comps):
+            digit = (codes // c.radix) % len(c.controller.modes)
+            rule = rules_of[ci][digit, states]
+            missing = np.flatnonzero(rule < 0)
+            if len(missing):
+                s, d = int(states[missing[0]]), int(digit[missing[0]])
+                mode = c.controller.modes[d]
+                who = f"robot {names[c.robot]}" if c.robot is not None else "the central controller"
+                raise InputError(f"{src}: {c.controller.where}.modes.{mode}: no rule matches the observation of {who} "
+                                 f"in free state {s} ({table.describe(s, c.robot)}); add a rule for it, "
+                                 f"or end the mode with 'when true -> …'")
+            opts = _Options()
+            for d in range(len(c.controller.modes)):
+                for i, r in enumerate(c.controller.rules[d]):
+                    sel = np.flatnonzero((digit == d) & (rule == i))
+                    if len(sel):
+                        _rule_options(opts, r, c, sel, states[sel], codes[sel], d, ctx)
+            per_comp.append(opts.arrays())
+        acts = _schedule(per_comp, len(frontier), uniform, k, den)
+        a_pos, a_label, e_opt, e_dst, e_num, e_move = acts
+        # deadlocks: positions without any action get one idle self-loop
+        has = np.zeros(len(frontier), dtype=bool)
+        has[a_pos] = True
+        dead = np.flatnonzero(~has)
+        if len(dead):
+            base = len(a_pos)
+            a_pos = np.concatenate([a_pos, dead])
+            a_label = a_label + [("idle",)] * len(dead)
+            e_opt = np.concatenate([e_opt, base + np.arange(len(dead))])
+            e_dst = np.concatenate([e_dst, frontier[dead]])
+            e_num = np.concatenate([e_num, np.full(len(dead), den, np.int64)])
+            e_move = np.concatenate([e_move, np.full(len(dead), IDLE, np.int64)])
+        # order actions by position, then merge equal destinations within an action
+        order = np.argsort(a_pos, kind="stable")
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        e_opt = rank[e_opt]
+        eorder = np.lexsort((e_move, e_dst, e_opt))
+        e_opt, e_dst, e_num, e_move = e_opt[eorder], e_dst[eorder], e_num[eorder], e_move[eorder]
+        a_pos = a_pos[order]
+        a_label = [a_label[i] for i in order.tolist()]
+        moved = np.where((e_move >= 0) & (e_move % 3 != 2), e_num, 0)
+        a_moves = np.zeros(len(a_pos), dtype=np.int64)
+        np.add.at(a_moves, e_opt, moved)
+        # new product states, numbered in order of first appearance
+        uniq, first = np.unique(e_dst, return_index=True)
+        fresh = uniq[ident[uniq] < 0]
+        fresh = fresh[np.argsort(first[np.searchsorted(uniq, fresh)], kind="stable")]
+        ident[fresh] = np.arange(count, count + len(fresh))
+        count += len(fresh)
+        A_src.append(level_start + a_pos)
+        A_name.append(np.array([action_names.setdefault(lab, len(action_names)) for lab in a_label], dtype=np.int32))
+        A_moves.append(a_moves)
+        E_act.append(n_actions + e_opt)
+        E_dst.append(ident[e_dst].astype(np.int64))
+        E_num.append(e_num)
+        E_move.append(e_move)
+        n_actions += len(a_pos)
+        level_start += len(frontier)
+        keys.append(fresh)
+        frontier = fresh
+    allkeys = np.concatenate(keys)
+    cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)
+    modes = np.stack([(allkeys % M // c.radix) % len(c.controller.modes) for c in comps], axis=1).astype(np.int16)
+    labels = tuple(_action_label(lab, names) for lab in sorted(action_names, key=action_names.get))
+    ent_move = cat(E_move, np.int64)
+    product = Product(algorithm, free, comps, (allkeys // M).astype(np.int64), modes, cat(A_src, np.int64),
+                      cat(A_name, np.int32), cat(A_moves, np.int64), labels, cat(E_act, np.int64),
+                      cat(E_dst, np.int64), cat(E_num, np.int64), ent_move, den)
+    if not np.any((ent_move >= 0) & (ent_move % 3 != 2)):
+        raise InputError(f"{src}: under this algorithm no robot ever moves (cw or ccw) from the initial state; "
+                         f"check the rules and initial modes")
+    dead = int(product.deadlocks.sum())
+    if dead and warn:
+        warn(f"{dead} reachable product state(s) where no robot can move; they are labelled 'deadlock' and loop on 'idle'")
+    return product
+
+
+def _action_label(lab: tuple, names) -> str:
+    """``r1_cw`` (every entry is that move), ``r1`` (moves of one robot), ``ctrl``, ``sched`` or ``idle``."""
+    if lab[0] == "move":
+        r, m = divmod(lab[1], 3)
+        return f"{names[r]}_{('cw', 'ccw', 'stay')[m]}"
+    if lab[0] == "robot":
+        return names[lab[1]]
+    return {"mix": "ctrl", "sched": "sched", "idle": "idle"}[lab[0]]
+
+
+def _schedule(per_comp, npos: int, uniform: bool, k: int, den: int):
+    """MDP actions of the frontier: the union of the components' options, or (uniform) their
+    products weighted 1/(number of enabled robots). Returns action positions, labels and entries."""
+    if not uniform:
+        a_pos, a_label, eo, ed, en, em = [], [], [], [], [], []
+        base = 0
+        for pos, e_opt, e_dst, e_num, e_move in per_comp:
+            a_pos.append(pos)
+            a_label += _labels(e_opt, e_move, len(pos), None)
+            eo.append(e_opt + base)
+            ed.append(e_dst)
+            en.append(e_num)
+            em.append(e_move)
+            base += len(pos)
+        cat = lambda xs: np.concatenate(xs) if xs else np.zeros(0, np.int64)
+        return cat(a_pos), a_label, cat(eo), cat(ed), cat(en), cat(em)
+    counts = np.stack([np.bincount(p, minlength=npos) for p, *_ in per_comp])  # (C, npos)
+    starts = [np.searchsorted(p, np.arange(npos)) for p, *_ in per_comp]
+    enabled = (counts > 0).sum(axis=0)
+    total = np.prod(np.maximum(counts, 1), axis=0)
+    total[enabled == 0] = 0
+    if np.any(total > 4096):
+        raise InputError("uniform scheduler: more than 4096 combinations of the robots' choices and geometric exits in one state; "
+                         "use scheduler = \"nondeterministic\"")
+    opt = np.repeat(np.arange(npos), total)
+    local = np.arange(len(opt)) - np.repeat(np.cumsum(total) - total, total)
+    stride = np.ones(len(opt), dtype=np.int64)
+    eo, ed, en, em = [], [], [], []
+    weight_den = math.lcm(*range(1, k + 1))
+    for (pos, e_opt, e_dst, e_num, e_move), cnt, start in zip(per_comp, counts, starts):
+        c = cnt[opt]
+        on = c > 0
+        d = np.where(on, (local // stride) % np.maximum(c, 1), 0)
+        stride *= np.maximum(c, 1)
+        chosen = (start[opt] + d)[on]
+        comb = np.flatnonzero(on)
+        e_start = np.searchsorted(e_opt, np.arange(len(pos) + 1))
+        n_e = e_start[chosen + 1] - e_start[chosen]
+        rep = np.repeat(np.arange(len(chosen)), n_e)
+        idx = np.repeat(e_start[chosen], n_e) + (np.arange(len(rep)) - np.repeat(np.cumsum(n_e) - n_e, n_e))
+        w = weight_den // enabled[opt[comb]]
+        eo.append(comb[rep])
+        ed.append(e_dst[idx])
+        en.append(e_num[idx] * w[rep] // weight_den)
+        em.append(e_move[idx])
+    cat = lambda xs: np.concatenate(xs) if xs else np.zeros(0, np.int64)
+    eo, ed, en, em = cat(eo), cat(ed), cat(en), cat(em)
+    return opt, [("sched",)] * len(opt), eo, ed, en, em
+
+
+def _labels(e_opt, e_move, n_opt: int, fixed):
+    """Action label per option: ('move', code) when all its entries make one move, else ('robot', r)."""
+    if n_opt == 0:
+        return []
+    lo = np.full(n_opt, np.iinfo(np.int64).max)
+    hi = np.full(n_opt, np.iinfo(np.int64).min)
+    np.minimum.at(lo, e_opt, e_move)
+    np.maximum.at(hi, e_opt, e_move)
+    out = []
+    for a, b in zip(lo.tolist(), hi.tolist()):
+        if a == b:
+            out.append(("move", a))
+        elif a // 3 == b // 3:
+            out.append(("robot", a // 3))
+        else:
+            out.append(("mix",))
+    return out
