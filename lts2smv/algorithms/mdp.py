@@ -1,0 +1,195 @@
+"""The product MDP with its probabilities: merged rows, PRISM explicit and language files, Storm models.
+
+Probabilities are exact rationals ``num / denominator``; PRISM files get them as exact decimals
+when the fraction has one, else as the nearest double with 17 significant digits (PRISM reads
+doubles). Storm gets doubles.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Iterator, Sequence
+
+import numpy as np
+
+from ..errors import ExportError
+from ..export import _comment, names_for, output_paths, prism_props
+from ..identifiers import identifier_map
+from ..lts import LTS
+from ..render import generate
+from .product import IDLE, Product
+from .skeleton import product_lts
+
+
+@dataclass(frozen=True, slots=True)
+class Rows:
+    """Actions (choices) with merged entries: row r is ``cols[starts[r]:starts[r+1]]`` / ``nums``."""
+
+    src: np.ndarray
+    name: np.ndarray
+    starts: np.ndarray
+    cols: np.ndarray
+    nums: np.ndarray
+    moves: np.ndarray  # expected moves of each row, over the denominator
+    denominator: int
+
+
+def rows(product: Product) -> Rows:
+    """Merge entries of one action with the same destination (summing probabilities)."""
+    act, dst, num = product.ent_act, product.ent_dst, product.ent_num
+    order = np.lexsort((dst, act))
+    act, dst, num = act[order], dst[order], num[order]
+    head = np.ones(len(act), dtype=bool)
+    head[1:] = (act[1:] != act[:-1]) | (dst[1:] != dst[:-1])
+    idx = np.flatnonzero(head)
+    nums = np.add.reduceat(num, idx) if len(idx) else num[:0]
+    act, dst = act[idx], dst[idx]
+    starts = np.searchsorted(act, np.arange(len(product.act_src) + 1))
+    return Rows(product.act_src, product.act_name, starts, dst, nums, product.act_moves, product.denominator)
+
+
+def prob_text(num: int, den: int) -> str:
+    """Exact decimal when there is one (1/4 -> 0.25), else 17 significant digits."""
+    f = Fraction(num, den)
+    if f == 1:
+        return "1"
+    d = f.denominator
+    while d % 2 == 0:
+        d //= 2
+    while d % 5 == 0:
+        d //= 5
+    if d == 1:
+        digits = 0
+        while (f * 10**digits).denominator != 1:
+            digits += 1
+        text = f"{(f.numerator * 10**digits) // f.denominator:0{digits + 1}d}"
+        return f"{text[:-digits]}.{text[-digits:]}"
+    return f"{float(f):.17g}"
+
+
+def _prob_strings(r: Rows) -> np.ndarray:
+    uniq = np.unique(r.nums)
+    table = {int(u): prob_text(int(u), r.denominator) for u in uniq.tolist()}
+    return table
+
+
+def action_ids(product: Product) -> list[str]:
+    ids = identifier_map(product.action_names, "prism")
+    return [ids[a] for a in product.action_names]
+
+
+def _tra_lines(product: Product, r: Rows, dtmc: bool) -> Iterator[str]:
+    probs = _prob_strings(r)
+    acts = action_ids(product)
+    row_of = np.repeat(np.arange(len(r.src)), np.diff(r.starts))
+    src = r.src[row_of]
+    choice = row_of - np.searchsorted(r.src, r.src)[row_of]
+    chunk = 1 << 16
+    for lo in range(0, len(row_of), chunk):
+        hi = min(len(row_of), lo + chunk)
+        s_, c_, d_, n_, a_ = (src[lo:hi].tolist(), choice[lo:hi].tolist(), r.cols[lo:hi].tolist(),
+                              r.nums[lo:hi].tolist(), r.name[row_of[lo:hi]].tolist())
+        if dtmc:
+            yield "\n".join(f"{s} {d} {probs[n]}" for s, d, n in zip(s_, d_, n_)) + "\n"
+        else:
+            yield "\n".join(f"{s} {c} {d} {probs[n]} {acts[a]}" for s, c, d, n, a in zip(s_, c_, d_, n_, a_)) + "\n"
+
+
+def _sta_lines(product: Product, lts: LTS) -> Iterator[str]:
+    k = len(lts.names)
+    cols = np.empty((lts.num_states, 2 * k + len(product.components)), dtype=np.int64)
+    cols[:, 0:2 * k:2] = lts.robot_edges
+    cols[:, 1:2 * k:2] = lts.robot_intervals
+    cols[:, 2 * k:] = product.modes
+    chunk = 1 << 16
+    for lo in range(0, lts.num_states, chunk):
+        part = cols[lo:lo + chunk].tolist()
+        yield "".join(f"{lo + i}:({lo + i},{','.join(map(str, row))})\n" for i, row in enumerate(part))
+
+
+def mode_columns(product: Product) -> list[str]:
+    return [f"mode_{product.names[c.robot]}" if c.robot is not None else "mode" for c in product.components]
+
+
+def _lab_lines(lts: LTS) -> Iterator[str]:
+    labels = lts.labels
+    for s in range(lts.num_states):
+        ids = ([0] if s == lts.initial else []) + [p + 1 for p in np.flatnonzero(labels[s]).tolist()]
+        if ids:
+            yield f"{s}: {' '.join(map(str, ids))}\n"
+
+
+def mode_legend(product: Product) -> str:
+    """One comment line: which mode each value of the mode columns means."""
+    parts = []
+    for col, c in zip(mode_columns(product), product.components):
+        parts.append(f"{col}: " + ", ".join(f"{i}={m}" for i, m in enumerate(c.controller.modes)))
+    return "; ".join(parts)
+
+
+def export_prism(product: Product, out: Path, properties: Sequence = ()) -> dict[Path, int]:
+    """PRISM explicit files (.tra with probabilities, .sta with mode columns, .lab, .props)."""
+    lts = product_lts(product)
+    r = rows(product)
+    dtmc = product.is_dtmc
+    names = names_for(lts, "prism")
+    paths = output_paths("prism", out)
+    for path in paths:
+        if not path.parent.is_dir():
+            raise ExportError(f"{path}: folder {path.parent} does not exist; create it first")
+    variables = ["s"]
+    for e, i in zip(names.edges, names.intervals):
+        variables += [e, i]
+    variables += mode_columns(product)
+    tra_head = f"{lts.num_states} {len(r.cols)}" if dtmc else f"{lts.num_states} {len(r.src)} {len(r.cols)}"
+    contexts = [
+        ("prism_mdp.tra.j2", {"head": tra_head, "chunks": _tra_lines(product, r, dtmc)}),
+        ("prism_mdp.sta.j2", {"variables": ",".join(variables), "chunks": _sta_lines(product, lts)}),
+        ("prism_mdp.lab.j2", {"label_names": " ".join(f'{i}="{n}"' for i, n in
+                                                       [(0, "init")] + [(p + 1, names.props[p]) for p in range(len(lts.propositions))]),
+                              "chunks": _lab_lines(lts)}),
+        ("prism.props.j2", {"properties": prism_props(properties, names)}),
+    ]
+    return {path: generate(t, ctx, path) for path, (t, ctx) in zip(paths, contexts)}
+
+
+def _commands(product: Product, r: Rows) -> Iterator[str]:
+    probs = _prob_strings(r)
+    acts = action_ids(product)
+    starts, cols, nums = r.starts.tolist(), r.cols.tolist(), r.nums.tolist()
+    dtmc = product.is_dtmc
+    for i, (s, a) in enumerate(zip(r.src.tolist(), r.name.tolist())):
+        body = " + ".join(f"{probs[nums[j]]}:(s'={cols[j]})" for j in range(starts[i], starts[i + 1]))
+        yield f"  [{'' if dtmc else acts[a]}] s={s} -> {body};\n"
+
+
+def export_prism_lang(product: Product, out: Path, properties: Sequence = ()) -> dict[Path, int]:
+    """One PRISM-language module (mdp, or dtmc when every state has one action), labels and rewards."""
+    from ..export import _prism_set
+
+    lts = product_lts(product)
+    r = rows(product)
+    names = names_for(lts, "prism")
+    n = lts.num_states
+    acts = action_ids(product)
+    seen, moves = set(), []
+    for i in np.flatnonzero(r.moves).tolist():  # one reward item per (state, action label): equal by construction
+        act = "" if product.is_dtmc else acts[int(r.name[i])]
+        if (int(r.src[i]), act) not in seen:
+            seen.add((int(r.src[i]), act))
+            moves.append((act, int(r.src[i]), prob_text(int(r.moves[i]), r.denominator)))
+    ctx = {
+        "header": _comment(f"lts2smv: {n} states, {len(r.src)} choices, robots {', '.join(lts.names)}, algorithm "
+                           f"{product.algorithm.name}; {mode_legend(product)}"),
+        "kind": "dtmc" if product.is_dtmc else "mdp",
+        "max_state": n - 1,
+        "commands": _commands(product, r),
+        "labels": [{"name": names.props[p], "lines": _prism_set(lts.labels[:, p], n)} for p in range(len(lts.propositions))],
+        "moves": moves,
+        "properties": prism_props(properties, names),
+    }
+    path = Path(out)
+    if not path.parent.is_dir():
+        raise ExportError(f"{path}: folder {path.parent} does not exist; create it first")
+    return {path: generate("prism_lang_mdp.prism.j2", ctx, path)}
