@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lts2smv.checkers import find_nusmv, run_nusmv, run_storm
+from lts2smv.check.checkers import find_nusmv, run_nusmv, run_storm
 from lts2smv.errors import CheckerError
-from lts2smv.export import export
+from lts2smv.export.formats import export
 from lts2smv.lts import LTS
 from lts2smv.properties import parse_property
 
@@ -119,7 +119,7 @@ def main() -> int:
     rows_export, rows_nusmv, rows_storm = [], [], []
     have_nusmv = find_nusmv() is not None
     with tempfile.TemporaryDirectory() as tmp:
-        from lts2smv.build import load_lts
+        from lts2smv.abstraction.build import load_lts
 
         cases = [(key, lambda key=key: load_lts(REAL[key])) for key in real]
         cases += [(f"random {n}", lambda n=n: random_lts(n)) for n in sorted(set(sizes) | set(storm_sizes))]

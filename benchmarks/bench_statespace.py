@@ -20,11 +20,11 @@ HERE = Path(__file__).resolve().parent
 
 
 def cell(polygon: str, k: int) -> dict:
-    from lts2smv.events import compute_events
+    from lts2smv.abstraction.events import compute_events
     import numpy as np
 
-    from lts2smv.build import state_labels
-    from lts2smv.statespace import Walker
+    from lts2smv.abstraction.build import state_labels
+    from lts2smv.abstraction.statespace import Walker
     from lts2smv.system import parse_system
 
     data = json.loads((HERE / "polygons" / f"{polygon}.json").read_text())

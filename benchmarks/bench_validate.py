@@ -20,15 +20,15 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lts2smv.validate import load_lts, validate  # noqa: E402
+from lts2smv.validate.sampling import load_lts, validate  # noqa: E402
 
 
 def midpoint_lts(spec: str):
     """The LTS of benchmarks/polygons/NAME.json with K robots at event-interval midpoints."""
     import json
 
-    from lts2smv.build import build_lts
-    from lts2smv.events import compute_events
+    from lts2smv.abstraction.build import build_lts
+    from lts2smv.abstraction.events import compute_events
     from lts2smv.system import parse_system
 
     name, k = spec.split(":")

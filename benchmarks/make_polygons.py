@@ -47,10 +47,10 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from lts2smv.errors import InputError  # noqa: E402
-from lts2smv.events import Events, compute_events  # noqa: E402
-from lts2smv.exact import format_number  # noqa: E402
+from lts2smv.abstraction.events import Events, compute_events  # noqa: E402
+from lts2smv.geometry.exact import format_number  # noqa: E402
 from lts2smv.system import RobotSystem, parse_system  # noqa: E402
-from lts2smv.windows import reflex_vertices  # noqa: E402
+from lts2smv.geometry.windows import reflex_vertices  # noqa: E402
 
 OUT = HERE / "polygons"
 Poly = list[tuple[int, int]]
@@ -202,7 +202,7 @@ def check(name: str) -> str:
     ev = compute_events(system)
     target = TARGETS[name][0]
     for r in system.robots:
-        from lts2smv.events import boundary_pos
+        from lts2smv.abstraction.events import boundary_pos
 
         if ev.interval_of(boundary_pos(r, system.vertices)) is None:
             raise SystemExit(f"{path}: robot {r} stands on an event point")

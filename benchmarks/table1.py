@@ -4,7 +4,7 @@
     python benchmarks/table1.py --max-k 3 --budget 120
     python benchmarks/table1.py --anonymous     # also states up to permutation of robots
 
-Every cell (polygon, k) runs ``lts2smv.count.count_states`` in a fresh process (two at a
+Every cell (polygon, k) runs ``lts2smv.abstraction.count.count_states`` in a fresh process (two at a
 time, one per core), so its wall time and peak resident memory (``ru_maxrss`` of that
 process) belong to that cell alone. The events of each polygon are computed once, in the
 parent's pool, and handed to the cells; their time is reported separately. A cell that
@@ -125,7 +125,7 @@ def anonymous_from_count(states: int, k: int) -> int:
 
 def anonymous_orbits(ev, k: int) -> int:
     """The same number by brute force (k <= 3): distinct least relabelled keys of all states."""
-    from lts2smv.statespace import Walker
+    from lts2smv.abstraction.statespace import Walker
 
     if k == 1:
         return len(ev.events)
@@ -149,9 +149,9 @@ def _rss_bytes() -> int:
 
 
 def events_worker(name: str, path: str) -> dict:
-    from lts2smv.events import compute_events
+    from lts2smv.abstraction.events import compute_events
     from lts2smv.system import load_system
-    from lts2smv.windows import reflex_vertices
+    from lts2smv.geometry.windows import reflex_vertices
 
     start = time.perf_counter()
     system = load_system(path, require_robots=False)
@@ -168,7 +168,7 @@ def events_worker(name: str, path: str) -> dict:
 
 
 def cell_worker(name: str, ev, k: int, budget: float, anonymous: bool, queue=None) -> dict:
-    from lts2smv.count import count_states
+    from lts2smv.abstraction.count import count_states
     from lts2smv.errors import InputError
 
     def tick(n: int) -> None:
@@ -321,7 +321,7 @@ def console_table(run: Run, max_k: int, anonymous: bool):
 
 # -- main ------------------------------------------------------------------------------------
 def main(argv: list[str] | None = None) -> int:
-    from lts2smv.count import progress_total
+    from lts2smv.abstraction.count import progress_total
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 

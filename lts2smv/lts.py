@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from lts2smv.errors import InputError
 
 SCHEMA = "lts2smv-lts/1"
 

@@ -13,8 +13,8 @@ from typing import Iterable
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from .errors import PropertyError
-from .identifiers import IdentifierMap
+from lts2smv.errors import PropertyError
+from lts2smv.export.identifiers import IdentifierMap
 
 KINDS = ("ltl", "ctl", "invar")
 

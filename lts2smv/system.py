@@ -7,9 +7,9 @@ from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
-from .errors import InputError
-from .exact import format_number, parse_number
-from .geometry import Point, dot, on_segment, orient, segment_parameter, segments_intersect, signed_area2
+from lts2smv.errors import InputError
+from lts2smv.geometry.exact import format_number, parse_number
+from lts2smv.geometry.predicates import Point, dot, on_segment, orient, segment_parameter, segments_intersect, signed_area2
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 KEYS = ("polygon", "robots", "names")
@@ -31,20 +31,12 @@ class RobotSystem:
     def edge(self, e: int) -> tuple[Point, Point]:
         return self.vertices[e], self.vertices[(e + 1) % self.n]
 
-    def with_robots(self, robots: tuple[Point, ...], names: tuple[str, ...] | None = None) -> "RobotSystem":
-        return RobotSystem(self.vertices, tuple(robots), tuple(names) if names is not None else default_names(len(robots)), self.source)
-
-
 def default_names(k: int) -> tuple[str, ...]:
     return tuple(f"r{i + 1}" for i in range(k))
 
 
 def fmt_point(p: Point) -> str:
     return f"({format_number(p.x)}, {format_number(p.y)})"
-
-
-def point_strings(p: Point) -> tuple[str, str]:
-    return (format_number(p.x), format_number(p.y))
 
 
 def _point(raw: object, where: str, source: str) -> Point:

@@ -13,7 +13,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from lts2smv.exact import format_number
+from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS
 from lts2smv.properties import parse_property
 
@@ -103,7 +103,7 @@ def golden_properties(name: str, lts: LTS):
 
 def write_all(folder: Path) -> list[Path]:
     """Export every sample system in every format into ``folder``; return the files written."""
-    from lts2smv.export import FORMATS, export
+    from lts2smv.export.formats import FORMATS, export
 
     folder.mkdir(parents=True, exist_ok=True)
     written = []

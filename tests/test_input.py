@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from lts2smv.cli import app
 from lts2smv.errors import InputError
-from lts2smv.geometry import Point, signed_area2
+from lts2smv.geometry.predicates import Point, signed_area2
 from lts2smv.system import load_system, parse_system
 
 LPOLY = [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]]  # the L-shape, listed counterclockwise

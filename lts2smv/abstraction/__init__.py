@@ -1,0 +1,1 @@
+"""From a robot system to its abstract states: events, walker, labels, policies, build, count."""

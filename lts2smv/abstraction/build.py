@@ -1,0 +1,328 @@
+"""From a robot system to its LTS: initial state, free state space, policy, reachable part."""
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
+from collections import deque
+from fractions import Fraction
+from pathlib import Path
+from typing import Callable, Sequence
+from collections.abc import Sequence as SequenceABC
+
+import numpy as np
+
+from lts2smv.errors import CoveringUndeterminedError, InputError, NotGenericError
+from lts2smv.abstraction.events import Events, boundary_pos, compute_events
+from lts2smv.geometry.exact import format_number
+from lts2smv.abstraction.labels import StateLabeler, configuration_labels
+from lts2smv.lts import LTS, read_lts
+from lts2smv.abstraction.policy import StateView, resolve_policy
+from lts2smv.abstraction.sequence import configuration_sequence
+from lts2smv.abstraction.statespace import Space, Walker
+from lts2smv.system import RobotSystem, fmt_point, load_system, parse_system, read_json
+
+
+def propositions(names: Sequence[str]) -> tuple[str, ...]:
+    k = len(names)
+    see = [f"see_{names[i]}_{names[j]}" for i in range(k) for j in range(i + 1, k)]
+    return ("connectivity", "covering", *see, "deadlock")
+
+
+def actions(names: Sequence[str]) -> tuple[str, ...]:
+    return tuple(f"{r}_{d}" for r in names for d in ("cw", "ccw"))
+
+
+def _coincidence(ev: Events, names, intervals, params, i: int, j: int) -> str | None:
+    """Description of two movers of robots i and j at one point, or None."""
+    a, b = intervals[i], intervals[j]
+    for comp in ev.comparisons.get((a, b), ()):
+        A, B = ev.movers[a][comp.first], ev.movers[b][comp.second]
+        if A.map(params[i]) == B.map(params[j]):
+            where = ev.point_at(A.edge, A.map(params[i]))
+            return f"{names[i]}{A.suffix} and {names[j]}{B.suffix} coincide at {fmt_point(where)}"
+    return None
+
+
+def initial_configuration(system: RobotSystem, ev: Events, nudge: bool = False, warn: Callable[[str], None] | None = None) -> tuple[list[int], list[Fraction]]:
+    """Each robot's interval and edge parameter; a non-generic start is an error unless nudged."""
+    intervals: list[int] = []
+    params: list[Fraction] = []
+    for i, r in enumerate(system.robots):
+        e, t = boundary_pos(r, system.vertices)
+        a = ev.interval_of((e, t))
+        problem = None
+        if a is None:
+            problem = f"stands exactly on the event point {ev.event_name((e, t))}"
+        else:
+            for j in range(i):
+                clash = _coincidence(ev, system.names, intervals + [a], params + [t], j, i)
+                if clash:
+                    problem = f"is not in general position: {clash}"
+                    break
+        if problem and not nudge:
+            raise NotGenericError(
+                f"{system.source}: robots[{i}] {fmt_point(r)} {problem}; move it slightly along the boundary or pass --nudge"
+            )
+        if problem:
+            a, t = _nudged(system, ev, intervals, params, e, t)
+            if warn:
+                warn(f"robots[{i}] {fmt_point(r)} {problem}; nudged to {fmt_point(ev.point_at(ev.intervals[a].edge, t))}")
+        intervals.append(a)
+        params.append(t)
+    return intervals, params
+
+
+def _nudged(system, ev: Events, intervals, params, e: int, t: Fraction) -> tuple[int, Fraction]:
+    """A generic position just clockwise of (e, t), inside the next open interval."""
+    a = ev.interval_of((e, t))
+    if a is None:
+        a = ev.events.index((e, t))
+    iv = ev.intervals[a]
+    lo = max(t, iv.lo)
+    step = (iv.hi - lo) / 2
+    i = len(intervals)
+    while True:
+        cand = lo + step
+        if all(_coincidence(ev, system.names, intervals + [a], params + [cand], j, i) is None for j in range(i)):
+            return a, cand
+        step /= 2
+
+
+def free_space(ev: Events, k: int, progress: Callable[[int], None] | None = None) -> Space:
+    """All states and transitions of k robots moving freely."""
+    return Walker(ev, k).run(progress=progress)
+
+
+class Derived(SequenceABC):
+    """Per-state values computed when asked for (sequences, witness strings), not stored."""
+
+    def __init__(self, size: int, func: Callable[[int], object]):
+        self._size, self._func = size, func
+
+    def __len__(self) -> int:
+        return self._size
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self._func(j) for j in range(*i.indices(self._size))]
+        if not -self._size <= i < self._size:
+            raise IndexError(i)
+        return self._func(i % self._size)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SequenceABC) or isinstance(other, str):
+            return NotImplemented
+        return len(self) == len(other) and all(x == y for x, y in zip(self, other))
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def _view(names, intervals, params, ev: Events, labels_now) -> StateView:
+    k = len(names)
+    sees = {}
+    for (i, j), v in labels_now.see.items():
+        sees[(names[i], names[j])] = v
+        sees[(names[j], names[i])] = v
+    active = set()
+    if labels_now.connectivity:
+        active.add("connectivity")
+    if labels_now.covering:
+        active.add("covering")
+    active.update(f"see_{names[i]}_{names[j]}" for (i, j), v in labels_now.see.items() if v)
+    order = sorted(range(k), key=lambda r: ev.intervals[intervals[r]].edge + params[r])
+    return StateView(
+        names=tuple(names),
+        order=tuple(names[r] for r in order),
+        edges={names[r]: ev.intervals[intervals[r]].edge + 1 for r in range(k)},
+        intervals={names[r]: intervals[r] for r in range(k)},
+        sees=sees,
+        labels=frozenset(active),
+    )
+
+
+_shared: dict = {}
+
+
+def _label_rows(task: tuple[int, int]) -> tuple[np.ndarray, list]:
+    """Label rows for states order[lo:hi] (run in a forked worker sharing ``_shared``)."""
+    lo, hi = task
+    space, ev, k, order = _shared["space"], _shared["ev"], _shared["k"], _shared["order"]
+    labeler = StateLabeler(ev, k)
+    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    rows = np.zeros((hi - lo, 3 + len(slots)), dtype=bool)
+    unsure = []
+    for i in range(lo, hi):
+        old = int(order[i])
+        key = space.keys[old]
+        lab = labeler.labels(key[:k], space.witness[old], key[k:])
+        if lab.unsure:
+            unsure.append((i, lab.unsure[0]))
+        rows[i - lo, 0] = lab.connectivity
+        rows[i - lo, 1] = lab.covering
+        for p, slot in enumerate(slots):
+            rows[i - lo, 2 + p] = lab.see[slot]
+    return rows, unsure
+
+
+def state_labels(space: Space, ev: Events, k: int, order: np.ndarray) -> tuple[np.ndarray, list]:
+    """Label matrix in BFS order (last column, deadlock, left False) and the undecided states.
+
+    Large spaces are labelled by two forked processes that share the space copy-on-write.
+    """
+    n = len(order)
+    workers = min(2, os.cpu_count() or 1)
+    _shared.update(space=space, ev=ev, k=k, order=order)
+    try:
+        if n < 200_000 or workers < 2:
+            results = [_label_rows((0, n))]
+        else:
+            chunks = [(lo, min(n, lo + 100_000)) for lo in range(0, n, 100_000)]
+            with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
+                results = list(pool.map(_label_rows, chunks))
+    finally:
+        _shared.clear()
+    rows = np.concatenate([r for r, _ in results])
+    unsure = [u for _, us in results for u in us]
+    return rows, unsure
+
+
+BUILTIN_MOVES = {"free": ("cw", "ccw"), "cw": ("cw",), "ccw": ("ccw",)}
+
+
+def _bfs(start: int, rows: np.ndarray, offsets: np.ndarray, allowed: Callable[[int, np.ndarray], np.ndarray]) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Queue order of breadth-first search; ``allowed(state, its rows)`` filters rows."""
+    order = [start]
+    seen = {start}
+    kept: list[np.ndarray] = []
+    head = 0
+    while head < len(order):
+        s = order[head]
+        head += 1
+        mine = allowed(s, rows[offsets[s]:offsets[s + 1]])
+        kept.append(mine)
+        for d in mine[:, 2].tolist():
+            if d not in seen:
+                seen.add(d)
+                order.append(d)
+    return np.array(order, dtype=np.int64), kept
+
+
+def build_lts(
+    system: RobotSystem,
+    policy: str = "free",
+    nudge: bool = False,
+    warn: Callable[[str], None] | None = None,
+    progress: Callable[[int], None] | None = None,
+    events: Events | None = None,
+) -> LTS:
+    """The part of the LTS reachable from the initial configuration under ``policy``."""
+    ev = events or compute_events(system)
+    k = len(system.robots)
+    if not 1 <= k <= 3:
+        raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to 3 robots (use 'lts2smv count' for more)")
+    decide = resolve_policy(policy)
+    intervals0, params0 = initial_configuration(system, ev, nudge, warn)
+    walker = Walker(ev, k)
+    space = walker.run(progress=progress)
+    start = space.index[walker.key_of(intervals0, params0)]
+    space.witness[start] = tuple(params0)
+    rows = space.transitions()
+    offsets = np.searchsorted(rows[:, 0], np.arange(len(space.keys) + 1))
+    names = system.names
+    acts = actions(names)
+    labeler = StateLabeler(ev, k)
+    label_cache: dict[int, object] = {}
+
+    def labels_of(s: int):
+        hit = label_cache.get(s)
+        if hit is None:
+            key = space.keys[s]
+            hit = labeler.labels(key[:k], space.witness[s], key[k:])
+            label_cache[s] = hit
+        return hit
+
+    if policy in BUILTIN_MOVES:
+        ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
+        allowed = lambda s, mine: mine[ok[mine[:, 1]]]
+    else:
+        act_index = {a: i for i, a in enumerate(acts)}
+
+        def allowed(s: int, mine: np.ndarray) -> np.ndarray:
+            key = space.keys[s]
+            enabled = decide(_view(names, key[:k], space.witness[s], ev, labels_of(s)))
+            unknown = sorted(set(enabled) - set(acts))
+            if unknown:
+                raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")
+            chosen = np.zeros(len(acts), dtype=bool)
+            chosen[[act_index[a] for a in enabled]] = True
+            return mine[chosen[mine[:, 1]]]
+
+    order, kept = _bfs(start, rows, offsets, allowed)
+    n = len(order)
+    new_id = np.full(len(space.keys), -1, dtype=np.int64)
+    new_id[order] = np.arange(n)
+    dead = np.array([len(m) == 0 for m in kept], dtype=bool)
+    parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
+    idle = len(acts)
+    dead_ids = np.flatnonzero(dead)
+    if len(dead_ids):
+        parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
+        if warn:
+            warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
+    trans = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
+    props = propositions(names)
+    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    labels, unsure = state_labels(space, ev, k, order)
+    labels[:, -1] = dead
+    if unsure:
+        state, trio = unsure[0]
+        windows = ", ".join(f"{names[r]}>p{pivot + 1}" for r, pivot in trio)
+        raise CoveringUndeterminedError(
+            f"{system.source}: covering is not decided by the boundary sequence in {len(unsure)} of {n} reachable states "
+            f"(e.g. state {state}: the windows {windows} can meet in one point while the sequence stays the same, "
+            f"so Lemma 1 fails here); lts2smv does not split such states yet and will not export a possibly wrong "
+            f"label: use fewer robots or change the polygon"
+        )
+    key_rows = np.array([space.keys[old][:k] for old in order.tolist()], dtype=np.int32).reshape(n, k)
+    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
+    old_of = order.tolist()
+
+    def sequence(i: int) -> tuple[str, ...]:
+        old = old_of[i]
+        return configuration_sequence(ev, names, space.keys[old][:k], space.witness[old])
+
+    def witness(i: int) -> tuple[tuple[str, str], ...]:
+        old = old_of[i]
+        return tuple(
+            tuple(format_number(c) for c in ev.point_at(ev.intervals[a].edge, t))
+            for a, t in zip(space.keys[old][:k], space.witness[old])
+        )
+
+    return LTS(
+        polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
+        robots=witness(0),
+        names=tuple(names),
+        policy=policy,
+        actions=acts + (("idle",) if len(dead_ids) else ()),
+        propositions=props,
+        sequences=Derived(n, sequence),
+        labels=labels,
+        robot_edges=edge_of[key_rows],
+        robot_intervals=key_rows,
+        witnesses=Derived(n, witness),
+        initial=0,
+        transitions=trans,
+    )
+
+
+def load_lts(path: Path | str, policy: str = "free", nudge: bool = False, warn: Callable[[str], None] | None = None) -> LTS:
+    """An LTS file as it is, or the LTS built from a robot-system file."""
+    path = Path(path)
+    if path.suffix == ".npz":
+        return read_lts(path)
+    head = read_json(path)
+    if isinstance(head, dict) and "schema" in head:
+        return read_lts(path)
+    return build_lts(parse_system(head, str(path)), policy=policy, nudge=nudge, warn=warn)

@@ -1,0 +1,298 @@
+"""Atomic propositions of a configuration, from the pockets its robots cannot see.
+
+Each window of a robot cuts P along a chord; the side away from the robot is a pocket, and
+the robot sees exactly P minus its pockets. Two robots see each other iff neither stands on
+the other's pocket arcs; P is covered iff no choice of one pocket per robot has a common
+interior point. Chord sides in a simple polygon behave like half-planes (two chords cross at
+most once), so a common point exists iff every pair and every triple of the chosen pockets
+meet (Helly); a pair meets iff their boundary arcs overlap, a triple of pairwise crossing
+chords meets unless their small triangle lies outside all three pockets.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from itertools import product
+from typing import NamedTuple, Sequence
+
+from lts2smv.abstraction.events import Events
+from lts2smv.geometry.predicates import Point, cross
+
+Arc = tuple[Fraction, Fraction]  # clockwise from start to end, boundary coordinate edge + t
+
+
+class Chord(NamedTuple):
+    arc: Arc
+    ends: tuple[Point, Point]  # the points at arc[0] and arc[1]
+
+
+def _inside(x: Fraction, arc: Arc) -> bool:
+    s, e = arc
+    return s < x < e if s < e else (x > s or x < e)
+
+
+def _linear_pieces(arc: Arc, total: Fraction) -> list[Arc]:
+    s, e = arc
+    return [(s, e)] if s < e else [(s, total), (Fraction(0), e)]
+
+
+def _overlap(p: Arc, q: Arc) -> bool:
+    return p[0] == q[0] or _inside(p[0], q) or _inside(q[0], p)
+
+
+def _common(arcs: Sequence[Arc], total: Fraction) -> bool:
+    pieces = _linear_pieces(arcs[0], total)
+    for arc in arcs[1:]:
+        other = _linear_pieces(arc, total)
+        pieces = [(max(a, c), min(b, d)) for a, b in pieces for c, d in other if max(a, c) < min(b, d)]
+        if not pieces:
+            return False
+    return True
+
+
+def robot_chords(ev: Events, interval: int, t: Fraction) -> list[Chord]:
+    """The pockets of a robot at parameter t of ``interval``, as chords with boundary arcs."""
+    iv = ev.intervals[interval]
+    here = iv.edge + t
+    out = []
+    movers = ev.movers[interval]
+    for pocket in ev.pockets[interval]:
+        start = Fraction(pocket.pivot)
+        p_start = ev.vertices[pocket.pivot]
+        if pocket.mover >= 0:
+            mv = movers[pocket.mover]
+            u = mv.map(t)
+            end = mv.edge + u
+            p_end = ev.point_at(mv.edge, u)
+        else:
+            e, u = pocket.fixed
+            end = e + u
+            p_end = ev.point_at(e, u)
+        if _inside(here, (start, end)):
+            out.append(Chord((end, start), (p_end, p_start)))
+        else:
+            out.append(Chord((start, end), (p_start, p_end)))
+    return out
+
+
+def sees_robot(chords_of_i: Sequence[Chord], position_j: Fraction) -> bool:
+    return not any(_inside(position_j, c.arc) for c in chords_of_i)
+
+
+def _param_on(chord: Chord, other: Chord) -> Fraction:
+    """Parameter along ``chord`` (from ends[0]) of its crossing with ``other``."""
+    p, r = chord.ends[0], chord.ends[1] - chord.ends[0]
+    q, s = other.ends[0], other.ends[1] - other.ends[0]
+    return cross(q - p, s) / cross(r, s)
+
+
+def _in_pocket_of(chord: Chord, point_param: Fraction, pocket: Chord) -> bool:
+    """Whether the point at ``point_param`` on ``chord`` lies in ``pocket`` (chords cross)."""
+    cut = _param_on(chord, pocket)
+    start_inside = _inside(chord.arc[0], pocket.arc)
+    return point_param < cut if start_inside else point_param > cut
+
+
+def _triangle_inside(a: Chord, b: Chord, c: Chord) -> int:
+    """Pairwise crossing chords: in how many of the three pockets their small triangle lies.
+
+    0: the pockets share no point; 3: they share the triangle. Either flips when the three
+    lines pass through one point. 1 or 2: they share a point whatever the triangle does.
+    """
+    x_ab = _param_on(a, b)
+    y_bc = _param_on(b, c)
+    z_ca = _param_on(c, a)
+    return _in_pocket_of(a, x_ab, c) + _in_pocket_of(b, y_bc, a) + _in_pocket_of(c, z_ca, b)
+
+
+def _triple_meets(a: Chord, b: Chord, c: Chord) -> bool:
+    """Pairwise crossing chords: do their three pockets share an interior point?"""
+    return _triangle_inside(a, b, c) > 0
+
+
+def covered(chords: Sequence[Sequence[Chord]], total: Fraction) -> bool:
+    """Whether the robots with these pockets see all of P together."""
+    if any(not cs for cs in chords):
+        return True
+    k = len(chords)
+    for choice in product(*chords):
+        if not all(_overlap(choice[i].arc, choice[j].arc) for i in range(k) for j in range(i + 1, k)):
+            continue
+        if k <= 2:
+            return False
+        ok = True
+        for i in range(k):
+            for j in range(i + 1, k):
+                for l in range(j + 1, k):
+                    trio = (choice[i], choice[j], choice[l])
+                    if not _common([c.arc for c in trio], total) and not _triple_meets(*trio):
+                        ok = False
+        if ok:
+            return False
+    return True
+
+
+def see_graph_connected(k: int, see: dict[tuple[int, int], bool]) -> bool:
+    reached = {0}
+    frontier = [0]
+    while frontier:
+        i = frontier.pop()
+        for j in range(k):
+            if j not in reached and see[(min(i, j), max(i, j))]:
+                reached.add(j)
+                frontier.append(j)
+    return len(reached) == k
+
+
+class Labels(NamedTuple):
+    see: dict[tuple[int, int], bool]
+    connectivity: bool
+    covering: bool
+    unsure: tuple = ()  # windows (robot, pivot) of triples that can turn concurrent in this state
+
+
+def _window_line(ev: Events, interval: int, pocket_index: int, t) -> tuple:
+    """Homogeneous coefficients of the line through a robot (at t) and a pocket's pivot."""
+    iv = ev.intervals[interval]
+    r = ev.point_at(iv.edge, t)
+    p = ev.vertices[ev.pockets[interval][pocket_index].pivot]
+    return (p.y - r.y, r.x - p.x, p.x * r.y - p.y * r.x)
+
+
+def _det3(l1, l2, l3):
+    return (
+        l1[0] * (l2[1] * l3[2] - l2[2] * l3[1])
+        - l1[1] * (l2[0] * l3[2] - l2[2] * l3[0])
+        + l1[2] * (l2[0] * l3[1] - l2[1] * l3[0])
+    )
+
+
+def configuration_labels(ev: Events, intervals: Sequence[int], params: Sequence[Fraction]) -> Labels:
+    k = len(intervals)
+    chords = [robot_chords(ev, a, t) for a, t in zip(intervals, params)]
+    where = [ev.intervals[a].edge + t for a, t in zip(intervals, params)]
+    see = {(i, j): sees_robot(chords[i], where[j]) for i in range(k) for j in range(i + 1, k)}
+    return Labels(see, see_graph_connected(k, see), covered(chords, Fraction(ev.n)))
+
+
+def _chord_points(ev: Events, interval: int, t: Fraction, pocket_index: int, arc: Arc) -> tuple[Point, Point]:
+    """End points of a pocket's chord, in the order of its arc."""
+    pocket = ev.pockets[interval][pocket_index]
+    p_start = ev.vertices[pocket.pivot]
+    if pocket.mover >= 0:
+        mv = ev.movers[interval][pocket.mover]
+        p_end = ev.point_at(mv.edge, mv.map(t))
+    else:
+        p_end = ev.point_at(*pocket.fixed)
+    return (p_start, p_end) if arc[0] == pocket.pivot else (p_end, p_start)
+
+
+class StateLabeler:
+    """Labels of many states: pair facts are cached per pair cell (intervals and pair bits).
+
+    Whether two robots see each other and which of their pockets meet depends only on the
+    order of their points, i.e. on the pair cell; only triples of pairwise crossing chords
+    need the state's own witness geometry.
+    """
+
+    def __init__(self, ev: Events, k: int):
+        self.ev = ev
+        self.k = k
+        self.total = Fraction(ev.n)
+        self.slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+        self._pairs: dict = {}
+        self._has_pockets = [bool(p) for p in ev.pockets]
+        self._concurrency: dict = {}
+
+    def _pair(self, a: int, b: int, bits: int, t: Fraction, s: Fraction) -> tuple[bool, frozenset]:
+        key = (a, b, bits)
+        hit = self._pairs.get(key)
+        if hit is None:
+            ai, aj = self._arcs(a, t), self._arcs(b, s)
+            where_j = self.ev.intervals[b].edge + s
+            see = not any(_inside(where_j, arc) for arc in ai)
+            meet = frozenset((x, y) for x, p in enumerate(ai) for y, q in enumerate(aj) if _overlap(p, q))
+            hit = (see, meet)
+            self._pairs[key] = hit
+        return hit
+
+    def labels(self, intervals: Sequence[int], params: Sequence[Fraction], bits: Sequence[int]) -> Labels:
+        k = self.k
+        see = {}
+        meets = {}
+        for n, (i, j) in enumerate(self.slots):
+            see[(i, j)], meets[(i, j)] = self._pair(intervals[i], intervals[j], bits[n], params[i], params[j])
+        covering, unsure = self._covering(intervals, params, meets)
+        return Labels(see, see_graph_connected(k, see), covering, unsure)
+
+    def concurrency_can_change(self, intervals: Sequence[int], pockets: Sequence[int]) -> bool:
+        """Whether three robots' windows can become concurrent while each stays in its interval.
+
+        The concurrency determinant of three lines, each through a fixed pivot and a robot
+        moving linearly along its edge, is multilinear in the robots' edge parameters, so its
+        extremes over the box of intervals are at the box's corners: equal strict signs at all
+        eight corners prove the triple's triangle keeps its orientation in the whole box.
+        """
+        key = (tuple(intervals), tuple(pockets))
+        hit = self._concurrency.get(key)
+        if hit is None:
+            ends = [(self.ev.intervals[a].lo, self.ev.intervals[a].hi) for a in intervals]
+            signs = set()
+            for t0 in ends[0]:
+                l0 = _window_line(self.ev, intervals[0], pockets[0], t0)
+                for t1 in ends[1]:
+                    l1 = _window_line(self.ev, intervals[1], pockets[1], t1)
+                    for t2 in ends[2]:
+                        d = _det3(l0, l1, _window_line(self.ev, intervals[2], pockets[2], t2))
+                        signs.add((d > 0) - (d < 0))
+            hit = len(signs) != 1 or 0 in signs
+            self._concurrency[key] = hit
+        return hit
+
+    def _arcs(self, a: int, t: Fraction) -> list[Arc]:
+        """Pocket arcs of a robot in interval a at parameter t (no points computed)."""
+        iv = self.ev.intervals[a]
+        here = iv.edge + t
+        movers = self.ev.movers[a]
+        out = []
+        for pocket in self.ev.pockets[a]:
+            start = pocket.pivot
+            if pocket.mover >= 0:
+                mv = movers[pocket.mover]
+                end = mv.edge + mv.map(t)
+            else:
+                end = pocket.fixed[0] + pocket.fixed[1]
+            out.append((end, start) if _inside(here, (start, end)) else (start, end))
+        return out
+
+    def _covering(self, intervals, params, meets) -> tuple[bool, tuple]:
+        """Covering, and the window triples whose concurrency could change it in this state."""
+        if not all(self._has_pockets[a] for a in intervals):
+            return True, ()
+        k = self.k
+        if k == 1:
+            return False, ()
+        if k == 2:
+            return not meets[(0, 1)], ()
+        choices = [(x, y, z) for x, y in meets[(0, 1)] for (y2, z) in meets[(1, 2)] if y2 == y and (x, z) in meets[(0, 2)]]
+        if not choices:
+            return True, ()
+        arcs = [self._arcs(a, t) for a, t in zip(intervals, params)]
+        unsure = []
+        for x, y, z in choices:
+            trio_arcs = (arcs[0][x], arcs[1][y], arcs[2][z])
+            if _common(trio_arcs, self.total):
+                return False, ()
+            trio = tuple(
+                Chord(arc, _chord_points(self.ev, intervals[r], params[r], idx, arc))
+                for r, (idx, arc) in enumerate(zip((x, y, z), trio_arcs))
+            )
+            inside = _triangle_inside(*trio)
+            if inside in (1, 2):
+                return False, ()
+            if self.concurrency_can_change(intervals, (x, y, z)):
+                unsure.append(tuple((r, self.ev.pockets[intervals[r]][idx].pivot) for r, idx in enumerate((x, y, z))))
+            elif inside == 3:
+                return False, ()
+        if unsure:
+            return True, tuple(unsure)
+        return True, ()

@@ -1,0 +1,1 @@
+"""Running the model checkers (NuSMV, Storm) and replaying their traces."""

@@ -1,0 +1,4 @@
+"""`python -m lts2smv.cli`: the console entry point."""
+from lts2smv.cli import app
+
+app(prog_name="lts2smv")

@@ -1,0 +1,95 @@
+"""Commands info, build and count."""
+from __future__ import annotations
+
+import json
+import os
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+from lts2smv.cli.app import app, user_errors, warn
+from lts2smv.abstraction.build import build_lts, initial_configuration, propositions
+from lts2smv.errors import InputError
+from lts2smv.abstraction.events import compute_events
+from lts2smv.abstraction.labels import configuration_labels
+from lts2smv.lts import write_json, write_npz
+from lts2smv.abstraction.sequence import configuration_sequence
+from lts2smv.system import load_system
+
+_stderr = Console(stderr=True)
+
+
+@contextmanager
+def progress_bar(label: str, total: int):
+    """A rich progress bar on stderr; yields a callback advancing it."""
+    with Progress(TextColumn(label), BarColumn(), TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(), console=_stderr, transient=True, disable=not _stderr.is_terminal) as bar:
+        task = bar.add_task(label, total=total)
+        yield lambda n=1: bar.advance(task, n)
+
+
+@app.command()
+@user_errors
+def info(system_file: Path = typer.Argument(..., help="robot system JSON"), nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval")) -> None:
+    """Vertices, reflex vertices, |I|, the initial state and its labels."""
+    system = load_system(system_file)
+    ev = compute_events(system)
+    intervals, params = initial_configuration(system, ev, nudge, warn)
+    labels = configuration_labels(ev, intervals, params)
+    seq = configuration_sequence(ev, system.names, intervals, params)
+    names = system.names
+    active = [p for p, v in zip(propositions(names), [labels.connectivity, labels.covering, *[labels.see[s] for s in sorted(labels.see)], False]) if v]
+    typer.echo(f"vertices: {system.n}")
+    typer.echo(f"reflex vertices: {', '.join(f'p{i + 1}' for i in ev.reflex) or 'none'}")
+    typer.echo(f"one-robot event points |I|: {len(ev.events)}")
+    typer.echo(f"robots: {', '.join(names)}")
+    typer.echo(f"initial state: {' '.join(seq)}")
+    typer.echo(f"labels: {', '.join(active) or 'none'}")
+
+
+@app.command()
+@user_errors
+def build(
+    system_file: Path = typer.Argument(..., help="robot system JSON"),
+    output: Path = typer.Option(..., "-o", "--output", help="LTS file to write (.json, or .npz for the compact binary form)"),
+    policy: str = typer.Option("free", help="free, cw, ccw or package.module:function"),
+    nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval"),
+) -> None:
+    """Build the LTS reachable from the system's robots and write it."""
+    if output.suffix not in (".json", ".npz"):
+        raise InputError(f"-o {output}: unknown output type; name the file *.json or *.npz")
+    system = load_system(system_file)
+    ev = compute_events(system)
+    with progress_bar("building", len(ev.intervals) * len(system.robots)) as advance:
+        lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev)
+    (write_npz if output.suffix == ".npz" else write_json)(lts, output)
+    typer.echo(f"{output}: {lts.num_states} states, {len(lts.transitions)} transitions")
+
+
+@app.command()
+@user_errors
+def count(
+    system_file: Path = typer.Argument(..., help="robot system JSON (only the polygon is used)"),
+    k: int = typer.Option(..., "-k", help="number of robots"),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
+) -> None:
+    """Number of states of the free system with K labelled robots."""
+    from lts2smv.abstraction.count import count_states, progress_total
+
+    system = load_system(system_file, require_robots=False)
+    if k < 1:
+        raise InputError(f"-k {k}: the number of robots must be at least 1")
+    start = time.perf_counter()
+    ev = compute_events(system)
+    workers = 1 if k == 1 else min(2, os.cpu_count() or 1)
+    with progress_bar(f"counting k={k}", progress_total(ev, k)) as advance:
+        states = count_states(ev, k, workers=workers, progress=advance)
+    seconds = time.perf_counter() - start
+    if as_json:
+        typer.echo(json.dumps({"states": states, "robots": k, "event_points": len(ev.events), "seconds": round(seconds, 3)}, sort_keys=True))
+    else:
+        typer.echo(f"{states} states ({k} robots, |I| = {len(ev.events)}, {seconds:.2f} s)")

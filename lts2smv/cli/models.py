@@ -1,0 +1,141 @@
+"""Commands ``export`` and ``check``: thin wrappers over lts2smv.export.formats and lts2smv.check.checkers."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from lts2smv.cli.app import app, user_errors
+from lts2smv.errors import CheckerError, InputError, PropertyError
+
+
+def _load(path: Path, policy: str):
+    try:
+        from lts2smv.abstraction.build import load_lts  # lazy: the builder is its own stage
+    except ImportError:  # builder not installed yet: only LTS files can be read
+        from lts2smv.lts import read_lts
+
+        return read_lts(path)
+    return load_lts(path, policy)
+
+
+def _properties(lts, ltl, ctl, invar, spec_file):
+    from lts2smv.properties import parse_property, parse_spec_file
+
+    props = [parse_property(t, "ltl", lts.propositions) for t in ltl]
+    props += [parse_property(t, "ctl", lts.propositions) for t in ctl]
+    props += [parse_property(t, "invar", lts.propositions) for t in invar]
+    if spec_file is not None:
+        try:
+            text = spec_file.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as err:
+            raise PropertyError(f"{spec_file}: cannot read the spec file ({err}); check the path") from err
+        props += parse_spec_file(text, lts.propositions, str(spec_file))
+    return props
+
+
+_LTL = typer.Option([], "--ltl", help="LTL property over the propositions (repeatable).")
+_CTL = typer.Option([], "--ctl", help="CTL property (repeatable).")
+_INVAR = typer.Option([], "--invar", help="Invariant: a formula without temporal operators (repeatable).")
+_SPEC = typer.Option(None, "--spec-file", help="File of lines 'ltl: φ', 'ctl: φ', 'invar: φ'.")
+_POLICY = typer.Option("free", "--policy", help="Movement policy when SYSTEM is a robot system.")
+_ENCODING = typer.Option(None, "--encoding", help="NuSMV state encoding: auto (default: factored when it pays), factored (interval per robot + residual) or flat (one word).")
+
+
+def _encoding(encoding):
+    from lts2smv.export.formats import DEFAULT_ENCODING, ENCODINGS
+
+    if encoding is None:
+        return DEFAULT_ENCODING
+    if encoding not in ENCODINGS:
+        raise InputError(f"--encoding {encoding!r} is unknown; use one of {', '.join(ENCODINGS)}")
+    return encoding
+
+
+@app.command("export")
+@user_errors
+def export_cmd(
+    source: Path = typer.Argument(..., help="Robot system JSON or LTS JSON."),
+    fmt: str = typer.Option(..., "--format", "-f", help="nusmv, prism, prism-lang, aut or dot."),
+    out: Path = typer.Option(..., "--output", "-o", help="Output file (for prism: the stem of .tra/.sta/.lab/.props)."),
+    ltl: List[str] = _LTL,
+    ctl: List[str] = _CTL,
+    invar: List[str] = _INVAR,
+    spec_file: Optional[Path] = _SPEC,
+    fair: bool = typer.Option(False, "--fair", help="NuSMV: a JUSTICE constraint per robot (it moves infinitely often)."),
+    no_translate: bool = typer.Option(False, "--no-translate", help="NuSMV: keep LTL as LTLSPEC (no G p -> INVARSPEC etc.)."),
+    max_states: int = typer.Option(1000, "--max-states", help="dot: refuse LTSs with more states."),
+    encoding: Optional[str] = _ENCODING,
+    policy: str = _POLICY,
+) -> None:
+    """Write the LTS as a NuSMV / PRISM / Aldebaran / dot model."""
+    from lts2smv.export.formats import FORMATS, export
+
+    if fmt not in FORMATS:
+        raise InputError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
+    encoding = _encoding(encoding)
+    lts = _load(source, policy)
+    props = _properties(lts, ltl, ctl, invar, spec_file)
+    written = export(lts, fmt, out, props, fair=fair, translate=not no_translate, max_states=max_states, encoding=encoding)
+    for path, size in written.items():
+        typer.echo(f"wrote {path} ({size} bytes)")
+
+
+def _verdict(holds: bool) -> str:
+    return "holds" if holds else "FAILS"
+
+
+@app.command("check")
+@user_errors
+def check_cmd(
+    source: Path = typer.Argument(..., help="Robot system JSON or LTS JSON."),
+    ltl: List[str] = _LTL,
+    ctl: List[str] = _CTL,
+    invar: List[str] = _INVAR,
+    spec_file: Optional[Path] = _SPEC,
+    backend: str = typer.Option("nusmv", "--backend", "-b", help="nusmv, storm, prism or all (those installed)."),
+    fair: bool = typer.Option(False, "--fair", help="NuSMV only: every robot moves infinitely often."),
+    trace_out: Optional[Path] = typer.Option(None, "--trace-out", help="Write counterexample traces as JSON."),
+    timeout: Optional[float] = typer.Option(None, "--timeout", help="Seconds per external checker run."),
+    encoding: Optional[str] = _ENCODING,
+    policy: str = _POLICY,
+) -> None:
+    """Model-check properties; exit 0 when all hold, 1 when some fail, 2 on error."""
+    from lts2smv.check.checkers import BACKENDS, available_backends, check, trace_records, write_traces
+    from lts2smv.properties import display
+
+    if backend == "all":
+        backends = available_backends()
+        if not backends:
+            raise CheckerError("no model checker found: install NuSMV (scripts/install-nusmv.sh) or stormpy")
+    elif backend in BACKENDS:
+        backends = [backend]
+    else:
+        raise CheckerError(f"--backend {backend!r} is unknown; use one of {', '.join(BACKENDS)} or all")
+    encoding = _encoding(encoding)
+    lts = _load(source, policy)
+    props = _properties(lts, ltl, ctl, invar, spec_file)
+    if not props:
+        raise PropertyError("no property given; pass --ltl, --ctl, --invar or --spec-file")
+    results = check(lts, props, backends, fair=fair, timeout=timeout, encoding=encoding)
+    rows = [(f"{r.prop.kind}: {display(r.prop.formula)}", r.backend, _verdict(r.holds)) for r in results]
+    width = max(len("property"), *(len(r[0]) for r in rows))
+    typer.echo(f"{'property':<{width}}  {'backend':<7}  verdict")
+    for text, name, verdict in rows:
+        typer.echo(f"{text:<{width}}  {name:<7}  {verdict}")
+    records = trace_records(lts, results)
+    for record in records:
+        typer.echo(f"counterexample ({record['backend']}) for {record['kind']}: {record['property']}")
+        for i, step in enumerate(record["steps"]):
+            robots = " ".join(f"{name}=({x}, {y})" for name, (x, y) in zip(lts.names, step["robots"]))
+            loop = "  <- loop starts here" if record["loop_start"] == i else ""
+            move = step["action"] or "start"
+            typer.echo(f"  {i}: {move:<8} state {step['state']}  {robots}  [{' '.join(step['labels'])}]{loop}")
+    if trace_out is not None:
+        write_traces(lts, records, trace_out)
+        typer.echo(f"wrote {trace_out}")
+    verdicts = {r.holds for r in results}
+    if len({(r.prop, r.holds) for r in results}) != len(props):
+        typer.echo("warning: the backends disagree", err=True)
+    raise typer.Exit(0 if verdicts == {True} else 1)

@@ -1,0 +1,1 @@
+"""From an LTS to checker input files: one module per format family, identifiers, templates."""

@@ -1,0 +1,64 @@
+"""The one Jinja environment: templates from package data, StrictUndefined, streamed to disk."""
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import jinja2
+
+from lts2smv.errors import ExportError
+from lts2smv.lts import _atomic_write
+
+
+def _load(name: str):
+    source = resources.files("lts2smv.templates").joinpath(name)
+    if not source.is_file():
+        return None
+    return source.read_text(encoding="utf-8"), None, lambda: True
+
+
+ENV = jinja2.Environment(
+    loader=jinja2.FunctionLoader(_load),
+    undefined=jinja2.StrictUndefined,
+    keep_trailing_newline=True,
+    trim_blocks=True,
+    lstrip_blocks=True,
+    autoescape=False,
+    auto_reload=False,
+)
+
+_CHUNK = 1 << 16
+
+
+def render(template: str, context: dict) -> str:
+    """Render a template to a string (small outputs and tests)."""
+    return ENV.get_template(template).render(**context)
+
+
+def generate(template: str, context: dict, path: Path) -> int:
+    """Stream a template to ``path`` atomically, 7-bit ASCII; return the number of bytes written."""
+    written = 0
+
+    def write(handle) -> None:
+        nonlocal written
+        buffer: list[str] = []
+        size = 0
+        for piece in ENV.get_template(template).generate(**context):
+            buffer.append(piece)
+            size += len(piece)
+            if size >= _CHUNK:
+                data = "".join(buffer).encode("ascii")
+                handle.write(data)
+                written += len(data)
+                buffer, size = [], 0
+        data = "".join(buffer).encode("ascii")
+        handle.write(data)
+        written += len(data)
+
+    try:
+        _atomic_write(Path(path), write)
+    except UnicodeEncodeError as err:
+        raise ExportError(f"{path}: output would contain a non-ASCII character ({err.object[err.start:err.end]!r}); rename the item") from err
+    except OSError as err:
+        raise ExportError(f"{path}: cannot write ({err.strerror}); check the folder exists and is writable") from err
+    return written

@@ -1,0 +1,1 @@
+"""Exact geometry: rational predicates, windows, quadratic and Moebius numbers."""

@@ -1,0 +1,1 @@
+"""Pictures of polygons, states and traces (matplotlib; floats only for drawing)."""

@@ -1,0 +1,1 @@
+"""Independent exact geometry that samples configurations and checks an LTS against them."""
