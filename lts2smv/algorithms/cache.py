@@ -17,9 +17,9 @@ from typing import Callable
 
 import numpy as np
 
-from .. import __version__
-from ..lts import LTS
-from .observations import ObservationTable, neighbours
+from lts2smv import __version__
+from lts2smv.lts import LTS
+from lts2smv.algorithms.observations import ObservationTable, neighbours
 
 CACHE_SCHEMA = "lts2smv-free-cache/1"
 ARRAYS = ("labels", "robot_edges", "robot_intervals", "transitions", "neighbours")
@@ -130,7 +130,7 @@ def load(path: Path, key: str, system_dict: dict) -> ObservationTable | None:
 def free_table(system, build: Callable[[], LTS], cache: Path | str | None = None, use_cache: bool = True,
                nudge: bool = False, warn: Callable[[str], None] | None = None) -> ObservationTable:
     """The free LTS of ``system`` with its observations, from the cache when it holds a valid copy."""
-    from ..exact import format_number
+    from lts2smv.geometry.exact import format_number
 
     system_dict = {"polygon": [[format_number(c) for c in v] for v in system.vertices],
                    "robots": [[format_number(c) for c in r] for r in system.robots], "names": list(system.names),

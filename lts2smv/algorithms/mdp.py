@@ -13,13 +13,13 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from ..errors import ExportError
-from ..export import _comment, names_for, output_paths, prism_props
-from ..identifiers import identifier_map
-from ..lts import LTS
-from ..render import generate
-from .product import IDLE, Product
-from .skeleton import product_lts
+from lts2smv.errors import ExportError
+from lts2smv.export.formats import _comment, names_for, output_paths, prism_props
+from lts2smv.export.identifiers import identifier_map
+from lts2smv.lts import LTS
+from lts2smv.export.render import generate
+from lts2smv.algorithms.product import IDLE, Product
+from lts2smv.algorithms.skeleton import product_lts
 
 
 @dataclass(frozen=True, slots=True)
@@ -166,7 +166,7 @@ def _commands(product: Product, r: Rows) -> Iterator[str]:
 
 def export_prism_lang(product: Product, out: Path, properties: Sequence = ()) -> dict[Path, int]:
     """One PRISM-language module (mdp, or dtmc when every state has one action), labels and rewards."""
-    from ..export import _prism_set
+    from lts2smv.export.formats import _prism_set
 
     lts = product_lts(product)
     r = rows(product)

@@ -13,9 +13,9 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import InputError
-from ..lts import LTS
-from .model import Bin, Const, Not, Obs
+from lts2smv.errors import InputError
+from lts2smv.lts import LTS
+from lts2smv.algorithms.model import Bin, Const, Not, Obs
 
 VERTEX, PROJECTION = -1, -2
 

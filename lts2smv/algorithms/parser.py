@@ -14,8 +14,8 @@ from pathlib import Path
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from ..errors import InputError
-from .model import (KINDS, MOVES, SCHEDULERS, SCHEMA, TOKEN_KINDS, Algorithm, Bin, Choice, Const, Controller, Not,
+from lts2smv.errors import InputError
+from lts2smv.algorithms.model import (KINDS, MOVES, SCHEDULERS, SCHEMA, TOKEN_KINDS, Algorithm, Bin, Choice, Const, Controller, Not,
                     Obs, Rule, atoms)
 
 _GRAMMAR = r"""

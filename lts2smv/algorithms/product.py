@@ -17,10 +17,10 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import InputError
-from ..lts import LTS
-from .model import Algorithm, Controller, Rule
-from .observations import ObservationTable, evaluate
+from lts2smv.errors import InputError
+from lts2smv.lts import LTS
+from lts2smv.algorithms.model import Algorithm, Controller, Rule
+from lts2smv.algorithms.observations import ObservationTable, evaluate
 
 MOVE_CODES = {"cw": 0, "ccw": 1, "stay": 2}
 IDLE = -1

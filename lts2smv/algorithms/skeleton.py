@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..lts import LTS
-from .product import IDLE, Product
+from lts2smv.lts import LTS
+from lts2smv.algorithms.product import IDLE, Product
 
 
 class _Lazy:

@@ -58,10 +58,24 @@ def build(
     output: Path = typer.Option(..., "-o", "--output", help="LTS file to write (.json, or .npz for the compact binary form)"),
     policy: str = typer.Option("free", help="free, cw, ccw or package.module:function"),
     nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval"),
+    algorithm: Optional[Path] = typer.Option(None, "--algorithm", help="algorithm file (docs/algorithms.md): build the product with the robots' controllers"),
+    cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="free-LTS cache folder (default $LTS2SMV_CACHE or ~/.cache/lts2smv/lts)"),
+    no_cache: bool = typer.Option(False, "--no-cache", help="do not read or write the free-LTS cache"),
 ) -> None:
     """Build the LTS reachable from the system's robots and write it."""
     if output.suffix not in (".json", ".npz"):
         raise InputError(f"-o {output}: unknown output type; name the file *.json or *.npz")
+    if algorithm is not None:
+        from lts2smv.algorithms.load import load_product
+
+        if policy != "free":
+            raise InputError(f"--policy {policy} and --algorithm exclude each other; the algorithm decides the moves")
+        loaded = load_product(system_file, algorithm, nudge=nudge, cache_dir=cache_dir, use_cache=not no_cache, warn=warn)
+        (write_npz if output.suffix == ".npz" else write_json)(loaded.lts, output)
+        p = loaded.product
+        typer.echo(f"{output}: {p.num_states} product states, {len(p.act_src)} choices, {len(loaded.lts.transitions)} transitions "
+                   f"({'DTMC' if p.is_dtmc else 'MDP'}; algorithm {p.algorithm.name}, {p.free.num_states} free states)")
+        return
     system = load_system(system_file)
     ev = compute_events(system)
     with progress_bar("building", len(ev.intervals) * len(system.robots)) as advance:

@@ -20,6 +20,19 @@ def _load(path: Path, policy: str):
     return load_lts(path, policy)
 
 
+def _load_any(path: Path, policy: str, algorithm, cache_dir, no_cache):
+    """(LTS, product or None): with --algorithm, the product and its skeleton LTS."""
+    if algorithm is None:
+        return _load(path, policy), None
+    from lts2smv.algorithms.load import load_product
+    from lts2smv.cli.app import warn
+
+    if policy != "free":
+        raise InputError(f"--policy {policy} and --algorithm exclude each other; the algorithm decides the moves")
+    loaded = load_product(path, algorithm, cache_dir=cache_dir, use_cache=not no_cache, warn=warn)
+    return loaded.lts, loaded.product
+
+
 def _properties(lts, ltl, ctl, invar, spec_file):
     from lts2smv.properties import parse_property, parse_spec_file
 
@@ -40,6 +53,9 @@ _CTL = typer.Option([], "--ctl", help="CTL property (repeatable).")
 _INVAR = typer.Option([], "--invar", help="Invariant: a formula without temporal operators (repeatable).")
 _SPEC = typer.Option(None, "--spec-file", help="File of lines 'ltl: φ', 'ctl: φ', 'invar: φ'.")
 _POLICY = typer.Option("free", "--policy", help="Movement policy when SYSTEM is a robot system.")
+_ALGORITHM = typer.Option(None, "--algorithm", help="Algorithm file (docs/algorithms.md): use the product with the robots' controllers.")
+_CACHE = typer.Option(None, "--cache-dir", help="Free-LTS cache folder (default $LTS2SMV_CACHE or ~/.cache/lts2smv/lts).")
+_NO_CACHE = typer.Option(False, "--no-cache", help="Do not read or write the free-LTS cache.")
 _ENCODING = typer.Option(None, "--encoding", help="NuSMV state encoding: auto (default: factored when it pays), factored (interval per robot + residual) or flat (one word).")
 
 
@@ -68,6 +84,9 @@ def export_cmd(
     max_states: int = typer.Option(1000, "--max-states", help="dot: refuse LTSs with more states."),
     encoding: Optional[str] = _ENCODING,
     policy: str = _POLICY,
+    algorithm: Optional[Path] = _ALGORITHM,
+    cache_dir: Optional[Path] = _CACHE,
+    no_cache: bool = _NO_CACHE,
 ) -> None:
     """Write the LTS as a NuSMV / PRISM / Aldebaran / dot model."""
     from lts2smv.export.formats import FORMATS, export
@@ -75,9 +94,14 @@ def export_cmd(
     if fmt not in FORMATS:
         raise InputError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
     encoding = _encoding(encoding)
-    lts = _load(source, policy)
+    lts, product = _load_any(source, policy, algorithm, cache_dir, no_cache)
     props = _properties(lts, ltl, ctl, invar, spec_file)
-    written = export(lts, fmt, out, props, fair=fair, translate=not no_translate, max_states=max_states, encoding=encoding)
+    if product is not None and fmt in ("prism", "prism-lang"):
+        from lts2smv.algorithms.mdp import export_prism, export_prism_lang
+
+        written = (export_prism if fmt == "prism" else export_prism_lang)(product, out, props)
+    else:
+        written = export(lts, fmt, out, props, fair=fair, translate=not no_translate, max_states=max_states, encoding=encoding)
     for path, size in written.items():
         typer.echo(f"wrote {path} ({size} bytes)")
 
@@ -100,8 +124,16 @@ def check_cmd(
     timeout: Optional[float] = typer.Option(None, "--timeout", help="Seconds per external checker run."),
     encoding: Optional[str] = _ENCODING,
     policy: str = _POLICY,
+    algorithm: Optional[Path] = _ALGORITHM,
+    cache_dir: Optional[Path] = _CACHE,
+    no_cache: bool = _NO_CACHE,
+    query: List[str] = typer.Option([], "--query", help="With --algorithm: PRISM-style query, e.g. 'Pmax=? [F covering]' (repeatable; Storm)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the results as one JSON object instead of the table."),
+    exact: bool = typer.Option(False, "--exact", help="Queries: exact rational arithmetic in Storm (values as fractions; slower)."),
 ) -> None:
     """Model-check properties; exit 0 when all hold, 1 when some fail, 2 on error."""
+    import json
+
     from lts2smv.check.checkers import BACKENDS, available_backends, check, trace_records, write_traces
     from lts2smv.properties import display
 
@@ -114,28 +146,55 @@ def check_cmd(
     else:
         raise CheckerError(f"--backend {backend!r} is unknown; use one of {', '.join(BACKENDS)} or all")
     encoding = _encoding(encoding)
-    lts = _load(source, policy)
+    if query and algorithm is None:
+        raise PropertyError("--query needs --algorithm (quantitative queries are about an algorithm's product MDP)")
+    lts, product = _load_any(source, policy, algorithm, cache_dir, no_cache)
     props = _properties(lts, ltl, ctl, invar, spec_file)
-    if not props:
-        raise PropertyError("no property given; pass --ltl, --ctl, --invar or --spec-file")
-    results = check(lts, props, backends, fair=fair, timeout=timeout, encoding=encoding)
-    rows = [(f"{r.prop.kind}: {display(r.prop.formula)}", r.backend, _verdict(r.holds)) for r in results]
-    width = max(len("property"), *(len(r[0]) for r in rows))
-    typer.echo(f"{'property':<{width}}  {'backend':<7}  verdict")
-    for text, name, verdict in rows:
-        typer.echo(f"{text:<{width}}  {name:<7}  {verdict}")
+    queries = []
+    if product is not None:
+        from lts2smv.algorithms.queries import format_value, parse_query, run_queries
+
+        queries = [parse_query(q, lts.propositions, product.is_dtmc) for q in query]
+    if not props and not queries:
+        raise PropertyError("no property given; pass --ltl, --ctl, --invar, --spec-file or (with --algorithm) --query")
+    results = check(lts, props, backends, fair=fair, timeout=timeout, encoding=encoding) if props else []
+    answers = run_queries(product, queries, exact=exact) if queries else []
     records = trace_records(lts, results)
-    for record in records:
-        typer.echo(f"counterexample ({record['backend']}) for {record['kind']}: {record['property']}")
-        for i, step in enumerate(record["steps"]):
-            robots = " ".join(f"{name}=({x}, {y})" for name, (x, y) in zip(lts.names, step["robots"]))
-            loop = "  <- loop starts here" if record["loop_start"] == i else ""
-            move = step["action"] or "start"
-            typer.echo(f"  {i}: {move:<8} state {step['state']}  {robots}  [{' '.join(step['labels'])}]{loop}")
+    if product is not None:
+        from lts2smv.algorithms.traces import add_modes
+
+        records = add_modes(product, records)
+    rows = [(f"{r.prop.kind}: {display(r.prop.formula)}", r.backend, _verdict(r.holds)) for r in results]
+    rows += [(f"query: {a.query.text}", a.backend, format_value(a.value)) for a in answers]
+    if as_json:
+        doc = {"results": [{"property": display(r.prop.formula), "kind": r.prop.kind, "backend": r.backend,
+                            "holds": r.holds, "seconds": round(r.seconds, 3)} for r in results],
+               "queries": [{"query": a.query.text, "backend": a.backend,
+                            "value": a.value if isinstance(a.value, bool) else format_value(a.value),
+                            "seconds": round(a.seconds, 3)} for a in answers],
+               "traces": records}
+        if product is not None:
+            doc["product"] = {"states": product.num_states, "choices": int(len(product.act_src)),
+                              "model": "dtmc" if product.is_dtmc else "mdp", "algorithm": product.algorithm.name}
+        typer.echo(json.dumps(doc, indent=1, ensure_ascii=True))
+    else:
+        width = max(len("property"), *(len(r[0]) for r in rows))
+        typer.echo(f"{'property':<{width}}  {'backend':<7}  verdict")
+        for text, name, verdict in rows:
+            typer.echo(f"{text:<{width}}  {name:<7}  {verdict}")
+        for record in records:
+            typer.echo(f"counterexample ({record['backend']}) for {record['kind']}: {record['property']}")
+            for i, step in enumerate(record["steps"]):
+                robots = " ".join(f"{name}=({x}, {y})" for name, (x, y) in zip(lts.names, step["robots"]))
+                loop = "  <- loop starts here" if record["loop_start"] == i else ""
+                move = step["action"] or "start"
+                modes = f"  modes {' '.join(f'{k}={v}' for k, v in step['modes'].items())}" if "modes" in step else ""
+                typer.echo(f"  {i}: {move:<8} state {step['state']}  {robots}{modes}  [{' '.join(step['labels'])}]{loop}")
     if trace_out is not None:
         write_traces(lts, records, trace_out)
-        typer.echo(f"wrote {trace_out}")
-    verdicts = {r.holds for r in results}
+        if not as_json:
+            typer.echo(f"wrote {trace_out}")
+    verdicts = {r.holds for r in results} | {a.value for a in answers if isinstance(a.value, bool)}
     if len({(r.prop, r.holds) for r in results}) != len(props):
         typer.echo("warning: the backends disagree", err=True)
-    raise typer.Exit(0 if verdicts == {True} else 1)
+    raise typer.Exit(0 if verdicts <= {True} else 1)
