@@ -134,6 +134,11 @@ def evaluate(guard, table: ObservationTable, me: int | None, mode: str, where: s
         out = np.zeros(n, dtype=bool)
         out[s] = True
         return out
+    if (guard.what == "sees" or guard.what == "seen_by") and guard.arg in ("any", "all") and guard.arg not in table.names:
+        others = [table.sees(subject, o) for o in range(len(table.names)) if o != subject]
+        if not others:
+            return np.full(n, guard.arg == "all", dtype=bool)
+        return np.logical_or.reduce(others) if guard.arg == "any" else np.logical_and.reduce(others)
     if guard.what == "sees" or guard.what == "seen_by":
         other = table.robot(guard.arg, at)
         if other == subject:
