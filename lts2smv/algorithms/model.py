@@ -1,7 +1,7 @@
 """The value types of a navigation algorithm: controllers, modes, guarded rules, choices, guards."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 
 SCHEMA = "lts2smv-algorithm/1"
@@ -46,7 +46,7 @@ class Obs:
     what: str
     subject: str | None
     arg: object
-    column: int = 0
+    column: int = field(default=0, compare=False)
 
 
 GLOBAL_OBS = ("label", "at")

@@ -167,6 +167,7 @@ def fair_moves(lts: LTS, names: Names) -> list[dict]:
         enabled = f"enabled_{robot}"
         unless = names.props[lts.propositions.index(enabled)] if enabled in lts.propositions else None
         out.append({"index": r + 1, "robot": _comment(robot), "moves": acts or ["FALSE"], "unless": unless,
+                    "when": " | ".join(f"move = {a}" for a in acts) or "FALSE",
                     "note": " (unless it is disabled: weak fairness)" if unless else ""})
     return out
 
