@@ -156,7 +156,8 @@ def check_cmd(
 
         queries = [parse_query(q, lts.propositions, product.is_dtmc) for q in query]
     if not props and not queries:
-        raise PropertyError("no property given; pass --ltl, --ctl, --invar, --spec-file or (with --algorithm) --query")
+        extra = ", --spec-file or --query" if product is not None else " or --spec-file"
+        raise PropertyError(f"no property given; pass --ltl, --ctl, --invar{extra}")
     results = check(lts, props, backends, fair=fair, timeout=timeout, encoding=encoding) if props else []
     answers = run_queries(product, queries, exact=exact) if queries else []
     records = trace_records(lts, results)
