@@ -18,7 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_validate import midpoint_lts  # noqa: E402
 
-from lts2smv.check.checkers import run_nusmv, run_storm  # noqa: E402
+from lts2smv.checking.checkers import run_nusmv, run_storm  # noqa: E402
 from lts2smv.properties import parse_property  # noqa: E402
 
 PROPS = [("ltl", "G connectivity"), ("ctl", "AG EF covering"), ("ltl", "G F covering")]

@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lts2smv.check.checkers import find_nusmv, run_nusmv, run_storm
+from lts2smv.checking.checkers import find_nusmv, run_nusmv, run_storm
 from lts2smv.errors import CheckerError
-from lts2smv.export.formats import export
+from lts2smv.exporting.formats import export
 from lts2smv.lts import LTS
 from lts2smv.properties import parse_property
 

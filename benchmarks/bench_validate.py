@@ -20,7 +20,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lts2smv.validate.sampling import load_lts, validate  # noqa: E402
+from lts2smv.abstraction.build import load_lts  # noqa: E402
+from lts2smv.validating.sampling import validate  # noqa: E402
 
 
 def midpoint_lts(spec: str):

@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 
 from lts2smv.geometry.predicates import Point  # noqa: E402
 from lts2smv.system import parse_system  # noqa: E402
-from lts2smv.validate.geometry import Boundary, NonGeneric  # noqa: E402
+from lts2smv.validating.geometry import Boundary, NonGeneric  # noqa: E402
 
 NAMES = ("r1", "r2", "r3")
 

@@ -14,7 +14,7 @@ from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from lts2smv.errors import PropertyError
-from lts2smv.export.identifiers import IdentifierMap
+from lts2smv.exporting.identifiers import IdentifierMap
 
 KINDS = ("ltl", "ctl", "invar")
 

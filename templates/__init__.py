@@ -1,1 +1,1 @@
-"""Jinja templates of the exporters (package data, loaded by lts2smv.export.render)."""
+"""Jinja templates of the exporters (package data, loaded by lts2smv.exporting.render)."""

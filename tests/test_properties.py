@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from lts2smv.errors import PropertyError
-from lts2smv.export.identifiers import identifier_map
+from lts2smv.exporting.identifiers import identifier_map
 from lts2smv.properties import (Bin, Const, Ctl, CtlUntil, Not, Prop, Temporal, Until, display, parse_property,
                                 parse_spec_file, to_nusmv, to_prism, to_storm)
 

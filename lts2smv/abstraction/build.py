@@ -1,11 +1,9 @@
 """From a robot system to its LTS: initial state, free state space, policy, reachable part."""
 from __future__ import annotations
 
-import json
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
-from collections import deque
 from fractions import Fraction
 from pathlib import Path
 from typing import Callable, Sequence
@@ -16,12 +14,12 @@ import numpy as np
 from lts2smv.errors import CoveringUndeterminedError, InputError, NotGenericError
 from lts2smv.abstraction.events import Events, boundary_pos, compute_events
 from lts2smv.geometry.exact import format_number
-from lts2smv.abstraction.labels import StateLabeler, configuration_labels
+from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, read_lts
 from lts2smv.abstraction.policy import StateView, resolve_policy
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.abstraction.statespace import Space, Walker
-from lts2smv.system import RobotSystem, fmt_point, load_system, parse_system, read_json
+from lts2smv.system import RobotSystem, fmt_point, parse_system, read_json
 
 
 def propositions(names: Sequence[str]) -> tuple[str, ...]:
@@ -273,7 +271,6 @@ def build_lts(
             warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
     trans = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
     props = propositions(names)
-    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
     labels, unsure = state_labels(space, ev, k, order)
     labels[:, -1] = dead
     if unsure:

@@ -1,4 +1,4 @@
-"""Commands ``export`` and ``check``: thin wrappers over lts2smv.export.formats and lts2smv.check.checkers."""
+"""Commands ``export`` and ``check``: thin wrappers over lts2smv.exporting.formats and lts2smv.checking.checkers."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -11,12 +11,8 @@ from lts2smv.errors import CheckerError, InputError, PropertyError
 
 
 def _load(path: Path, policy: str):
-    try:
-        from lts2smv.abstraction.build import load_lts  # lazy: the builder is its own stage
-    except ImportError:  # builder not installed yet: only LTS files can be read
-        from lts2smv.lts import read_lts
+    from lts2smv.abstraction.build import load_lts  # lazy: building is only needed for system files
 
-        return read_lts(path)
     return load_lts(path, policy)
 
 
@@ -44,7 +40,7 @@ _ENCODING = typer.Option(None, "--encoding", help="NuSMV state encoding: auto (d
 
 
 def _encoding(encoding):
-    from lts2smv.export.formats import DEFAULT_ENCODING, ENCODINGS
+    from lts2smv.exporting.formats import DEFAULT_ENCODING, ENCODINGS
 
     if encoding is None:
         return DEFAULT_ENCODING
@@ -70,7 +66,7 @@ def export_cmd(
     policy: str = _POLICY,
 ) -> None:
     """Write the LTS as a NuSMV / PRISM / Aldebaran / dot model."""
-    from lts2smv.export.formats import FORMATS, export
+    from lts2smv.exporting.formats import FORMATS, export
 
     if fmt not in FORMATS:
         raise InputError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
@@ -102,7 +98,7 @@ def check_cmd(
     policy: str = _POLICY,
 ) -> None:
     """Model-check properties; exit 0 when all hold, 1 when some fail, 2 on error."""
-    from lts2smv.check.checkers import BACKENDS, available_backends, check, trace_records, write_traces
+    from lts2smv.checking.checkers import BACKENDS, available_backends, check, trace_records, write_traces
     from lts2smv.properties import display
 
     if backend == "all":

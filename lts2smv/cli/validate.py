@@ -25,7 +25,8 @@ def validate_command(
     policy: str = typer.Option("free", "--policy", help="Policy used when SOURCE is a system file."),
 ) -> None:
     """Check that random configurations map to states with the right labels, and motions to transitions."""
-    from lts2smv.validate.sampling import load_lts, validate, write_witnesses
+    from lts2smv.abstraction.build import load_lts
+    from lts2smv.validating.sampling import validate, write_witnesses
 
     if samples < 0 or steps < 0:
         raise InputError("--samples and --steps must be 0 or more")

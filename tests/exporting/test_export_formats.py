@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from lts2smv.errors import ExportError
-from lts2smv.export.formats import FORMATS, export, resolve_encoding, runs
+from lts2smv.exporting.formats import FORMATS, export, resolve_encoding, runs
 from lts2smv.lts import LTS
 
 from regen_golden import GOLDEN, SYSTEMS, golden_properties, random_lts, square_one_robot, two_robots_deadlock, write_all
@@ -52,7 +52,7 @@ def test_auto_encoding_is_factored_for_robot_systems_and_flat_for_random_ones():
 
 
 def test_factored_states_are_intervals_plus_residual():
-    from lts2smv.export.formats import factoring, names_for
+    from lts2smv.exporting.formats import factoring, names_for
 
     lts = random_lts(200, seed=5, degree=2)
     fact = factoring(lts, names_for(lts, "nusmv"))

@@ -8,7 +8,7 @@ from lts2smv.cli import app
 from lts2smv.lts import write_json
 
 from regen_golden import GOLDEN, two_robots_deadlock
-from test_checkers import need_nusmv, need_storm
+from checker_tools import need_nusmv, need_storm
 
 runner = CliRunner()
 

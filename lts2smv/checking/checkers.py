@@ -17,7 +17,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from lts2smv.errors import CheckerError
-from lts2smv.export.formats import DEFAULT_ENCODING, export, factoring, names_for, nusmv_specs, resolve_encoding
+from lts2smv.exporting.formats import DEFAULT_ENCODING, export, factoring, names_for, nusmv_specs, resolve_encoding
 from lts2smv.lts import LTS, _atomic_write
 from lts2smv.properties import Property, _ltl_as_ctl, display, to_storm
 
@@ -340,7 +340,7 @@ def trace_record(lts: LTS, result: Result, events) -> dict:
     exit, so robots that stand still keep their place from frame to frame.
     """
     from lts2smv.geometry.exact import format_number
-    from lts2smv.check.replay import replay
+    from lts2smv.checking.replay import replay
 
     states = [step.state for step in result.trace.steps]
     actions = [step.action for step in result.trace.steps]

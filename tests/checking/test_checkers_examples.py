@@ -4,11 +4,12 @@ from pathlib import Path
 import pytest
 
 import mini_checker as mc
-from lts2smv.check.checkers import run_nusmv, run_storm
-from lts2smv.export.formats import FORMATS, export
+from lts2smv.checking.checkers import run_nusmv, run_storm
+from lts2smv.exporting.formats import FORMATS, export
 from lts2smv.properties import parse_property
 
-from test_checkers import assert_real_counterexample, need_nusmv, need_storm
+from checker_tools import need_nusmv, need_storm
+from test_checkers import assert_real_counterexample
 from repo_paths import ROOT as REPO_ROOT
 
 EXAMPLES = REPO_ROOT / "examples"

@@ -10,10 +10,10 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from lts2smv.errors import ExportError
-from lts2smv.export.identifiers import IdentifierMap, identifier_map
+from lts2smv.exporting.identifiers import IdentifierMap, identifier_map
 from lts2smv.lts import LTS
 from lts2smv.properties import Property, display, to_nusmv, to_prism, to_storm
-from lts2smv.export.render import generate
+from lts2smv.exporting.render import generate
 
 FORMATS = ("nusmv", "prism", "prism-lang", "aut", "dot")
 ENCODINGS = ("auto", "factored", "flat")

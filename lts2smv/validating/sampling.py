@@ -28,8 +28,8 @@ from gmpy2 import mpq
 from lts2smv.errors import InputError
 from lts2smv.geometry.exact import format_number, parse_number
 from lts2smv.geometry.predicates import Point, signed_area2
-from lts2smv.lts import LTS, read_lts
-from lts2smv.validate.geometry import Boundary, NonGeneric, Observation, Spot
+from lts2smv.lts import LTS
+from lts2smv.validating.geometry import Boundary, NonGeneric, Observation, Spot
 
 PRIME = 2147483647  # positions are k / PRIME: never dyadic, rarely an event point
 SAMPLE_CHUNK = 200
@@ -40,24 +40,6 @@ FINE = mpq(1, 2**100)  # a missing transition is confirmed at this precision bef
 KEEP = 25  # witnesses kept per violation kind
 
 KINDS = ("unknown_state", "label", "missing_transition", "witness_sequence", "witness_nongeneric")
-
-
-def load_lts(path: Path | str, policy: str = "free") -> LTS:
-    """The LTS of a system or LTS file, through the builder when it is available."""
-    try:
-        from lts2smv.abstraction.build import load_lts as build_load
-    except ImportError:
-        build_load = None
-    if build_load is not None:
-        return build_load(path, policy=policy)
-    path = Path(path)
-    try:
-        head = json.loads(path.read_text()) if path.suffix != ".npz" else {"schema": 1}
-    except (OSError, json.JSONDecodeError) as err:
-        raise InputError(f"{path}: cannot read an LTS ({err}); give an LTS file written by 'lts2smv build'") from err
-    if "schema" not in head:
-        raise InputError(f"{path}: is a system file but the builder is not installed; give an LTS file instead")
-    return read_lts(path)
 
 
 def boundary_of(lts: LTS) -> Boundary:

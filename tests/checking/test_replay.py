@@ -12,9 +12,9 @@ import pytest
 
 from lts2smv.abstraction.build import build_lts
 from lts2smv.abstraction.events import compute_events
-from lts2smv.check.replay import replay
+from lts2smv.checking.replay import replay
 from lts2smv.system import load_system
-from lts2smv.validate.sampling import Context
+from lts2smv.validating.sampling import Context
 from repo_paths import ROOT as REPO_ROOT
 
 ROOT = REPO_ROOT

@@ -330,7 +330,7 @@ class Boundary:
         neighbourhood of m or none of it; the face beside the piece on the pocket side is
         uncovered iff no other robot sees m. Returns a point of that face.
         """
-        vs, n = self.vertices, self.n
+        vs = self.vertices
         k = len(points)
         for ci, c in enumerate(chords):
             d = c.b - c.a

@@ -12,8 +12,8 @@ from lts2smv.cli import app
 from lts2smv.geometry.predicates import Point, sees
 from lts2smv.lts import write_json
 from lts2smv.system import load_system, parse_system
-from lts2smv.validate.sampling import validate
-from lts2smv.validate.geometry import Boundary, NonGeneric
+from lts2smv.validating.sampling import validate
+from lts2smv.validating.geometry import Boundary, NonGeneric
 
 from repo_paths import ROOT as REPO_ROOT
 from validate_helpers import convex_lts, replace

@@ -16,8 +16,8 @@ import pytest
 from lts2smv.abstraction.build import build_lts
 from lts2smv.abstraction.events import compute_events
 from lts2smv.system import parse_system
-from lts2smv.validate.sampling import boundary_of, validate
-from lts2smv.validate.geometry import NonGeneric
+from lts2smv.validating.sampling import boundary_of, validate
+from lts2smv.validating.geometry import NonGeneric
 
 from validate_helpers import replace
 from repo_paths import ROOT as REPO_ROOT

@@ -4,7 +4,7 @@ import re
 import pytest
 from hypothesis import given, strategies as st
 
-from lts2smv.export.identifiers import NUSMV_KEYWORDS, PRISM_KEYWORDS, identifier_map
+from lts2smv.exporting.identifiers import NUSMV_KEYWORDS, PRISM_KEYWORDS, identifier_map
 
 LEGAL = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 

@@ -3,34 +3,14 @@
 Skipped only when a tool is absent and LTS2SMV_REQUIRE_CHECKERS is unset; with it set (CI) a
 missing tool fails the test.
 """
-import os
-
 import pytest
 
 import mini_checker as mc
-from lts2smv.check.checkers import find_nusmv, run_nusmv, run_storm
+from lts2smv.checking.checkers import run_nusmv, run_storm
 from lts2smv.properties import parse_property
 
+from checker_tools import need_nusmv, need_storm
 from regen_golden import SYSTEMS, random_lts
-
-REQUIRE = bool(os.environ.get("LTS2SMV_REQUIRE_CHECKERS"))
-
-
-def need_nusmv():
-    if find_nusmv() is None:
-        if REQUIRE:
-            pytest.fail("LTS2SMV_REQUIRE_CHECKERS is set but NuSMV is missing: run bash scripts/install-nusmv.sh and set $NUSMV")
-        pytest.skip("NuSMV not found ($NUSMV, PATH, ~/.cache/lts2smv); run bash scripts/install-nusmv.sh")
-
-
-def need_storm():
-    try:
-        import stormpy  # noqa: F401
-    except ImportError:
-        if REQUIRE:
-            pytest.fail("LTS2SMV_REQUIRE_CHECKERS is set but stormpy is missing: pip install -e '.[storm]'")
-        pytest.skip("stormpy not installed; pip install -e '.[storm]'")
-
 
 BATTERY = [
     ("ltl", "G F covering"), ("ltl", "F G covering"), ("ltl", "G connectivity"), ("ltl", "F covering"),
@@ -119,7 +99,7 @@ def test_trace_file_carries_the_system_and_is_read_back(tmp_path):
     """``--trace-out`` writes the system (polygon, robots, names), so ``show --trace`` can check it."""
     import json
 
-    from lts2smv.check.checkers import trace_records, write_traces
+    from lts2smv.checking.checkers import trace_records, write_traces
     from lts2smv.pictures.picture import parse_trace
     from lts2smv.system import parse_system
 
