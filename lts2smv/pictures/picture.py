@@ -1,7 +1,8 @@
 """What a picture shows, as plain immutable data: the pure layer under ``lts2smv show``.
 
-Everything geometric here is exact (``Fraction`` points) except the uncovered area, which is
-computed with shapely from the exact visibility polygons and is only ever drawn. Nothing in this
+Everything geometric here is exact (``Fraction`` points), labels included (covering is decided by
+the validator's exact geometry); only the hatched uncovered area is computed with shapely from the
+exact visibility polygons, and it is only ever drawn. Nothing in this
 module touches matplotlib or the file system beyond reading input documents.
 """
 from __future__ import annotations
@@ -19,6 +20,7 @@ from lts2smv.geometry.exact import parse_number
 from lts2smv.geometry.predicates import Point, on_segment, segment_parameter, sees, signed_area2
 from lts2smv.system import RobotSystem, fmt_point, read_json
 from lts2smv.geometry.windows import reflex_vertices, windows
+from lts2smv.validating.geometry import Boundary
 
 CW, CCW = "cw", "ccw"
 # Uncovered pieces smaller than this fraction of the polygon's area are float noise of the union.
@@ -226,6 +228,13 @@ def uncovered_regions(vertices: Sequence[Point], visibility: Sequence[Sequence[P
     return tuple(sorted(rings))
 
 
+def exact_covering(vertices: Sequence[Point], robots: Sequence[Point]) -> bool:
+    """Whether the robots together see all of P, decided exactly (no area tolerance)."""
+    boundary = Boundary.of(vertices)
+    spots = [boundary.spot_of(r) for r in robots]
+    return boundary.covered(spots, [boundary.point(s) for s in spots], boundary.chords(spots))
+
+
 def configuration_labels(names: Sequence[str], see_edges: Sequence[tuple[int, int]], covering: bool) -> tuple[tuple[str, bool], ...]:
     """``connectivity``, ``covering``, then ``see_<ri>_<rj>`` for every pair, with their values."""
     k = len(names)
@@ -283,8 +292,9 @@ def picture(
     )
     vis = tuple(visibility_polygon(r, vertices, reflex) for r in robots)
     edges = see_graph(robots, vertices)
-    uncovered = uncovered_regions(vertices, vis)
-    labels = configuration_labels(names, edges, not uncovered)
+    covering = exact_covering(vertices, robots)
+    uncovered = () if covering else uncovered_regions(vertices, vis)
+    labels = configuration_labels(names, edges, covering)
     if title is None:
         title = "  ".join(name if value else f"!{name}" for name, value in labels)
     return Picture(

@@ -307,3 +307,24 @@ def test_picture_labels_agree_with_the_built_lts(lshape):
     for s in range(lts.num_states):
         pic = state_picture(lshape, lts, s, "lshape LTS")
         assert set(pic.true_labels) == set(lts.state_labels(s)) - {"deadlock"}, s
+
+
+def test_picture_covering_is_exact_where_the_uncovered_area_is_a_sliver():
+    """Lemma 1 example: just above the point where the three windows turn concurrent (r2 = (14, 44/21)) the
+    uncovered triangle is far below any area tolerance; the picture's label still says !covering,
+    as the builder's own exact labels do, and past the flip (r2 lower) it says covering."""
+    from lts2smv.abstraction.build import initial_configuration
+    from lts2smv.abstraction.events import compute_events
+    from lts2smv.abstraction.labels import configuration_labels as builder_labels
+
+    data = json.loads((ROOT / "examples" / "lemma1_counterexample.json").read_text())
+    tiny = F(1, 10**7)
+    for y, covering in ((F(44, 21) + tiny, False), (F(44, 21) - tiny, True)):
+        data["robots"][1] = [14, str(y)]
+        system = parse_system(data, "lemma1")
+        pic = picture(system)
+        assert dict(pic.labels)["covering"] is covering
+        ev = compute_events(system)
+        assert builder_labels(ev, *initial_configuration(system, ev)).covering is covering
+        # the float union sees no uncovered piece above its sliver tolerance either way
+        assert uncovered_regions(system.vertices, pic.visibility) == ()
