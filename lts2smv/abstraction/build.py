@@ -323,3 +323,8 @@ def load_lts(path: Path | str, policy: str = "free", nudge: bool = False, warn: 
     if isinstance(head, dict) and "schema" in head:
         return read_lts(path)
     return build_lts(parse_system(head, str(path)), policy=policy, nudge=nudge, warn=warn)
+
+
+def progress_steps(ev: Events, k: int) -> int:
+    """How many times ``build_lts`` advances its progress callback: once per interval robot 0 starts from."""
+    return len(ev.intervals) if k > 1 else 0

@@ -12,7 +12,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from lts2smv.cli.app import app, user_errors, warn
-from lts2smv.abstraction.build import build_lts, initial_configuration, propositions
+from lts2smv.abstraction.build import build_lts, initial_configuration, progress_steps, propositions
 from lts2smv.errors import InputError
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.labels import configuration_labels
@@ -63,7 +63,7 @@ def build(
         raise InputError(f"-o {output}: unknown output type; name the file *.json or *.npz")
     system = load_system(system_file)
     ev = compute_events(system)
-    with progress_bar("building", len(ev.intervals) * len(system.robots)) as advance:
+    with progress_bar("building", progress_steps(ev, len(system.robots))) as advance:
         lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev)
     (write_npz if output.suffix == ".npz" else write_json)(lts, output)
     typer.echo(f"{output}: {lts.num_states} states, {len(lts.transitions)} transitions")

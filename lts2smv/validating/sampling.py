@@ -90,10 +90,7 @@ class Context:
     def label_diff(self, state: int, obs: Observation) -> dict[str, dict[str, bool]]:
         diff = {}
         for prop, values in self.labels.items():
-            mine = obs.labels.get(prop)
-            if mine is None:
-                a, b = prop[4:].split("_", 1) if prop.startswith("see_") else ("", "")
-                mine = obs.labels.get(f"see_{b}_{a}")
+            mine = obs.labels.get(prop)  # the geometry names see_<ri>_<rj> exactly as the builder does
             if mine is not None and mine != values[state]:
                 diff[prop] = {"lts": values[state], "geometry": mine}
         return diff

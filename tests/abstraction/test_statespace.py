@@ -702,3 +702,18 @@ def test_count_ignores_the_robots(tmp_path):
     result = runner.invoke(app, ["count", str(path), "-k", "3"])
     assert result.exit_code == 0, result.stderr
     assert result.stdout.startswith("840 states")
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_build_progress_reaches_its_total(k):
+    """The progress bar's total is the number of progress calls the build makes."""
+    from lts2smv.abstraction.build import progress_steps
+    from lts2smv.abstraction.events import compute_events
+
+    data = json.loads((REPO / "examples/lshape.json").read_text())
+    data["robots"] = [[1, 0], [6, "5/2"], [3, 3]][:k]
+    data.pop("names", None)
+    system = parse_system(data)
+    calls = []
+    build_lts(system, progress=lambda n=1: calls.append(n))
+    assert sum(calls) == progress_steps(compute_events(system), k)

@@ -287,3 +287,21 @@ def test_permuting_robots_permutes_nothing_else(positions):
     assert a.sequence == b.sequence
     norm = lambda labels: {("see",) + tuple(sorted(k[4:].split("_"))) if k.startswith("see_") else k: v for k, v in labels.items()}
     assert norm(a.labels) == norm(b.labels)
+
+
+def test_robot_names_with_underscores():
+    """see_<ri>_<rj> is matched as a whole name: robots a_b and c_d validate cleanly, and a flipped
+    see_a_b_c_d label is caught as a label violation."""
+    from lts2smv.abstraction.build import build_lts
+
+    data = json.loads((REPO_ROOT / "examples/lshape.json").read_text())
+    data["names"] = ["a_b", "c_d"]
+    lts = build_lts(parse_system(data, "lshape"))
+    assert "see_a_b_c_d" in lts.propositions
+    assert validate(lts, samples=300, steps=100, workers=1).violations == 0
+    labels = lts.labels.copy()
+    col = lts.propositions.index("see_a_b_c_d")
+    labels[:, col] = ~labels[:, col]
+    report = validate(replace(lts, labels=labels), samples=300, steps=0, workers=1)
+    assert report.counts["label"] > 0
+    assert set(report.witnesses["label"][0]["labels"]) == {"see_a_b_c_d"}
