@@ -2,7 +2,6 @@
 
 Skipped only when a tool is absent and LTS2SMV_REQUIRE_CHECKERS is unset (then a missing tool fails).
 """
-import os
 from fractions import Fraction
 
 import numpy as np
@@ -16,29 +15,10 @@ from lts2smv.algorithms.parser import load_algorithm, parse_algorithm
 from lts2smv.algorithms.product import build_product
 from lts2smv.algorithms.queries import parse_query, run_queries
 from lts2smv.algorithms.skeleton import product_lts
-from lts2smv.check.checkers import find_nusmv, run_nusmv, run_storm
-from lts2smv.export.formats import export
+from checker_tools import need_nusmv, need_storm
+from lts2smv.checking.checkers import run_nusmv, run_storm
+from lts2smv.exporting.formats import export
 from lts2smv.properties import parse_property
-
-REQUIRE = bool(os.environ.get("LTS2SMV_REQUIRE_CHECKERS"))
-ALGS = sorted((EXAMPLES / "algorithms").glob("*.toml"))
-
-
-def need_nusmv():
-    if find_nusmv() is None:
-        if REQUIRE:
-            pytest.fail("LTS2SMV_REQUIRE_CHECKERS is set but NuSMV is missing: run bash scripts/install-nusmv.sh and set $NUSMV")
-        pytest.skip("NuSMV not found ($NUSMV, PATH, ~/.cache/lts2smv); run bash scripts/install-nusmv.sh")
-
-
-def need_storm():
-    try:
-        import stormpy  # noqa: F401
-    except ImportError:
-        if REQUIRE:
-            pytest.fail("LTS2SMV_REQUIRE_CHECKERS is set but stormpy is missing: pip install -e '.[storm]'")
-        pytest.skip("stormpy not installed; pip install -e '.[storm]'")
-
 
 @pytest.fixture(scope="module")
 def lshape():
