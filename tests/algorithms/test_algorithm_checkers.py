@@ -20,6 +20,8 @@ from lts2smv.checking.checkers import run_nusmv, run_storm
 from lts2smv.exporting.formats import export
 from lts2smv.properties import parse_property
 
+ALGS = sorted((EXAMPLES / "algorithms").glob("*.toml"))
+
 @pytest.fixture(scope="module")
 def lshape():
     return load_lts(EXAMPLES / "lshape.json")
