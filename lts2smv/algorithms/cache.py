@@ -73,8 +73,16 @@ def _text(values) -> np.ndarray:
 def store(lts: LTS, path: Path, key: str) -> ObservationTable:
     """Write the free LTS (and its neighbour table) atomically; return the observation table."""
     names = list(lts.names)
-    seqs = [tuple(lts.sequences[s]) for s in range(lts.num_states)]
-    neigh = np.stack([neighbours(q, names) for q in seqs]) if seqs else np.zeros((0, len(names), 2), np.int8)
+    n = lts.num_states
+    neigh = np.zeros((n, len(names), 2), dtype=np.int8)
+    seq_parts, wit_parts = [], []
+    for s in range(n):  # one pass, nothing per state kept but its text line
+        q = lts.sequences[s]
+        neigh[s] = neighbours(q, names)
+        seq_parts.append(" ".join(q))
+        wit_parts.append(";".join(",".join(p) for p in lts.witnesses[s]))
+    seq_blob, wit_blob = _text(seq_parts), _text(wit_parts)
+    del seq_parts, wit_parts
     header = {"cache_schema": CACHE_SCHEMA, "key": key, "system": lts.system_dict(), "actions": list(lts.actions),
               "propositions": list(lts.propositions), "initial": lts.initial}
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -84,8 +92,7 @@ def store(lts: LTS, path: Path, key: str) -> ObservationTable:
             np.savez(handle, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
                      labels=lts.labels, robot_edges=lts.robot_edges, robot_intervals=lts.robot_intervals,
                      transitions=lts.transitions, neighbours=neigh,
-                     sequences=_text(" ".join(q) for q in seqs),
-                     witnesses=_text(";".join(",".join(p) for p in lts.witnesses[s]) for s in range(lts.num_states)))
+                     sequences=seq_blob, witnesses=wit_blob)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -68,7 +68,18 @@ def free_observations(source: Path, *, nudge: bool = False, cache_dir: Path | No
 
 def load_product(source: Path, algorithm: Path, *, nudge: bool = False, cache_dir: Path | None = None,
                  use_cache: bool = True, warn: Callable[[str], None] | None = None) -> Loaded:
-    """Parse the algorithm first (cheap, catches mistakes early), then build the product."""
+    """Parse the algorithm first (cheap, catches mistakes early), then build the product.
+
+    ``algorithm`` is a file, or ``package.module:Class`` for a Python plugin (arbitrary code).
+    """
+    text = str(algorithm)
+    if not Path(text).exists() and ":" in text and "/" not in text:
+        from lts2smv.algorithms.plugin import plugin_algorithm
+
+        table = free_observations(source, nudge=nudge, cache_dir=cache_dir, use_cache=use_cache, warn=warn)
+        alg, tables = plugin_algorithm(text, table)
+        product = build_product(table.lts, alg, table, warn, rule_tables=tables)
+        return Loaded(product, product_lts(product))
     alg = load_algorithm(algorithm)
     uses = global_atoms(alg)
     if uses and warn:

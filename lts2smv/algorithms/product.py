@@ -226,14 +226,17 @@ def ctx_robot(ctx, name: str) -> int:
 
 
 def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | None = None,
-                  warn: Callable[[str], None] | None = None) -> Product:
-    """Explore the product reachable from (free initial state, initial modes)."""
+                  warn: Callable[[str], None] | None = None, rule_tables: list[np.ndarray] | None = None) -> Product:
+    """Explore the product reachable from (free initial state, initial modes).
+
+    ``rule_tables`` (plugins): the first matching rule per component, mode and free state, given.
+    """
     names = free.names
     src = algorithm.source
     k = len(names)
     comps = components_for(algorithm, names)
     table = table or ObservationTable(free)
-    rules_of = _rule_tables(comps, table, src)
+    rules_of = rule_tables if rule_tables is not None else _rule_tables(comps, table, src)
     uniform = algorithm.kind == "robots" and algorithm.scheduler == "uniform"
     den = _denominator(comps, uniform, k)
     n_free = free.num_states

@@ -189,3 +189,15 @@ def test_cache_round_trip_and_corruption(tmp_path, lshape):
     files[0].rename(other)
     assert cache.load(other, "0" * 64, {"polygon": [], "names": []}) is None
     assert cache.load(other, key, {"polygon": [list(p) for p in lshape.polygon], "names": list(lshape.names)}) is not None
+
+
+def test_python_plugin_gives_the_same_product_as_the_file(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(Path(__file__).parent))
+    file_ = load_product(LSHAPE, EXAMPLES / "algorithms" / "bounce.toml", use_cache=False)
+    plug = load_product(LSHAPE, "bounce_plugin:Bounce", use_cache=False)
+    assert np.array_equal(file_.lts.transitions, plug.lts.transitions)
+    assert np.array_equal(file_.lts.labels, plug.lts.labels)
+    with pytest.raises(InputError, match=r"bounce_plugin:Broken.*move 'jump' is not one of"):
+        load_product(LSHAPE, "bounce_plugin:Broken", use_cache=False)
+    with pytest.raises(InputError, match="cannot load the plugin"):
+        load_product(LSHAPE, "bounce_plugin:Nothing", use_cache=False)
