@@ -92,6 +92,7 @@ class TraceStep:
     action: str | None
     robots: tuple[Point, ...]
     labels: tuple[str, ...]
+    modes: tuple[tuple[str, str], ...] = ()  # (robot or "central", mode) in a product's trace
 
 
 @dataclass(frozen=True, slots=True)
@@ -406,7 +407,10 @@ def parse_trace(data: object, source: str, system: RobotSystem, index: int = 0) 
         state = raw.get("state", -1)
         if (action is not None and not isinstance(action, str)) or not isinstance(labels, list) or not isinstance(state, int):
             raise InputError(f"{where}: \"state\" must be an integer, \"action\" a string or null and \"labels\" a list")
-        steps.append(TraceStep(state, action, robots, tuple(str(x) for x in labels)))
+        modes = raw.get("modes", {})
+        if not isinstance(modes, dict) or not all(isinstance(v, str) for v in modes.values()):
+            raise InputError(f"{where}: \"modes\" must map each robot to its mode name")
+        steps.append(TraceStep(state, action, robots, tuple(str(x) for x in labels), tuple((str(k), v) for k, v in modes.items())))
     k = len(steps[0].robots)
     if any(len(s.robots) != k for s in steps):
         raise InputError(f"{source}: steps have different numbers of robots")
@@ -466,6 +470,8 @@ def trace_frames(system: RobotSystem, trace: Trace) -> tuple[Picture, ...]:
                 motion = Motion(mover, d, heading(step.robots[mover], d, system.vertices))
         base = picture(system, step.robots, trace.names, motion=motion, event_ticks=event)
         head = f"step {i}" + (f" (state {step.state})" if step.state >= 0 else "") + (f": {arriving}" if arriving else "")
+        if step.modes:
+            head += "\nmodes " + " ".join(f"{who}={mode}" for who, mode in step.modes)
         dead = "  deadlock" if "deadlock" in step.labels else ""
         frames.append(_retitle(base, head + "\n" + _wrap(base.title + dead)))
     return tuple(frames)

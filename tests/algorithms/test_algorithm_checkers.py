@@ -185,3 +185,25 @@ def test_exports_are_byte_identical(tmp_path, lshape):
 def test_probability_text_is_exact_when_possible():
     assert [prob_text(1, 2), prob_text(1, 4), prob_text(3, 3), prob_text(1, 3), prob_text(7, 40)] == \
         ["0.5", "0.25", "1", "0.33333333333333331", "0.175"]
+
+
+def test_trace_records_modes_and_show_reads_them(tmp_path):
+    need_nusmv()
+    import json
+    import subprocess
+    import sys
+    from lts2smv.pictures.picture import load_trace, trace_frames
+    from lts2smv.system import load_system
+    trace = tmp_path / "t.json"
+    proc = subprocess.run([sys.executable, "-m", "lts2smv", "check", str(EXAMPLES / "lshape.json"), "--algorithm",
+                           str(EXAMPLES / "algorithms" / "bounce.toml"), "--ltl", "G connectivity", "--trace-out", str(trace),
+                           "--cache-dir", str(tmp_path / "c")], capture_output=True, text=True)
+    assert proc.returncode == 1, proc.stderr
+    doc = json.loads(trace.read_text())
+    steps = doc["traces"][0]["steps"]
+    assert all(set(s["modes"]) == {"r1", "r2"} for s in steps)
+    # the modes agree with the mode labels of the same step
+    assert all(f"{r}_mode_{m}" in s["labels"] for s in steps for r, m in s["modes"].items())
+    system = load_system(EXAMPLES / "lshape.json")
+    frames = trace_frames(system, load_trace(trace, system))
+    assert all("modes r1=" in f.title for f in frames)
