@@ -261,7 +261,6 @@ def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | Non
     count = 1
     level_start = 0
     A_src, A_name, A_moves, E_act, E_dst, E_num, E_move = [], [], [], [], [], [], []
-    action_names: dict[tuple, int] = {}
     n_actions = 0
     frontier = keys[0]
     while len(frontier):
@@ -294,7 +293,7 @@ def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | Non
         if len(dead):
             base = len(a_pos)
             a_pos = np.concatenate([a_pos, dead])
-            a_label = a_label + [("idle",)] * len(dead)
+            a_label = np.concatenate([a_label, np.full(len(dead), _IDLE_LABEL(k), np.int64)])
             e_opt = np.concatenate([e_opt, base + np.arange(len(dead))])
             e_dst = np.concatenate([e_dst, frontier[dead]])
             e_num = np.concatenate([e_num, np.full(len(dead), den, np.int64)])
@@ -307,7 +306,7 @@ def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | Non
         eorder = np.lexsort((e_move, e_dst, e_opt))
         e_opt, e_dst, e_num, e_move = e_opt[eorder], e_dst[eorder], e_num[eorder], e_move[eorder]
         a_pos = a_pos[order]
-        a_label = [a_label[i] for i in order.tolist()]
+        a_label = a_label[order]
         moved = np.where((e_move >= 0) & (e_move % 3 != 2), e_num, 0)
         a_moves = np.zeros(len(a_pos), dtype=np.int64)
         np.add.at(a_moves, e_opt, moved)
@@ -318,7 +317,7 @@ def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | Non
         ident[fresh] = np.arange(count, count + len(fresh))
         count += len(fresh)
         A_src.append(level_start + a_pos)
-        A_name.append(np.array([action_names.setdefault(lab, len(action_names)) for lab in a_label], dtype=np.int32))
+        A_name.append(a_label)
         A_moves.append(a_moves)
         E_act.append(n_actions + e_opt)
         E_dst.append(ident[e_dst].astype(np.int64))
@@ -331,7 +330,10 @@ def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | Non
     allkeys = np.concatenate(keys)
     cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)
     modes = np.stack([(allkeys % M // c.radix) % len(c.controller.modes) for c in comps], axis=1).astype(np.int16)
-    labels = tuple(_action_label(lab, names) for lab in sorted(action_names, key=action_names.get))
+    codes = cat(A_name, np.int64)
+    used = np.unique(codes)
+    labels = tuple(_action_label(int(c), names) for c in used.tolist())
+    A_name = [np.searchsorted(used, codes)]
     ent_move = cat(E_move, np.int64)
     product = Product(algorithm, free, comps, (allkeys // M).astype(np.int64), modes, cat(A_src, np.int64),
                       cat(A_name, np.int32), cat(A_moves, np.int64), labels, cat(E_act, np.int64),
@@ -345,14 +347,20 @@ def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | Non
     return product
 
 
-def _action_label(lab: tuple, names) -> str:
-    """``r1_cw`` (every entry is that move), ``r1`` (moves of one robot), ``ctrl``, ``sched`` or ``idle``."""
-    if lab[0] == "move":
-        r, m = divmod(lab[1], 3)
+def _IDLE_LABEL(k: int) -> int:
+    return 4 * k + 2
+
+
+def _action_label(code: int, names) -> str:
+    """Label codes: 3r+m the move m of robot r (all outcomes make it), 3k+r robot r, 4k ``ctrl``
+    (moves of several robots), 4k+1 ``sched`` (uniform scheduler), 4k+2 ``idle``."""
+    k = len(names)
+    if code < 3 * k:
+        r, m = divmod(code, 3)
         return f"{names[r]}_{('cw', 'ccw', 'stay')[m]}"
-    if lab[0] == "robot":
-        return names[lab[1]]
-    return {"mix": "ctrl", "sched": "sched", "idle": "idle"}[lab[0]]
+    if code < 4 * k:
+        return names[code - 3 * k]
+    return {4 * k: "ctrl", 4 * k + 1: "sched", 4 * k + 2: "idle"}[code]
 
 
 def _schedule(per_comp, npos: int, uniform: bool, k: int, den: int):
@@ -363,14 +371,14 @@ def _schedule(per_comp, npos: int, uniform: bool, k: int, den: int):
         base = 0
         for pos, e_opt, e_dst, e_num, e_move in per_comp:
             a_pos.append(pos)
-            a_label += _labels(e_opt, e_move, len(pos), None)
+            a_label.append(_labels(e_opt, e_move, len(pos), k))
             eo.append(e_opt + base)
             ed.append(e_dst)
             en.append(e_num)
             em.append(e_move)
             base += len(pos)
         cat = lambda xs: np.concatenate(xs) if xs else np.zeros(0, np.int64)
-        return cat(a_pos), a_label, cat(eo), cat(ed), cat(en), cat(em)
+        return cat(a_pos), cat(a_label), cat(eo), cat(ed), cat(en), cat(em)
     counts = np.stack([np.bincount(p, minlength=npos) for p, *_ in per_comp])  # (C, npos)
     starts = [np.searchsorted(p, np.arange(npos)) for p, *_ in per_comp]
     enabled = (counts > 0).sum(axis=0)
@@ -402,23 +410,15 @@ def _schedule(per_comp, npos: int, uniform: bool, k: int, den: int):
         em.append(e_move[idx])
     cat = lambda xs: np.concatenate(xs) if xs else np.zeros(0, np.int64)
     eo, ed, en, em = cat(eo), cat(ed), cat(en), cat(em)
-    return opt, [("sched",)] * len(opt), eo, ed, en, em
+    return opt, np.full(len(opt), 4 * k + 1, np.int64), eo, ed, en, em
 
 
-def _labels(e_opt, e_move, n_opt: int, fixed):
-    """Action label per option: ('move', code) when all its entries make one move, else ('robot', r)."""
+def _labels(e_opt, e_move, n_opt: int, k: int) -> np.ndarray:
+    """Label code per option (see _action_label), from the moves of its entries."""
     if n_opt == 0:
-        return []
+        return np.zeros(0, np.int64)
     lo = np.full(n_opt, np.iinfo(np.int64).max)
     hi = np.full(n_opt, np.iinfo(np.int64).min)
     np.minimum.at(lo, e_opt, e_move)
     np.maximum.at(hi, e_opt, e_move)
-    out = []
-    for a, b in zip(lo.tolist(), hi.tolist()):
-        if a == b:
-            out.append(("move", a))
-        elif a // 3 == b // 3:
-            out.append(("robot", a // 3))
-        else:
-            out.append(("mix",))
-    return out
+    return np.where(lo == hi, lo, np.where(lo // 3 == hi // 3, 3 * k + lo // 3, 4 * k))
