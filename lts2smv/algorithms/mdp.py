@@ -18,7 +18,7 @@ from lts2smv.exporting.formats import _comment, names_for, output_paths, prism_p
 from lts2smv.exporting.identifiers import identifier_map
 from lts2smv.lts import LTS
 from lts2smv.exporting.render import generate
-from lts2smv.algorithms.product import IDLE, Product
+from lts2smv.algorithms.product import Product
 from lts2smv.algorithms.skeleton import product_lts
 
 

@@ -15,7 +15,7 @@ from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from lts2smv.errors import InputError
-from lts2smv.algorithms.model import (KINDS, MOVES, SCHEDULERS, SCHEMA, TOKEN_KINDS, Algorithm, Bin, Choice, Const, Controller, Not,
+from lts2smv.algorithms.model import (KINDS, SCHEDULERS, SCHEMA, Algorithm, Bin, Choice, Const, Controller, Not,
                     Obs, Rule, atoms)
 
 _GRAMMAR = r"""
@@ -135,7 +135,7 @@ class _Build(Transformer):
         return Obs(str(parts[-2]), subject, str(parts[-1]), parts[0].column)
 
     def mode(self, name):
-        return Obs("mode", None, str(name), name.column - 7 if name.column > 7 else 1)
+        return Obs("mode", None, str(name), name.column)
 
     def at(self, text):
         seq = tuple(json.loads(str(text)).split())

@@ -4,7 +4,6 @@ Skipped only when a tool is absent and LTS2SMV_REQUIRE_CHECKERS is unset (then a
 """
 from fractions import Fraction
 
-import numpy as np
 import pytest
 
 from algorithms_naive import bounded_reach, naive_product

@@ -38,7 +38,7 @@ def test_rule_syntax_trees():
     ("when true -> cw 0.3 | ccw 0.3 | stay 0.3", "sum to 9/10", 0),
     ("when true -> cw 1/2 | ccw", "to every choice of the rule or to none", 0),
     ("when true -> cw goto nowhere", "unknown mode 'nowhere' after goto", 22),
-    ("when mode = nowhere -> cw", "unknown mode 'nowhere'", 6),
+    ("when mode = nowhere -> cw", "unknown mode 'nowhere'", 13),
     ("when r1 sees r2 -> cw", "observations of a per-robot controller are its own", 6),
     ("when true -> r1 cw", "a per-robot controller moves its own robot", 14),
     ("when true -> cw | halt", "'halt' must be the only choice", 0),
