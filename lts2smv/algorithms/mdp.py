@@ -80,20 +80,25 @@ def action_ids(product: Product) -> list[str]:
 
 
 def _tra_lines(product: Product, r: Rows, dtmc: bool) -> Iterator[str]:
+    """Lines ``src choice dst prob action`` (DTMC: ``src dst prob``), formatted a chunk at a time
+    by one %-format call over an object array (no per-line Python code)."""
     probs = _prob_strings(r)
-    acts = action_ids(product)
+    acts = np.array(action_ids(product), dtype=object)
     row_of = np.repeat(np.arange(len(r.src)), np.diff(r.starts))
     src = r.src[row_of]
     choice = row_of - np.searchsorted(r.src, r.src)[row_of]
+    uniq = np.array(sorted(probs), dtype=np.int64)
+    prob_col = np.array([probs[int(u)] for u in uniq], dtype=object)[np.searchsorted(uniq, r.nums)] if len(uniq) else r.nums
     chunk = 1 << 16
+    fmt = "%d %d %s\n" if dtmc else "%d %d %d %s %s\n"
     for lo in range(0, len(row_of), chunk):
         hi = min(len(row_of), lo + chunk)
-        s_, c_, d_, n_, a_ = (src[lo:hi].tolist(), choice[lo:hi].tolist(), r.cols[lo:hi].tolist(),
-                              r.nums[lo:hi].tolist(), r.name[row_of[lo:hi]].tolist())
-        if dtmc:
-            yield "\n".join(f"{s} {d} {probs[n]}" for s, d, n in zip(s_, d_, n_)) + "\n"
-        else:
-            yield "\n".join(f"{s} {c} {d} {probs[n]} {acts[a]}" for s, c, d, n, a in zip(s_, c_, d_, n_, a_)) + "\n"
+        cols = [src[lo:hi], r.cols[lo:hi], prob_col[lo:hi]] if dtmc else \
+            [src[lo:hi], choice[lo:hi], r.cols[lo:hi], prob_col[lo:hi], acts[r.name[row_of[lo:hi]]]]
+        table = np.empty((hi - lo, len(cols)), dtype=object)
+        for j, c in enumerate(cols):
+            table[:, j] = c.tolist() if c.dtype != object else c
+        yield (fmt * (hi - lo)) % tuple(table.ravel().tolist())
 
 
 def _sta_lines(product: Product, lts: LTS) -> Iterator[str]:
