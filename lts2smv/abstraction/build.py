@@ -12,7 +12,8 @@ from collections.abc import Sequence as SequenceABC
 import numpy as np
 
 from lts2smv.errors import CoveringUndeterminedError, InputError, NotGenericError
-from lts2smv.abstraction.events import Events, boundary_pos, compute_events
+from lts2smv.abstraction.events import Events, compute_events
+from lts2smv.geometry.boundary import locate
 from lts2smv.geometry.exact import format_number
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, read_lts
@@ -48,7 +49,7 @@ def initial_configuration(system: RobotSystem, ev: Events, nudge: bool = False, 
     intervals: list[int] = []
     params: list[Fraction] = []
     for i, r in enumerate(system.robots):
-        e, t = boundary_pos(r, system.vertices)
+        e, t = locate(r, system.vertices)
         a = ev.interval_of((e, t))
         problem = None
         if a is None:

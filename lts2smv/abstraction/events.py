@@ -15,22 +15,13 @@ from typing import NamedTuple, Sequence
 
 from gmpy2 import mpq
 
-from lts2smv.geometry.predicates import Point, cross, lerp, on_segment, orient, ray_shadow_end, segment_parameter
+from lts2smv.geometry.predicates import Point, cross, lerp, orient, ray_shadow_end
+from lts2smv.geometry.boundary import locate
 from lts2smv.geometry.mobius import IDENTITY, Mobius
 from lts2smv.system import RobotSystem
 from lts2smv.geometry.windows import reflex_vertices, windows
 
 Pos = tuple[int, Fraction]
-
-
-def boundary_pos(p: Point, vertices: Sequence[Point]) -> Pos:
-    """(edge, t) with t in [0, 1): p = v_e + t (v_{e+1} - v_e)."""
-    n = len(vertices)
-    for e in range(n):
-        a, b = vertices[e], vertices[(e + 1) % n]
-        if on_segment(p, a, b) and p != b:
-            return (e, segment_parameter(p, a, b))
-    raise ValueError(f"{p} is not on the boundary")
 
 
 class FixedPoint(NamedTuple):
@@ -149,7 +140,7 @@ def compute_events(system: RobotSystem) -> Events:
     points: dict[Pos, Point] = {}
 
     def add(p: Point, label: str) -> Pos:
-        pos = boundary_pos(p, vertices)
+        pos = locate(p, vertices)
         labels.setdefault(pos, []).append(label)
         points[pos] = p
         return pos
@@ -168,7 +159,7 @@ def compute_events(system: RobotSystem) -> Events:
         if x in vertices:
             continue
         for w in windows(x, vertices, reflex):
-            event_set.add(boundary_pos(w.end, vertices))
+            event_set.add(locate(w.end, vertices))
     events = tuple(sorted(event_set))
 
     def gap_of(pos: Pos) -> int:
@@ -193,12 +184,12 @@ def compute_events(system: RobotSystem) -> Events:
         a, b = vertices[e], vertices[(e + 1) % n]
         mine = []
         for w in windows(r, vertices, reflex):
-            end_pos = boundary_pos(w.end, vertices)
+            end_pos = locate(w.end, vertices)
             if orient(a, b, vertices[w.pivot]) == 0:
                 if end_pos not in event_set:
                     raise AssertionError(f"structural projection {end_pos} is not a fixed point")
                 shadow = ray_shadow_end(r, vertices[w.pivot], vertices)
-                mine.append(Pocket(w.pivot, -1, boundary_pos(shadow, vertices)))
+                mine.append(Pocket(w.pivot, -1, locate(shadow, vertices)))
                 continue
             mine.append(Pocket(w.pivot, len(here), None))
             target = end_pos[0]

@@ -11,7 +11,8 @@ from bisect import bisect_left
 from fractions import Fraction
 from typing import Sequence
 
-from lts2smv.abstraction.events import Events, boundary_pos
+from lts2smv.abstraction.events import Events
+from lts2smv.geometry.boundary import locate
 from lts2smv.geometry.predicates import Point
 from lts2smv.lts import LTS
 from lts2smv.abstraction.sequence import configuration_sequence
@@ -25,7 +26,7 @@ def witness_config(lts: LTS, ev: Events, state: int) -> Config | None:
     out = []
     for x, y in lts.witnesses[state]:
         try:
-            edge, t = boundary_pos(Point(Fraction(x), Fraction(y)), ev.vertices)
+            edge, t = locate(Point(Fraction(x), Fraction(y)), ev.vertices)
         except ValueError:
             return None
         a = ev.interval_of((edge, t))

@@ -17,7 +17,8 @@ from typing import Sequence
 
 from lts2smv.errors import InputError
 from lts2smv.geometry.exact import parse_number
-from lts2smv.geometry.predicates import Point, on_segment, segment_parameter, sees, signed_area2
+from lts2smv.geometry.boundary import position, spot_of
+from lts2smv.geometry.predicates import Point, on_segment, sees, signed_area2
 from lts2smv.system import RobotSystem, fmt_point, read_json
 from lts2smv.geometry.windows import reflex_vertices, windows
 from lts2smv.validating.geometry import Boundary
@@ -112,22 +113,11 @@ class Trace:
 # ---------------------------------------------------------------- boundary positions
 
 def edge_of(p: Point, vertices: Sequence[Point]) -> int:
-    """The first clockwise edge that holds boundary point p (a vertex p_i gives edge i-1's successor i)."""
-    n = len(vertices)
-    for e in range(n):
-        if vertices[e] == p:
-            return e
-    for e in range(n):
-        if on_segment(p, vertices[e], vertices[(e + 1) % n]):
-            return e
-    raise ValueError(f"{fmt_point(p)} is not on the boundary")
-
-
-def boundary_position(p: Point, vertices: Sequence[Point]) -> Fraction:
-    """Clockwise position along the boundary: e + t for p = p_{e+1} + t (p_{e+2} - p_{e+1})."""
-    n = len(vertices)
-    e = edge_of(p, vertices)
-    return e + segment_parameter(p, vertices[e], vertices[(e + 1) % n])
+    """The edge of boundary point p (a vertex p_i gives edge i, the one starting there)."""
+    spot = spot_of(p, vertices)
+    if spot is None:
+        raise ValueError(f"{fmt_point(p)} is not on the boundary")
+    return spot[0]
 
 
 # ---------------------------------------------------------------- visibility
@@ -141,10 +131,10 @@ def visibility_polygon(p: Point, vertices: Sequence[Point], reflex: Sequence[int
     """
     n = len(vertices)
     reflex = reflex_vertices(vertices) if reflex is None else reflex
-    origin = boundary_position(p, vertices)
+    origin = position(p, vertices)
 
     def rel(q: Point) -> Fraction:
-        return (boundary_position(q, vertices) - origin) % n
+        return (position(q, vertices) - origin) % n
 
     cuts = []
     for w in windows(p, vertices, reflex):
@@ -250,7 +240,7 @@ def event_points(system: RobotSystem) -> tuple[Point, ...]:
 
     ev = events.compute_events(system)
     points = {ev.point_at(e, t) for e, t in ev.events}
-    return tuple(sorted(points, key=lambda q: boundary_position(q, system.vertices)))
+    return tuple(sorted(points, key=lambda q: position(q, system.vertices)))
 
 
 def ticks(system: RobotSystem) -> tuple[Tick, ...]:
@@ -430,7 +420,7 @@ def _direction(action: str | None, name: str, before: Point, after: Point, verti
         if CW in tokens:
             return CW
     n = len(vertices)
-    forward = (boundary_position(after, vertices) - boundary_position(before, vertices)) % n
+    forward = (position(after, vertices) - position(before, vertices)) % n
     return CW if forward <= Fraction(n, 2) else CCW
 
 

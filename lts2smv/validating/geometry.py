@@ -21,6 +21,7 @@ from typing import NamedTuple, Sequence
 
 from gmpy2 import mpq
 
+from lts2smv.geometry.boundary import point_at, spot_of
 from lts2smv.geometry.predicates import Point, cross, dot, on_segment, orient, segments_intersect
 
 Spot = tuple[int, Fraction]
@@ -136,23 +137,11 @@ class Boundary:
 
     # --- boundary addressing -------------------------------------------------------------
     def point(self, spot: Spot) -> Point:
-        e, t = spot
-        a, b = self.vertices[e], self.vertices[(e + 1) % self.n]
-        return Point(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t)
+        return point_at(self.vertices, *spot)
 
     def spot_of(self, p: Point) -> Spot | None:
         """The spot of a boundary point, or None when p is not on the boundary."""
-        n = self.n
-        for e in range(n):
-            a, b = self.vertices[e], self.vertices[(e + 1) % n]
-            if p == a:
-                return (e, ZERO)
-            d = b - a
-            if cross(d, p - a) == 0:
-                t = dot(p - a, d) / dot(d, d)
-                if 0 < t < 1:
-                    return (e, t)
-        return None
+        return spot_of(p, self.vertices)
 
     # --- directions at boundary points ---------------------------------------------------
     def _sides(self, i: int) -> tuple[Point, Point]:

@@ -107,7 +107,7 @@ def test_lemma1_counterexample_is_refused_not_mislabelled(tmp_path):
 
 def test_the_undecided_state_holds_both_covering_values():
     """The two configurations of the counterexample (same state, different covering) are flagged."""
-    from lts2smv.abstraction.events import boundary_pos
+    from lts2smv.geometry.boundary import locate as boundary_pos
     from lts2smv.geometry.exact import parse_number
     from lts2smv.geometry.predicates import Point
     from lts2smv.abstraction.labels import configuration_labels

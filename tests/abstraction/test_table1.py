@@ -9,7 +9,8 @@ import pytest
 
 from lts2smv.abstraction.count import count_states
 from lts2smv.abstraction.statespace import Walker
-from lts2smv.abstraction.events import boundary_pos, compute_events
+from lts2smv.abstraction.events import compute_events
+from lts2smv.geometry.boundary import locate as boundary_pos
 from lts2smv.system import load_system, parse_system
 from repo_paths import ROOT as REPO_ROOT
 

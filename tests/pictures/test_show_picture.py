@@ -17,13 +17,13 @@ import pytest
 
 from lts2smv.errors import InputError
 from lts2smv.geometry.predicates import Point, signed_area2
+from lts2smv.geometry.boundary import position as boundary_position
 from lts2smv.lts import LTS
 from lts2smv.pictures.picture import (
     CCW,
     CW,
     Motion,
     Tick,
-    boundary_position,
     grid_shape,
     parse_trace,
     picture,
