@@ -9,7 +9,6 @@ from collections import deque
 from fractions import Fraction
 from pathlib import Path
 from typing import Callable, Sequence
-from collections.abc import Sequence as SequenceABC
 
 import numpy as np
 
@@ -17,9 +16,9 @@ from .errors import CoveringUndeterminedError, InputError, NotGenericError
 from .events import Events, boundary_pos, compute_events
 from .exact import format_number
 from .labels import StateLabeler, configuration_labels
-from .lts import LTS, read_lts
+from .lts import LTS, TextRows, read_lts
 from .policy import StateView, resolve_policy
-from .sequence import configuration_sequence
+from .statetext import StateText
 from .statespace import Space, Walker
 from .system import RobotSystem, fmt_point, load_system, parse_system, read_json
 
@@ -93,30 +92,6 @@ def _nudged(system, ev: Events, intervals, params, e: int, t: Fraction) -> tuple
 def free_space(ev: Events, k: int, progress: Callable[[int], None] | None = None) -> Space:
     """All states and transitions of k robots moving freely."""
     return Walker(ev, k).run(progress=progress)
-
-
-class Derived(SequenceABC):
-    """Per-state values computed when asked for (sequences, witness strings), not stored."""
-
-    def __init__(self, size: int, func: Callable[[int], object]):
-        self._size, self._func = size, func
-
-    def __len__(self) -> int:
-        return self._size
-
-    def __getitem__(self, i):
-        if isinstance(i, slice):
-            return [self._func(j) for j in range(*i.indices(self._size))]
-        if not -self._size <= i < self._size:
-            raise IndexError(i)
-        return self._func(i % self._size)
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, SequenceABC) or isinstance(other, str):
-            return NotImplemented
-        return len(self) == len(other) and all(x == y for x, y in zip(self, other))
-
-    __hash__ = None  # type: ignore[assignment]
 
 
 def _view(names, intervals, params, ev: Events, labels_now) -> StateView:
@@ -288,17 +263,22 @@ def build_lts(
     key_rows = np.array([space.keys[old][:k] for old in order.tolist()], dtype=np.int32).reshape(n, k)
     edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     old_of = order.tolist()
+    text = StateText(ev, names)
+    keys, params = space.keys, space.witness
 
     def sequence(i: int) -> tuple[str, ...]:
-        old = old_of[i]
-        return configuration_sequence(ev, names, space.keys[old][:k], space.witness[old])
+        return text.sequence(keys[old_of[i]])
+
+    def sequence_json(i: int) -> str:
+        return text.sequence_json(keys[old_of[i]])
 
     def witness(i: int) -> tuple[tuple[str, str], ...]:
         old = old_of[i]
-        return tuple(
-            tuple(format_number(c) for c in ev.point_at(ev.intervals[a].edge, t))
-            for a, t in zip(space.keys[old][:k], space.witness[old])
-        )
+        return text.witness(keys[old][:k], params[old])
+
+    def witness_json(i: int) -> str:
+        old = old_of[i]
+        return text.witness_json(keys[old][:k], params[old])
 
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
@@ -307,11 +287,11 @@ def build_lts(
         policy=policy,
         actions=acts + (("idle",) if len(dead_ids) else ()),
         propositions=props,
-        sequences=Derived(n, sequence),
+        sequences=TextRows(n, sequence, sequence_json),
         labels=labels,
         robot_edges=edge_of[key_rows],
         robot_intervals=key_rows,
-        witnesses=Derived(n, witness),
+        witnesses=TextRows(n, witness, witness_json),
         initial=0,
         transitions=trans,
     )

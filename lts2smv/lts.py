@@ -4,9 +4,13 @@ from __future__ import annotations
 import io
 import json
 import os
+import shutil
 import tempfile
+import zipfile
+from collections.abc import Sequence as SequenceABC
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -19,6 +23,54 @@ def _frozen(array: np.ndarray, dtype) -> np.ndarray:
     out = np.ascontiguousarray(array, dtype=dtype)
     out.setflags(write=False)
     return out
+
+
+class TextRows(SequenceABC):
+    """Per-state values made when asked for, with the JSON text the writers stream.
+
+    ``value(i)`` is the i-th value, ``text(i)`` its compact JSON (what ``json.dumps`` gives).
+    """
+
+    def __init__(self, size: int, value: Callable[[int], object], text: Callable[[int], str]):
+        self._size, self._value, self._text = size, value, text
+
+    def __len__(self) -> int:
+        return self._size
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self._value(j) for j in range(*i.indices(self._size))]
+        if not -self._size <= i < self._size:
+            raise IndexError(i)
+        return self._value(i % self._size)
+
+    def json(self, i: int) -> str:
+        return self._text(i)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SequenceABC) or isinstance(other, str):
+            return NotImplemented
+        return len(self) == len(other) and all(x == y for x, y in zip(self, other))
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def _dump(obj) -> str:
+    return json.dumps(obj, separators=(",", ":"), ensure_ascii=True)
+
+
+def _sequence_texts(lts: "LTS") -> Iterator[str]:
+    rows = lts.sequences
+    if isinstance(rows, TextRows):
+        return (rows.json(s) for s in range(len(rows)))
+    return (_dump(list(q)) for q in rows)
+
+
+def _witness_texts(lts: "LTS") -> Iterator[str]:
+    rows = lts.witnesses
+    if isinstance(rows, TextRows):
+        return (rows.json(s) for s in range(len(rows)))
+    return (_dump([list(p) for p in w]) for w in rows)
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,11 +157,30 @@ def _atomic_write(path: Path, write) -> None:
         raise
 
 
+def _state_lines(lts: LTS) -> Iterator[str]:
+    """The JSON record of each state, as ``_state_record`` dumps it (cached label and index texts)."""
+    label_text: dict[bytes, str] = {}
+    ints_text: dict[tuple, str] = {}
+    labels, edges, intervals = lts.labels, lts.robot_edges, lts.robot_intervals
+    for s, (seq, wit) in enumerate(zip(_sequence_texts(lts), _witness_texts(lts))):
+        row = labels[s].tobytes()
+        lab = label_text.get(row)
+        if lab is None:
+            lab = label_text[row] = _dump(list(lts.state_labels(s)))
+        e, i = tuple(edges[s].tolist()), tuple(intervals[s].tolist())
+        et = ints_text.get(e)
+        if et is None:
+            et = ints_text[e] = _dump(list(e))
+        it = ints_text.get(i)
+        if it is None:
+            it = ints_text[i] = _dump(list(i))
+        yield f'{{"id":{s},"sequence":{seq},"labels":{lab},"edges":{et},"intervals":{it},"witness":{wit}}}'
+
+
 def write_json(lts: LTS, path: Path) -> None:
     """Write the LTS in the documented JSON schema, one state or transition per line."""
 
     def write(handle: io.BufferedWriter) -> None:
-        dump = lambda obj: json.dumps(obj, separators=(",", ":"), ensure_ascii=True)
         head = {
             "schema": SCHEMA,
             "system": lts.system_dict(),
@@ -119,42 +190,77 @@ def write_json(lts: LTS, path: Path) -> None:
             "num_states": lts.num_states,
             "num_transitions": int(len(lts.transitions)),
         }
-        handle.write(dump(head)[:-1].encode() + b',\n"states":[\n')
-        for s in range(lts.num_states):
-            handle.write(dump(_state_record(lts, s)).encode())
-            handle.write(b",\n" if s + 1 < lts.num_states else b"\n")
+        handle.write(_dump(head)[:-1].encode() + b',\n"states":[\n')
+        n = lts.num_states
+        batch: list[str] = []
+        for s, line in enumerate(_state_lines(lts)):
+            batch.append(line)
+            if len(batch) == 10_000 or s + 1 == n:
+                handle.write((",\n".join(batch) + (",\n" if s + 1 < n else "\n")).encode())
+                batch = []
         handle.write(b'],\n"transitions":[\n')
         rows = lts.transitions
-        for i in range(len(rows)):
-            a, b, c = rows[i]
-            handle.write(f"[{a},{b},{c}]".encode())
-            handle.write(b",\n" if i + 1 < len(rows) else b"\n")
+        for lo in range(0, len(rows), 200_000):
+            chunk = rows[lo : lo + 200_000].tolist()
+            text = ",\n".join(f"[{a},{b},{c}]" for a, b, c in chunk)
+            handle.write((text + (",\n" if lo + len(chunk) < len(rows) else "\n")).encode())
         handle.write(b"]}\n")
 
     _atomic_write(path, write)
 
 
-def write_npz(lts: LTS, path: Path) -> None:
-    """The same content as the JSON form, as arrays (sequences and witnesses as JSON text)."""
-    header = {
+def _header_chunks(lts: LTS) -> Iterator[bytes]:
+    """The NPZ header's JSON text in pieces: what ``json.dumps(header)`` gives, never all at once."""
+    head = {
         "schema": SCHEMA,
         "system": lts.system_dict(),
         "actions": list(lts.actions),
         "propositions": list(lts.propositions),
         "initial": lts.initial,
-        "sequences": [list(q) for q in lts.sequences],
-        "witnesses": [[list(p) for p in w] for w in lts.witnesses],
+    }
+    yield (_dump(head)[:-1] + ',"sequences":[').encode()
+    for name, texts in (("sequences", _sequence_texts(lts)), ("witnesses", _witness_texts(lts))):
+        if name == "witnesses":
+            yield b'],"witnesses":['
+        batch: list[str] = []
+        first = True
+        for text in texts:
+            batch.append(text)
+            if len(batch) == 10_000:
+                yield (("" if first else ",") + ",".join(batch)).encode()
+                batch, first = [], False
+        if batch:
+            yield (("" if first else ",") + ",".join(batch)).encode()
+    yield b"]}"
+
+
+def write_npz(lts: LTS, path: Path) -> None:
+    """The same content as the JSON form, as arrays (sequences and witnesses as JSON text).
+
+    The file is what ``np.savez_compressed`` writes, but the header's JSON is streamed through
+    a temporary file, so it is never held in memory whole.
+    """
+    arrays = {
+        "labels": lts.labels,
+        "robot_edges": lts.robot_edges,
+        "robot_intervals": lts.robot_intervals,
+        "transitions": lts.transitions,
     }
 
     def write(handle) -> None:
-        np.savez_compressed(
-            handle,
-            header=np.frombuffer(json.dumps(header, separators=(",", ":")).encode(), dtype=np.uint8),
-            labels=lts.labels,
-            robot_edges=lts.robot_edges,
-            robot_intervals=lts.robot_intervals,
-            transitions=lts.transitions,
-        )
+        with tempfile.TemporaryFile(dir=Path(path).parent or ".") as tmp:
+            size = 0
+            for chunk in _header_chunks(lts):
+                tmp.write(chunk)
+                size += len(chunk)
+            tmp.seek(0)
+            with zipfile.ZipFile(handle, mode="w", compression=zipfile.ZIP_DEFLATED, allowZip64=True) as zf:
+                with zf.open("header.npy", "w", force_zip64=True) as fid:
+                    np.lib.format.write_array_header_1_0(fid, {"descr": "|u1", "fortran_order": False, "shape": (size,)})
+                    shutil.copyfileobj(tmp, fid, 16 << 20)
+                for name, array in arrays.items():
+                    with zf.open(name + ".npy", "w", force_zip64=True) as fid:
+                        np.lib.format.write_array(fid, np.asanyarray(array))
 
     _atomic_write(path, write)
 

@@ -1,0 +1,33 @@
+"""Robot systems for the build benchmarks: a Table 1 polygon with K robots at interval midpoints.
+
+    python benchmarks/systems.py NAME:K OUT.json
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def midpoint_system(name: str, k: int) -> dict:
+    """benchmarks/polygons/NAME.json with k robots at the midpoints of spread-out event intervals."""
+    from lts2smv.events import compute_events
+    from lts2smv.system import parse_system
+
+    polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
+    ev = compute_events(parse_system({"polygon": polygon}, name, require_robots=False))
+    m = len(ev.intervals)
+    robots = []
+    for r in range(k):
+        iv = ev.intervals[(r * m) // k + r]
+        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
+        robots.append([str(p.x), str(p.y)])
+    return {"polygon": polygon, "robots": robots}
+
+
+if __name__ == "__main__":
+    spec, out = sys.argv[1], Path(sys.argv[2])
+    name, k = spec.split(":")
+    out.write_text(json.dumps(midpoint_system(name, int(k))) + "\n")
