@@ -1,0 +1,135 @@
+"""The fast output path (token orders from keys, streamed writers) against the slow, direct one.
+
+Every state's sequence is recomputed from its witness by ``configuration_sequence`` (positions of
+all points in Fractions, sorted), and every file is compared with what the plain writers
+(one ``json.dumps`` of everything, ``np.savez_compressed``) give.
+"""
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lts2smv.build import build_lts
+from lts2smv.events import boundary_pos, compute_events
+from lts2smv.exact import format_number, parse_number
+from lts2smv.geometry import Point
+from lts2smv.lts import LTS, SCHEMA, TextRows, _state_record, write_json, write_npz
+from lts2smv.sequence import configuration_sequence
+from lts2smv.system import parse_system
+
+ROOT = Path(__file__).resolve().parent.parent
+LSHAPE = [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]]
+
+
+def midpoint_system(polygon, k: int):
+    """k robots at midpoints of spread-out event intervals (nudged if not generic)."""
+    ev = compute_events(parse_system({"polygon": polygon}, "test", require_robots=False))
+    m = len(ev.intervals)
+    robots = []
+    for r in range(k):
+        iv = ev.intervals[(r * m) // k + r]
+        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
+        robots.append([str(p.x), str(p.y)])
+    return parse_system({"polygon": polygon, "robots": robots}, "test"), ev
+
+
+def fig(name: str):
+    return json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
+
+
+def slow_sequence(lts: LTS, ev, s: int) -> tuple[str, ...]:
+    """The state's sequence recomputed from its witness points, in Fraction arithmetic."""
+    intervals, params = [], []
+    for r, (x, y) in enumerate(lts.witnesses[s]):
+        e, t = boundary_pos(Point(parse_number(x), parse_number(y)), ev.vertices)
+        a = ev.interval_of((e, t))
+        assert a == lts.robot_intervals[s, r]
+        intervals.append(a)
+        params.append(t)
+    return configuration_sequence(ev, lts.names, intervals, params)
+
+
+@pytest.mark.parametrize("polygon, k", [(LSHAPE, 3), (fig("fig1b"), 3), (fig("fig1d"), 2)])
+def test_sequences_equal_the_direct_computation(polygon, k):
+    system, ev = midpoint_system(polygon, k)
+    lts = build_lts(system, nudge=True, events=ev)
+    assert isinstance(lts.sequences, TextRows)
+    assert lts.num_states > 50
+    for s in range(lts.num_states):
+        seq = lts.sequences[s]
+        assert seq == slow_sequence(lts, ev, s), s
+        assert lts.sequences.json(s) == json.dumps(list(seq), separators=(",", ":"))
+        assert lts.witnesses.json(s) == json.dumps([list(p) for p in lts.witnesses[s]], separators=(",", ":"))
+    # the tokens are all distinct and every robot appears once, as a token of its own
+    for s in range(0, lts.num_states, 7):
+        seq = lts.sequences[s]
+        assert len(set(seq)) == len(seq)
+        assert all(seq.count(name) == 1 for name in lts.names)
+
+
+def plain(lts: LTS) -> LTS:
+    """The same LTS with its sequences and witnesses as plain tuples (the writers' slow path)."""
+    return LTS(
+        polygon=lts.polygon, robots=lts.robots, names=lts.names, policy=lts.policy, actions=lts.actions,
+        propositions=lts.propositions, sequences=tuple(lts.sequences), labels=lts.labels,
+        robot_edges=lts.robot_edges, robot_intervals=lts.robot_intervals,
+        witnesses=tuple(lts.witnesses), initial=lts.initial, transitions=lts.transitions,
+    )
+
+
+def reference_npz(lts: LTS) -> bytes:
+    header = {
+        "schema": SCHEMA,
+        "system": lts.system_dict(),
+        "actions": list(lts.actions),
+        "propositions": list(lts.propositions),
+        "initial": lts.initial,
+        "sequences": [list(q) for q in lts.sequences],
+        "witnesses": [[list(p) for p in w] for w in lts.witnesses],
+    }
+    out = io.BytesIO()
+    np.savez_compressed(
+        out,
+        header=np.frombuffer(json.dumps(header, separators=(",", ":")).encode(), dtype=np.uint8),
+        labels=lts.labels, robot_edges=lts.robot_edges, robot_intervals=lts.robot_intervals,
+        transitions=lts.transitions,
+    )
+    return out.getvalue()
+
+
+def reference_json(lts: LTS) -> bytes:
+    dump = lambda obj: json.dumps(obj, separators=(",", ":"), ensure_ascii=True)
+    head = {
+        "schema": SCHEMA, "system": lts.system_dict(), "actions": list(lts.actions),
+        "propositions": list(lts.propositions), "initial": lts.initial,
+        "num_states": lts.num_states, "num_transitions": int(len(lts.transitions)),
+    }
+    lines = [dump(_state_record(lts, s)) for s in range(lts.num_states)]
+    rows = [f"[{a},{b},{c}]" for a, b, c in lts.transitions.tolist()]
+    return (dump(head)[:-1] + ',\n"states":[\n' + ",\n".join(lines) + '\n],\n"transitions":[\n' + ",\n".join(rows) + "\n]}\n").encode()
+
+
+def test_writers_equal_the_plain_writers(tmp_path):
+    system, ev = midpoint_system(LSHAPE, 3)
+    lts = build_lts(system, nudge=True, events=ev)
+    slow = plain(lts)
+    for which in (lts, slow):
+        write_npz(which, tmp_path / "a.lts.npz")
+        assert (tmp_path / "a.lts.npz").read_bytes() == reference_npz(slow)
+        write_json(which, tmp_path / "a.lts.json")
+        assert (tmp_path / "a.lts.json").read_bytes() == reference_json(slow)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.lts.json", "a.lts.npz"]
+
+
+def test_witness_points_are_exact():
+    system, ev = midpoint_system(LSHAPE, 2)
+    lts = build_lts(system, nudge=True, events=ev)
+    assert lts.witnesses[0] == tuple(tuple(format_number(parse_number(c)) for c in r) for r in lts.robots)
+    for s in range(lts.num_states):
+        for x, y in lts.witnesses[s]:
+            p = Point(parse_number(x), parse_number(y))
+            boundary_pos(p, ev.vertices)  # on the boundary, exactly
