@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def midpoint_system(name: str, k: int) -> dict:
     """benchmarks/polygons/NAME.json with k robots at the midpoints of spread-out event intervals."""
-    from lts2smv.events import compute_events
+    from lts2smv.abstraction.events import compute_events
     from lts2smv.system import parse_system
 
     polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]

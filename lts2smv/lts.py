@@ -14,7 +14,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from .errors import InputError
+from lts2smv.errors import InputError
 
 SCHEMA = "lts2smv-lts/1"
 
