@@ -21,7 +21,7 @@ def midpoint_system(name: str, k: int) -> dict:
     m = len(ev.intervals)
     robots = []
     for r in range(k):
-        iv = ev.intervals[(r * m) // k + r]
+        iv = ev.intervals[((r * m) // k + r) % m]
         p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
         robots.append([str(p.x), str(p.y)])
     return {"polygon": polygon, "robots": robots}

@@ -195,8 +195,8 @@ def build_lts(
     """The part of the LTS reachable from the initial configuration under ``policy``."""
     ev = events or compute_events(system)
     k = len(system.robots)
-    if not 1 <= k <= 3:
-        raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to 3 robots (use 'lts2smv count' for more)")
+    if not 1 <= k <= 4:
+        raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to 4 robots (use 'lts2smv count' for more)")
     decide = resolve_policy(policy)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
     walker = Walker(ev, k)

@@ -202,6 +202,7 @@ class StateLabeler:
         self._pairs: dict = {}
         self._has_pockets = [bool(p) for p in ev.pockets]
         self._concurrency: dict = {}
+        self._arc_cache: dict = {}
 
     def _pair(self, a: int, b: int, bits: int, t: Fraction, s: Fraction) -> tuple[bool, frozenset]:
         key = (a, b, bits)
@@ -249,7 +250,15 @@ class StateLabeler:
         return hit
 
     def _arcs(self, a: int, t: Fraction) -> list[Arc]:
-        """Pocket arcs of a robot in interval a at parameter t (no points computed)."""
+        """Pocket arcs of a robot in interval a at parameter t (no points computed), cached."""
+        hit = self._arc_cache.get((a, t))
+        if hit is None:
+            if len(self._arc_cache) > 1_000_000:
+                self._arc_cache.clear()
+            hit = self._arc_cache[(a, t)] = self._arcs_at(a, t)
+        return hit
+
+    def _arcs_at(self, a: int, t: Fraction) -> list[Arc]:
         iv = self.ev.intervals[a]
         here = iv.edge + t
         movers = self.ev.movers[a]
@@ -273,6 +282,8 @@ class StateLabeler:
             return False, ()
         if k == 2:
             return not meets[(0, 1)], ()
+        if k > 3:
+            return self._covering_many(intervals, params, meets)
         choices = [(x, y, z) for x, y in meets[(0, 1)] for (y2, z) in meets[(1, 2)] if y2 == y and (x, z) in meets[(0, 2)]]
         if not choices:
             return True, ()
@@ -296,3 +307,59 @@ class StateLabeler:
         if unsure:
             return True, tuple(unsure)
         return True, ()
+
+    def _triple(self, robots, pockets, intervals, params, arcs) -> str:
+        """Whether three chosen pockets share a point: "meet", "no", or "unsure" (can turn)."""
+        trio_arcs = tuple(arcs[r][x] for r, x in zip(robots, pockets))
+        if _common(trio_arcs, self.total):
+            return "meet"
+        trio = tuple(
+            Chord(arc, _chord_points(self.ev, intervals[r], params[r], x, arc))
+            for r, x, arc in zip(robots, pockets, trio_arcs)
+        )
+        inside = _triangle_inside(*trio)
+        if inside in (1, 2):
+            return "meet"
+        if self.concurrency_can_change([intervals[r] for r in robots], pockets):
+            return "unsure"
+        return "meet" if inside == 3 else "no"
+
+    def _covering_many(self, intervals, params, meets) -> tuple[bool, tuple]:
+        """Covering of four or more robots: a choice of pairwise meeting pockets, one per robot,
+        shares a point iff every three of them do (Helly, as in ``covered``)."""
+        k = self.k
+        arcs = [self._arcs(a, t) for a, t in zip(intervals, params)]
+        triples = [(i, j, l) for i in range(k) for j in range(i + 1, k) for l in range(j + 1, k)]
+        status: dict = {}
+        unsure: list = []
+
+        def verdict(choice) -> bool:
+            """True when this choice's pockets share a point; records undecided triples."""
+            open_triples = []
+            for rs in triples:
+                key = (rs, tuple(choice[r] for r in rs))
+                hit = status.get(key)
+                if hit is None:
+                    hit = status[key] = self._triple(rs, key[1], intervals, params, arcs)
+                if hit == "no":
+                    return False
+                if hit == "unsure":
+                    open_triples.append(key)
+            if not open_triples:
+                return True
+            rs, pockets = open_triples[0]
+            unsure.append(tuple((r, self.ev.pockets[intervals[r]][x].pivot) for r, x in zip(rs, pockets)))
+            return False
+
+        def search(choice: tuple) -> bool:
+            r = len(choice)
+            if r == k:
+                return verdict(choice)
+            for x in range(len(arcs[r])):
+                if all((choice[i], x) in meets[(i, r)] for i in range(r)) and search(choice + (x,)):
+                    return True
+            return False
+
+        if search(()):
+            return False, ()
+        return True, tuple(unsure)
