@@ -18,6 +18,7 @@ from lts2smv.geometry.exact import format_number
 from lts2smv.abstraction.labels import StateLabeler, configuration_labels
 from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, resolve_policy
+from lts2smv.abstraction.reach import reachable
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.statespace import Space, Walker
 from lts2smv.system import RobotSystem, fmt_point, load_system, parse_system, read_json
@@ -234,12 +235,17 @@ def build_lts(
             chosen[[act_index[a] for a in enabled]] = True
             return mine[chosen[mine[:, 1]]]
 
-    order, kept = _bfs(start, rows, offsets, allowed)
-    n = len(order)
-    new_id = np.full(len(space.keys), -1, dtype=np.int64)
-    new_id[order] = np.arange(n)
-    dead = np.array([len(m) == 0 for m in kept], dtype=bool)
-    parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
+    if policy in BUILTIN_MOVES:
+        order, trans, dead = reachable(start, rows, len(space.keys), ok)
+        n = len(order)
+        parts = [trans]
+    else:
+        order, kept = _bfs(start, rows, offsets, allowed)
+        n = len(order)
+        new_id = np.full(len(space.keys), -1, dtype=np.int64)
+        new_id[order] = np.arange(n)
+        dead = np.array([len(m) == 0 for m in kept], dtype=bool)
+        parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
     idle = len(acts)
     dead_ids = np.flatnonzero(dead)
     if len(dead_ids):

@@ -21,7 +21,7 @@ from lts2smv.lts import LTS, SCHEMA, TextRows, _state_record, write_json, write_
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.system import parse_system
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 LSHAPE = [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]]
 
 

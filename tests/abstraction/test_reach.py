@@ -1,0 +1,35 @@
+"""The layered, array-based search numbers states exactly as the one-state-at-a-time queue does."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lts2smv.abstraction.build import _bfs
+from lts2smv.abstraction.reach import reachable
+
+
+def random_rows(seed: int, count: int, acts: int, per: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    src = np.repeat(np.arange(count), per)
+    rows = np.stack([src, rng.integers(0, acts, len(src)), rng.integers(0, count, len(src))], axis=1)
+    rows = np.unique(rows, axis=0)  # sorted, distinct
+    return rows
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("mask", [(True, True, True, True), (True, False, True, False), (False, True, False, False)])
+def test_reachable_equals_the_queue(seed, mask):
+    count = 300
+    rows = random_rows(seed, count, 4, 2 if seed % 2 else 3)
+    ok = np.array(mask)
+    start = seed * 7 % count
+    order, trans, dead = reachable(start, rows, count, ok)
+    offsets = np.searchsorted(rows[:, 0], np.arange(count + 1))
+    ref_order, kept = _bfs(start, rows, offsets, lambda s, mine: mine[ok[mine[:, 1]]])
+    assert order.tolist() == ref_order.tolist()
+    new_id = {int(old): i for i, old in enumerate(ref_order)}
+    ref = sorted((i, int(a), new_id[int(d)]) for i, m in enumerate(kept) for _, a, d in m.tolist())
+    assert sorted(map(tuple, trans.tolist())) == ref
+    assert dead.tolist() == [len(m) == 0 for m in kept]
+    if all(mask):
+        assert len(order) > 100  # the full graph is mostly reachable: a real test of the order
