@@ -107,7 +107,7 @@ def test_lemma1_counterexample_is_refused_not_mislabelled(tmp_path):
 
 def test_the_undecided_state_holds_both_covering_values():
     """The two configurations of the counterexample (same state, different covering) are flagged."""
-    from lts2smv.geometry.boundary import locate as boundary_pos
+    from lts2smv.geometry.boundary import locate
     from lts2smv.geometry.exact import parse_number
     from lts2smv.geometry.predicates import Point
     from lts2smv.abstraction.labels import configuration_labels
@@ -119,7 +119,7 @@ def test_the_undecided_state_holds_both_covering_values():
     keys, covers = set(), set()
     for r2 in ("13/4", "2"):
         robots = [system.robots[0], Point(parse_number("14"), parse_number(r2)), system.robots[2]]
-        pos = [boundary_pos(p, system.vertices) for p in robots]
+        pos = [locate(p, system.vertices) for p in robots]
         intervals = [ev.interval_of(p) for p in pos]
         params = [p[1] for p in pos]
         key = walker.key_of(intervals, params)
