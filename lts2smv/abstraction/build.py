@@ -7,17 +7,18 @@ from concurrent.futures import ProcessPoolExecutor
 from fractions import Fraction
 from pathlib import Path
 from typing import Callable, Sequence
-from collections.abc import Sequence as SequenceABC
 
 import numpy as np
 
 from lts2smv.errors import CoveringUndeterminedError, InputError, NotGenericError
-from lts2smv.abstraction.events import Events, boundary_pos, compute_events
+from lts2smv.abstraction.events import Events, compute_events
+from lts2smv.geometry.boundary import locate
 from lts2smv.geometry.exact import format_number
 from lts2smv.abstraction.labels import StateLabeler
-from lts2smv.lts import LTS, read_lts
+from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, resolve_policy
-from lts2smv.abstraction.sequence import configuration_sequence
+from lts2smv.abstraction.reach import reachable
+from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.statespace import Space, Walker
 from lts2smv.system import RobotSystem, fmt_point, parse_system, read_json
 
@@ -48,7 +49,7 @@ def initial_configuration(system: RobotSystem, ev: Events, nudge: bool = False, 
     intervals: list[int] = []
     params: list[Fraction] = []
     for i, r in enumerate(system.robots):
-        e, t = boundary_pos(r, system.vertices)
+        e, t = locate(r, system.vertices)
         a = ev.interval_of((e, t))
         problem = None
         if a is None:
@@ -91,30 +92,6 @@ def _nudged(system, ev: Events, intervals, params, e: int, t: Fraction) -> tuple
 def free_space(ev: Events, k: int, progress: Callable[[int], None] | None = None) -> Space:
     """All states and transitions of k robots moving freely."""
     return Walker(ev, k).run(progress=progress)
-
-
-class Derived(SequenceABC):
-    """Per-state values computed when asked for (sequences, witness strings), not stored."""
-
-    def __init__(self, size: int, func: Callable[[int], object]):
-        self._size, self._func = size, func
-
-    def __len__(self) -> int:
-        return self._size
-
-    def __getitem__(self, i):
-        if isinstance(i, slice):
-            return [self._func(j) for j in range(*i.indices(self._size))]
-        if not -self._size <= i < self._size:
-            raise IndexError(i)
-        return self._func(i % self._size)
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, SequenceABC) or isinstance(other, str):
-            return NotImplemented
-        return len(self) == len(other) and all(x == y for x, y in zip(self, other))
-
-    __hash__ = None  # type: ignore[assignment]
 
 
 def _view(names, intervals, params, ev: Events, labels_now) -> StateView:
@@ -218,8 +195,8 @@ def build_lts(
     """The part of the LTS reachable from the initial configuration under ``policy``."""
     ev = events or compute_events(system)
     k = len(system.robots)
-    if not 1 <= k <= 3:
-        raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to 3 robots (use 'lts2smv count' for more)")
+    if not 1 <= k <= 4:
+        raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to 4 robots (use 'lts2smv count' for more)")
     decide = resolve_policy(policy)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
     walker = Walker(ev, k)
@@ -257,12 +234,17 @@ def build_lts(
             chosen[[act_index[a] for a in enabled]] = True
             return mine[chosen[mine[:, 1]]]
 
-    order, kept = _bfs(start, rows, offsets, allowed)
-    n = len(order)
-    new_id = np.full(len(space.keys), -1, dtype=np.int64)
-    new_id[order] = np.arange(n)
-    dead = np.array([len(m) == 0 for m in kept], dtype=bool)
-    parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
+    if policy in BUILTIN_MOVES:
+        order, trans, dead = reachable(start, rows, len(space.keys), ok)
+        n = len(order)
+        parts = [trans]
+    else:
+        order, kept = _bfs(start, rows, offsets, allowed)
+        n = len(order)
+        new_id = np.full(len(space.keys), -1, dtype=np.int64)
+        new_id[order] = np.arange(n)
+        dead = np.array([len(m) == 0 for m in kept], dtype=bool)
+        parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
     idle = len(acts)
     dead_ids = np.flatnonzero(dead)
     if len(dead_ids):
@@ -285,17 +267,22 @@ def build_lts(
     key_rows = np.array([space.keys[old][:k] for old in order.tolist()], dtype=np.int32).reshape(n, k)
     edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     old_of = order.tolist()
+    text = StateText(ev, names)
+    keys, params = space.keys, space.witness
 
     def sequence(i: int) -> tuple[str, ...]:
-        old = old_of[i]
-        return configuration_sequence(ev, names, space.keys[old][:k], space.witness[old])
+        return text.sequence(keys[old_of[i]])
+
+    def sequence_json(i: int) -> str:
+        return text.sequence_json(keys[old_of[i]])
 
     def witness(i: int) -> tuple[tuple[str, str], ...]:
         old = old_of[i]
-        return tuple(
-            tuple(format_number(c) for c in ev.point_at(ev.intervals[a].edge, t))
-            for a, t in zip(space.keys[old][:k], space.witness[old])
-        )
+        return text.witness(keys[old][:k], params[old])
+
+    def witness_json(i: int) -> str:
+        old = old_of[i]
+        return text.witness_json(keys[old][:k], params[old])
 
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
@@ -304,11 +291,11 @@ def build_lts(
         policy=policy,
         actions=acts + (("idle",) if len(dead_ids) else ()),
         propositions=props,
-        sequences=Derived(n, sequence),
+        sequences=TextRows(n, sequence, sequence_json),
         labels=labels,
         robot_edges=edge_of[key_rows],
         robot_intervals=key_rows,
-        witnesses=Derived(n, witness),
+        witnesses=TextRows(n, witness, witness_json),
         initial=0,
         transitions=trans,
     )
