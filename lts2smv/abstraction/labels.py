@@ -253,7 +253,7 @@ class StateLabeler:
         """Pocket arcs of a robot in interval a at parameter t (no points computed), cached."""
         hit = self._arc_cache.get((a, t))
         if hit is None:
-            if len(self._arc_cache) > 1_000_000:
+            if len(self._arc_cache) > 300_000:
                 self._arc_cache.clear()
             hit = self._arc_cache[(a, t)] = self._arcs_at(a, t)
         return hit

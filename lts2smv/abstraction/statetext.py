@@ -114,7 +114,7 @@ class StateText:
             if hit is None:
                 tokens = self._merge(key, g, present)
                 hit = (tokens, ",".join(self.quote(t) for t in tokens))
-                if len(self._merged) > 2_000_000:
+                if len(self._merged) > 300_000:
                     self._merged.clear()
                 self._merged[cache_key] = hit
             out.append((g, *hit))
@@ -183,7 +183,7 @@ class StateText:
             p = self.ev.point_at(self.ev.intervals[a].edge, t)
             hit = (format_number(p.x), format_number(p.y))
             hit = (hit, json.dumps(list(hit), separators=(",", ":")))
-            if len(self._points) > 4_000_000:
+            if len(self._points) > 300_000:
                 self._points.clear()
             self._points[(a, t)] = hit
         return hit
