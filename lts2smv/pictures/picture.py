@@ -1,7 +1,8 @@
 """What a picture shows, as plain immutable data: the pure layer under ``lts2smv show``.
 
-Everything geometric here is exact (``Fraction`` points) except the uncovered area, which is
-computed with shapely from the exact visibility polygons and is only ever drawn. Nothing in this
+Everything geometric here is exact (``Fraction`` points), labels included (covering is decided by
+the validator's exact geometry); only the hatched uncovered area is computed with shapely from the
+exact visibility polygons, and it is only ever drawn. Nothing in this
 module touches matplotlib or the file system beyond reading input documents.
 """
 from __future__ import annotations
@@ -16,9 +17,11 @@ from typing import Sequence
 
 from lts2smv.errors import InputError
 from lts2smv.geometry.exact import parse_number
-from lts2smv.geometry.predicates import Point, on_segment, segment_parameter, sees, signed_area2
+from lts2smv.geometry.boundary import position, spot_of
+from lts2smv.geometry.predicates import Point, on_segment, sees, signed_area2
 from lts2smv.system import RobotSystem, fmt_point, read_json
 from lts2smv.geometry.windows import reflex_vertices, windows
+from lts2smv.validating.geometry import Boundary
 
 CW, CCW = "cw", "ccw"
 # Uncovered pieces smaller than this fraction of the polygon's area are float noise of the union.
@@ -110,22 +113,11 @@ class Trace:
 # ---------------------------------------------------------------- boundary positions
 
 def edge_of(p: Point, vertices: Sequence[Point]) -> int:
-    """The first clockwise edge that holds boundary point p (a vertex p_i gives edge i-1's successor i)."""
-    n = len(vertices)
-    for e in range(n):
-        if vertices[e] == p:
-            return e
-    for e in range(n):
-        if on_segment(p, vertices[e], vertices[(e + 1) % n]):
-            return e
-    raise ValueError(f"{fmt_point(p)} is not on the boundary")
-
-
-def boundary_position(p: Point, vertices: Sequence[Point]) -> Fraction:
-    """Clockwise position along the boundary: e + t for p = p_{e+1} + t (p_{e+2} - p_{e+1})."""
-    n = len(vertices)
-    e = edge_of(p, vertices)
-    return e + segment_parameter(p, vertices[e], vertices[(e + 1) % n])
+    """The edge of boundary point p (a vertex p_i gives edge i, the one starting there)."""
+    spot = spot_of(p, vertices)
+    if spot is None:
+        raise ValueError(f"{fmt_point(p)} is not on the boundary")
+    return spot[0]
 
 
 # ---------------------------------------------------------------- visibility
@@ -139,10 +131,10 @@ def visibility_polygon(p: Point, vertices: Sequence[Point], reflex: Sequence[int
     """
     n = len(vertices)
     reflex = reflex_vertices(vertices) if reflex is None else reflex
-    origin = boundary_position(p, vertices)
+    origin = position(p, vertices)
 
     def rel(q: Point) -> Fraction:
-        return (boundary_position(q, vertices) - origin) % n
+        return (position(q, vertices) - origin) % n
 
     cuts = []
     for w in windows(p, vertices, reflex):
@@ -226,6 +218,13 @@ def uncovered_regions(vertices: Sequence[Point], visibility: Sequence[Sequence[P
     return tuple(sorted(rings))
 
 
+def exact_covering(vertices: Sequence[Point], robots: Sequence[Point]) -> bool:
+    """Whether the robots together see all of P, decided exactly (no area tolerance)."""
+    boundary = Boundary.of(vertices)
+    spots = [boundary.spot_of(r) for r in robots]
+    return boundary.covered(spots, [boundary.point(s) for s in spots], boundary.chords(spots))
+
+
 def configuration_labels(names: Sequence[str], see_edges: Sequence[tuple[int, int]], covering: bool) -> tuple[tuple[str, bool], ...]:
     """``connectivity``, ``covering``, then ``see_<ri>_<rj>`` for every pair, with their values."""
     k = len(names)
@@ -241,7 +240,7 @@ def event_points(system: RobotSystem) -> tuple[Point, ...]:
 
     ev = events.compute_events(system)
     points = {ev.point_at(e, t) for e, t in ev.events}
-    return tuple(sorted(points, key=lambda q: boundary_position(q, system.vertices)))
+    return tuple(sorted(points, key=lambda q: position(q, system.vertices)))
 
 
 def ticks(system: RobotSystem) -> tuple[Tick, ...]:
@@ -283,8 +282,9 @@ def picture(
     )
     vis = tuple(visibility_polygon(r, vertices, reflex) for r in robots)
     edges = see_graph(robots, vertices)
-    uncovered = uncovered_regions(vertices, vis)
-    labels = configuration_labels(names, edges, not uncovered)
+    covering = exact_covering(vertices, robots)
+    uncovered = () if covering else uncovered_regions(vertices, vis)
+    labels = configuration_labels(names, edges, covering)
     if title is None:
         title = "  ".join(name if value else f"!{name}" for name, value in labels)
     return Picture(
@@ -420,7 +420,7 @@ def _direction(action: str | None, name: str, before: Point, after: Point, verti
         if CW in tokens:
             return CW
     n = len(vertices)
-    forward = (boundary_position(after, vertices) - boundary_position(before, vertices)) % n
+    forward = (position(after, vertices) - position(before, vertices)) % n
     return CW if forward <= Fraction(n, 2) else CCW
 
 

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from lts2smv.abstraction.build import build_lts
-from lts2smv.abstraction.events import boundary_pos, compute_events
+from lts2smv.abstraction.events import compute_events
+from lts2smv.geometry.boundary import locate as boundary_pos
 from lts2smv.geometry.exact import format_number, parse_number
 from lts2smv.geometry.predicates import Point
 from lts2smv.lts import LTS, SCHEMA, TextRows, _state_record, write_json, write_npz

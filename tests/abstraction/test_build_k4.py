@@ -6,7 +6,8 @@ import pytest
 
 from lts2smv.abstraction.build import build_lts
 from lts2smv.abstraction.count import count_states
-from lts2smv.abstraction.events import boundary_pos, compute_events
+from lts2smv.abstraction.events import compute_events
+from lts2smv.geometry.boundary import locate as boundary_pos
 from lts2smv.abstraction.labels import StateLabeler, configuration_labels
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.errors import InputError
@@ -95,3 +96,16 @@ def test_five_robots_are_refused():
     system = parse_system({"polygon": LSHAPE, "robots": robots}, "five.json")
     with pytest.raises(InputError, match="five.json: 5 robots; the exact LTS builder handles 1 to 4 robots"):
         build_lts(system, nudge=True)
+
+
+@pytest.mark.slow
+def test_fig1b_four_robots_has_the_papers_count():
+    """Polygon (b) of Table 1 with four robots: 709,104 states (the paper's table and ``count``)."""
+    import json
+
+    from repo_paths import ROOT
+
+    polygon = json.loads((ROOT / "benchmarks" / "polygons" / "fig1b.json").read_text())["polygon"]
+    system, ev = spread_system(polygon, 4)
+    lts = build_lts(system, nudge=True, events=ev)
+    assert lts.num_states == count_states(ev, 4) == 709_104
