@@ -15,7 +15,7 @@ import pytest
 
 from lts2smv.abstraction.build import build_lts
 from lts2smv.abstraction.events import compute_events
-from lts2smv.geometry.boundary import locate as boundary_pos
+from lts2smv.geometry.boundary import locate
 from lts2smv.geometry.exact import format_number, parse_number
 from lts2smv.geometry.predicates import Point
 from lts2smv.lts import LTS, SCHEMA, TextRows, _state_record, write_json, write_npz
@@ -46,7 +46,7 @@ def slow_sequence(lts: LTS, ev, s: int) -> tuple[str, ...]:
     """The state's sequence recomputed from its witness points, in Fraction arithmetic."""
     intervals, params = [], []
     for r, (x, y) in enumerate(lts.witnesses[s]):
-        e, t = boundary_pos(Point(parse_number(x), parse_number(y)), ev.vertices)
+        e, t = locate(Point(parse_number(x), parse_number(y)), ev.vertices)
         a = ev.interval_of((e, t))
         assert a == lts.robot_intervals[s, r]
         intervals.append(a)
@@ -133,4 +133,4 @@ def test_witness_points_are_exact():
     for s in range(lts.num_states):
         for x, y in lts.witnesses[s]:
             p = Point(parse_number(x), parse_number(y))
-            boundary_pos(p, ev.vertices)  # on the boundary, exactly
+            locate(p, ev.vertices)  # on the boundary, exactly

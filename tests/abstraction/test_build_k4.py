@@ -7,7 +7,7 @@ import pytest
 from lts2smv.abstraction.build import build_lts
 from lts2smv.abstraction.count import count_states
 from lts2smv.abstraction.events import compute_events
-from lts2smv.geometry.boundary import locate as boundary_pos
+from lts2smv.geometry.boundary import locate
 from lts2smv.abstraction.labels import StateLabeler, configuration_labels
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.errors import InputError
@@ -33,7 +33,7 @@ def spread_system(polygon, k: int):
 def params_of(lts, ev, s):
     intervals, params = [], []
     for x, y in lts.witnesses[s]:
-        e, t = boundary_pos(Point(parse_number(x), parse_number(y)), ev.vertices)
+        e, t = locate(Point(parse_number(x), parse_number(y)), ev.vertices)
         intervals.append(ev.interval_of((e, t)))
         params.append(t)
     return intervals, params

@@ -10,7 +10,7 @@ import pytest
 from lts2smv.abstraction.count import count_states
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.events import compute_events
-from lts2smv.geometry.boundary import locate as boundary_pos
+from lts2smv.geometry.boundary import locate
 from lts2smv.system import load_system, parse_system
 from repo_paths import ROOT as REPO_ROOT
 
@@ -51,7 +51,7 @@ def test_one_robot_count_is_the_papers(events, name):
 def test_robots_stand_on_generic_points(events, name):
     system, ev = events[name]
     for r in system.robots:
-        assert ev.interval_of(boundary_pos(r, system.vertices)) is not None
+        assert ev.interval_of(locate(r, system.vertices)) is not None
 
 
 @pytest.mark.parametrize("name", sorted(TARGETS))
