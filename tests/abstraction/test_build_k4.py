@@ -96,3 +96,16 @@ def test_five_robots_are_refused():
     system = parse_system({"polygon": LSHAPE, "robots": robots}, "five.json")
     with pytest.raises(InputError, match="five.json: 5 robots; the exact LTS builder handles 1 to 4 robots"):
         build_lts(system, nudge=True)
+
+
+@pytest.mark.slow
+def test_fig1b_four_robots_has_the_papers_count():
+    """Polygon (b) of Table 1 with four robots: 709,104 states (the paper's table and ``count``)."""
+    import json
+
+    from repo_paths import ROOT
+
+    polygon = json.loads((ROOT / "benchmarks" / "polygons" / "fig1b.json").read_text())["polygon"]
+    system, ev = spread_system(polygon, 4)
+    lts = build_lts(system, nudge=True, events=ev)
+    assert lts.num_states == count_states(ev, 4) == 709_104
