@@ -1,0 +1,1 @@
+"""Controller synthesis on the free LTS: goals, the exact two-player game, the algorithm file."""
