@@ -1,0 +1,203 @@
+"""``export --open``: the geometry as a reusable module whose input is the move and whose outputs
+are the labels and each robot's local observations (NuSMV ``MODULE world(move)``, PRISM-language
+``module world`` synchronising on the move actions), for controllers written in the checker's
+own language. The geometric choice of first exit stays nondeterministic in both."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterator
+
+import numpy as np
+
+from lts2smv.errors import ExportError
+from lts2smv.export import _comment, _prism_set, _require_total, _wrap, balanced_parens, runs
+from lts2smv.identifiers import identifier_map
+from lts2smv.lts import LTS
+from lts2smv.render import generate
+
+OPEN_FORMATS = ("nusmv", "prism-lang")
+STAY = "stay"
+TOKEN_KINDS = ("vertex", "projection", "robot")
+
+
+@dataclass(frozen=True, slots=True)
+class Observable:
+    """One output of the world: a boolean (``values`` bool) or integer observable per state."""
+
+    name: str
+    values: np.ndarray
+    meaning: str
+
+    @property
+    def boolean(self) -> bool:
+        return self.values.dtype == bool
+
+
+def token_kind(token: str, robots: frozenset[str]) -> str:
+    """``robot``, ``vertex`` (the token is or contains a vertex) or ``projection``."""
+    parts = token.split("=")
+    if any(p in robots for p in parts):
+        return "robot"
+    return "vertex" if any(">" not in p for p in parts) else "projection"
+
+
+def _neighbours(lts: LTS) -> tuple[list[list[str]], list[list[str]]]:
+    """Per state and robot: the token just clockwise (next) and counterclockwise (prev) of it."""
+    nxt, prv = [], []
+    for seq in lts.sequences:
+        where = {t: i for i, t in enumerate(seq)}
+        m = len(seq)
+        nxt.append([seq[(where[r] + 1) % m] for r in lts.names])
+        prv.append([seq[(where[r] - 1) % m] for r in lts.names])
+    return nxt, prv
+
+
+def observables(lts: LTS) -> list[Observable]:
+    """The labels, then per robot: sees/seen_by, edge (1-based), interval, next_is/prev_is."""
+    n, names = lts.num_states, lts.names
+    robots = frozenset(names)
+    out = [Observable(p, lts.labels[:, i].copy(), f"the label {p}") for i, p in enumerate(lts.propositions)]
+    see = {}
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            label = f"see_{a}_{b}"
+            see[a, b] = see[b, a] = lts.holds(label).copy() if label in lts.propositions else np.zeros(n, dtype=bool)
+    nxt, prv = _neighbours(lts)
+    for r, me in enumerate(names):
+        for other in names:
+            if other != me:
+                out.append(Observable(f"{me}_sees_{other}", see[me, other], f"{me} and {other} see each other"))
+                out.append(Observable(f"{me}_seen_by_{other}", see[me, other], f"the same as {me}_sees_{other}"))
+        out.append(Observable(f"{me}_edge", lts.robot_edges[:, r].astype(np.int64) + 1, f"the edge {me} is on (1-based: edge i runs from p_i to p_i+1)"))
+        out.append(Observable(f"{me}_interval", lts.robot_intervals[:, r].astype(np.int64), f"the open interval {me} is in"))
+        for side, tokens in (("next", nxt), ("prev", prv)):
+            col = [t[r] for t in tokens]
+            where = "clockwise" if side == "next" else "counterclockwise"
+            for kind in TOKEN_KINDS:
+                values = np.array([token_kind(t, robots) == kind for t in col], dtype=bool)
+                out.append(Observable(f"{me}_{side}_is_{kind}", values, f"the token just {where} of {me} is a {kind}"))
+            for other in names:
+                if other != me:
+                    out.append(Observable(f"{me}_{side}_is_{other}", np.array([t == other for t in col], dtype=bool),
+                                          f"the token just {where} of {me} is {other}"))
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class OpenNames:
+    moves: tuple[str, ...]
+    stay: str
+    observables: tuple[str, ...]
+    possible: tuple[str, ...]
+
+
+def _names(lts: LTS, obs: list[Observable], dialect: str) -> OpenNames:
+    possible = [f"possible_{a}" for a in lts.actions]
+    try:
+        ids = identifier_map([*lts.actions, STAY, *(o.name for o in obs), *possible], dialect)
+    except ValueError as err:
+        raise ExportError(f"LTS: moves and observations must have distinct names ({err}); rename the robots") from err
+    if ids[STAY] != STAY:
+        raise ExportError(f"LTS: a robot's move or observation is called {STAY!r}; rename the robots")
+    return OpenNames(tuple(ids[a] for a in lts.actions), STAY, tuple(ids[o.name] for o in obs), tuple(ids[p] for p in possible))
+
+
+def _smv_set(mask: np.ndarray, n: int) -> list[str]:
+    rs = runs(mask)
+    if not rs:
+        return ["FALSE"]
+    if rs == [(0, n - 1)]:
+        return ["TRUE"]
+    return _wrap([f"state = {a}" if a == b else f"(state >= {a} & state <= {b})" for a, b in rs], " | ")
+
+
+def _branches(values: np.ndarray, n: int, as_set) -> list[tuple[list[str], int]]:
+    return [(as_set(values == v, n), int(v)) for v in np.unique(values).tolist()]
+
+
+def _possible(lts: LTS) -> list[np.ndarray]:
+    out = []
+    for a in range(len(lts.actions)):
+        mask = np.zeros(lts.num_states, dtype=bool)
+        mask[lts.transitions[lts.transitions[:, 1] == a, 0]] = True
+        out.append(mask)
+    return out
+
+
+def _smv_rows(lts: LTS, names: OpenNames) -> Iterator[str]:
+    """One line per state: ``state = s & (move = a & next(state) in {d, e} | …)``, balanced."""
+    trans = lts.transitions
+    starts = np.searchsorted(trans[:, 0], np.arange(lts.num_states + 1))
+    opens, closes = balanced_parens(lts.num_states)
+    for s in range(lts.num_states):
+        rows = trans[starts[s]:starts[s + 1]]
+        terms = []
+        for a in np.unique(rows[:, 1]).tolist():
+            dst = rows[rows[:, 1] == a, 2].tolist()
+            target = f"next(state) = {dst[0]}" if len(dst) == 1 else f"next(state) in {{{', '.join(map(str, dst))}}}"
+            terms.append(f"move = {names.moves[a]} & {target}")
+        yield f"{'| ' if s else ''}{'(' * int(opens[s])}state = {s} & ({' | '.join(terms)}){')' * int(closes[s])}"
+
+
+def _header(lts: LTS) -> str:
+    return _comment(f"lts2smv open world: {lts.num_states} states, {len(lts.transitions)} transitions, robots {', '.join(lts.names)}, policy {lts.policy}")
+
+
+def nusmv_open_context(lts: LTS) -> dict:
+    """Context of ``nusmv_open.smv.j2``: ``MODULE world(move)`` with one state variable."""
+    _require_total(lts, "NuSMV")
+    obs = observables(lts)
+    names = _names(lts, obs, "nusmv")
+    n = lts.num_states
+    return {
+        "header": _header(lts),
+        "moves": [names.stay, *names.moves],
+        "max_state": n - 1,
+        "initial": lts.initial,
+        "rows": _smv_rows(lts, names),
+        "stay": names.stay,
+        "booleans": [{"name": names.observables[i], "meaning": _comment(o.meaning), "lines": _smv_set(o.values, n)}
+                     for i, o in enumerate(obs) if o.boolean]
+                    + [{"name": p, "meaning": f"move {m} has a successor here", "lines": _smv_set(mask, n)}
+                       for p, m, mask in zip(names.possible, names.moves, _possible(lts))],
+        "integers": [{"name": names.observables[i], "meaning": _comment(o.meaning), "branches": _branches(o.values, n, _smv_set)}
+                     for i, o in enumerate(obs) if not o.boolean],
+    }
+
+
+def prism_open_context(lts: LTS) -> dict:
+    """Context of ``prism_open.prism.j2``: ``module world`` with variable ``s``, one command per transition."""
+    _require_total(lts, "PRISM")
+    obs = observables(lts)
+    names = _names(lts, obs, "prism")
+    n = lts.num_states
+    props = set(lts.propositions)
+    return {
+        "header": _header(lts),
+        "moves": [names.stay, *names.moves],
+        "max_state": n - 1,
+        "initial": lts.initial,
+        "stay": names.stay,
+        "commands": ((names.moves[a], s, d) for s, a, d in lts.transitions.tolist()),
+        "booleans": [{"name": names.observables[i], "meaning": _comment(o.meaning), "lines": _prism_set(o.values, n)}
+                     for i, o in enumerate(obs) if o.boolean]
+                    + [{"name": p, "meaning": f"move {m} has a successor here", "lines": _prism_set(mask, n)}
+                       for p, m, mask in zip(names.possible, names.moves, _possible(lts))],
+        "integers": [{"name": names.observables[i], "meaning": _comment(o.meaning), "branches": _branches(o.values, n, _prism_set)}
+                     for i, o in enumerate(obs) if not o.boolean],
+        "labels": [names.observables[i] for i, o in enumerate(obs) if o.name in props],
+    }
+
+
+def export_open(lts: LTS, fmt: str, out) -> dict:
+    """Write the open world of ``lts`` in ``fmt`` (nusmv or prism-lang); return {path: bytes}."""
+    from pathlib import Path
+
+    out = Path(out)
+    if fmt not in OPEN_FORMATS:
+        raise ExportError(f"--open supports --format {' or '.join(OPEN_FORMATS)}, not {fmt!r}")
+    if not out.parent.is_dir():
+        raise ExportError(f"{out}: folder {out.parent} does not exist; create it first")
+    if fmt == "nusmv":
+        return {out: generate("nusmv_open.smv.j2", nusmv_open_context(lts), out)}
+    return {out: generate("prism_open.prism.j2", prism_open_context(lts), out)}
