@@ -68,12 +68,17 @@ def export_cmd(
     max_states: int = typer.Option(1000, "--max-states", help="dot: refuse LTSs with more states."),
     encoding: Optional[str] = _ENCODING,
     policy: str = _POLICY,
+    open_world: bool = typer.Option(False, "--open", help="nusmv/prism-lang: the geometry as a module 'world' driven by a move input, for your own controller."),
 ) -> None:
     """Write the LTS as a NuSMV / PRISM / Aldebaran / dot model."""
     from .export import FORMATS, export
 
     if fmt not in FORMATS:
         raise InputError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
+    if open_world:
+        from .cli_open import export_open_cmd
+
+        return export_open_cmd(source, fmt, out, policy, bool(ltl or ctl or invar or spec_file), fair, encoding)
     encoding = _encoding(encoding)
     lts = _load(source, policy)
     props = _properties(lts, ltl, ctl, invar, spec_file)
