@@ -9,6 +9,7 @@ from typing import Iterator
 
 import numpy as np
 
+from lts2smv.algorithms.observations import PROJECTION, VERTEX, ObservationTable
 from lts2smv.errors import ExportError
 from lts2smv.export.formats import _comment, _prism_set, _require_total, _wrap, balanced_parens, runs
 from lts2smv.export.identifiers import identifier_map
@@ -17,7 +18,6 @@ from lts2smv.export.render import generate
 
 OPEN_FORMATS = ("nusmv", "prism-lang")
 STAY = "stay"
-TOKEN_KINDS = ("vertex", "projection", "robot")
 
 
 @dataclass(frozen=True, slots=True)
@@ -33,53 +33,32 @@ class Observable:
         return self.values.dtype == bool
 
 
-def token_kind(token: str, robots: frozenset[str]) -> str:
-    """``robot``, ``vertex`` (the token is or contains a vertex) or ``projection``."""
-    parts = token.split("=")
-    if any(p in robots for p in parts):
-        return "robot"
-    return "vertex" if any(">" not in p for p in parts) else "projection"
-
-
-def _neighbours(lts: LTS) -> tuple[list[list[str]], list[list[str]]]:
-    """Per state and robot: the token just clockwise (next) and counterclockwise (prev) of it."""
-    nxt, prv = [], []
-    for seq in lts.sequences:
-        where = {t: i for i, t in enumerate(seq)}
-        m = len(seq)
-        nxt.append([seq[(where[r] + 1) % m] for r in lts.names])
-        prv.append([seq[(where[r] - 1) % m] for r in lts.names])
-    return nxt, prv
-
-
 def observables(lts: LTS) -> list[Observable]:
-    """The labels, then per robot: sees/seen_by, edge (1-based), interval, next_is/prev_is."""
-    n, names = lts.num_states, lts.names
-    robots = frozenset(names)
+    """The labels, then per robot: sees/seen_by, edge (1-based), interval, next_is/prev_is.
+
+    The facts come from the algorithms' observation table, so a controller written against
+    the world module reads exactly what an algorithm file's guards read.
+    """
+    names = lts.names
+    table = ObservationTable(lts)
+    kinds = table.neighbour_kinds()
     out = [Observable(p, lts.labels[:, i].copy(), f"the label {p}") for i, p in enumerate(lts.propositions)]
-    see = {}
-    for i, a in enumerate(names):
-        for b in names[i + 1:]:
-            label = f"see_{a}_{b}"
-            see[a, b] = see[b, a] = lts.holds(label).copy() if label in lts.propositions else np.zeros(n, dtype=bool)
-    nxt, prv = _neighbours(lts)
     for r, me in enumerate(names):
-        for other in names:
-            if other != me:
-                out.append(Observable(f"{me}_sees_{other}", see[me, other], f"{me} and {other} see each other"))
-                out.append(Observable(f"{me}_seen_by_{other}", see[me, other], f"the same as {me}_sees_{other}"))
+        for o, other in enumerate(names):
+            if o != r:
+                see = np.asarray(table.sees(r, o), dtype=bool).copy()
+                out.append(Observable(f"{me}_sees_{other}", see, f"{me} and {other} see each other"))
+                out.append(Observable(f"{me}_seen_by_{other}", see, f"the same as {me}_sees_{other}"))
         out.append(Observable(f"{me}_edge", lts.robot_edges[:, r].astype(np.int64) + 1, f"the edge {me} is on (1-based: edge i runs from p_i to p_i+1)"))
         out.append(Observable(f"{me}_interval", lts.robot_intervals[:, r].astype(np.int64), f"the open interval {me} is in"))
-        for side, tokens in (("next", nxt), ("prev", prv)):
-            col = [t[r] for t in tokens]
+        for col, side in enumerate(("next", "prev")):
             where = "clockwise" if side == "next" else "counterclockwise"
-            for kind in TOKEN_KINDS:
-                values = np.array([token_kind(t, robots) == kind for t in col], dtype=bool)
-                out.append(Observable(f"{me}_{side}_is_{kind}", values, f"the token just {where} of {me} is a {kind}"))
-            for other in names:
-                if other != me:
-                    out.append(Observable(f"{me}_{side}_is_{other}", np.array([t == other for t in col], dtype=bool),
-                                          f"the token just {where} of {me} is {other}"))
+            kind = kinds[:, r, col]
+            for word, values in (("vertex", kind == VERTEX), ("projection", kind == PROJECTION), ("robot", kind >= 0)):
+                out.append(Observable(f"{me}_{side}_is_{word}", values, f"the token just {where} of {me} is a {word}"))
+            for o, other in enumerate(names):
+                if o != r:
+                    out.append(Observable(f"{me}_{side}_is_{other}", kind == o, f"the token just {where} of {me} is {other}"))
     return out
 
 

@@ -6,19 +6,20 @@ import numpy as np
 import pytest
 
 from lts2smv.check.checkers import run_nusmv, run_storm, storm_formula
-from lts2smv.export.open_world import export_open, observables, token_kind
+from lts2smv.algorithms.observations import PROJECTION, VERTEX, token_kind
+from lts2smv.export.open_world import export_open, observables
 from lts2smv.properties import parse_property
 
 from composition_helpers import ROOT, explicit_product, fig1b, need_nusmv, need_storm, run_nusmv_file, run_storm_file
 
 
 def test_token_kinds_by_hand():
-    robots = frozenset({"r1", "r2"})
-    assert token_kind("p3", robots) == "vertex"
-    assert token_kind("p5=p1>p3", robots) == "vertex"  # a vertex coinciding with a projection
-    assert token_kind("r1>p3", robots) == "projection"
-    assert token_kind("p2>p3=r1>p4", robots) == "projection"
-    assert token_kind("r2", robots) == "robot"
+    robots = ["r1", "r2"]
+    assert token_kind("p3", robots) == VERTEX
+    assert token_kind("p5=p1>p3", robots) == VERTEX  # a vertex coinciding with a projection
+    assert token_kind("r1>p3", robots) == PROJECTION
+    assert token_kind("p2>p3=r1>p4", robots) == PROJECTION
+    assert token_kind("r2", robots) == 1
 
 
 def _obs(lts):
