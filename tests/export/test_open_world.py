@@ -186,3 +186,43 @@ def test_open_export_is_deterministic_and_refuses_bad_options(tmp_path):
         out = tmp_path / "bad.smv"
         res = runner.invoke(app, ["export", system, "--open", *extra, "-o", str(out)])
         assert res.exit_code == 2 and "error: " in res.output and not out.exists()
+
+
+CENTRAL_TOML = """
+schema = "lts2smv-algorithm/1"
+name = "two_modes"
+kind = "central"
+description = "the controller of the NuSMV and PRISM composition tests, as an algorithm file"
+[central]
+initial = "a"
+[central.modes]
+a = [
+  "when r1 sees r2 & !r1.next_is r2 -> r1 cw",
+  "when r1.next_is r2 -> r1 ccw goto b",
+  "when true -> r2 ccw goto b",
+]
+b = [
+  "when covering -> r2 cw goto a",
+  "when r2.edge = 1 -> r2 stay goto a",
+  "when true -> r1 ccw | r2 cw",
+]
+"""
+
+
+def test_builtin_product_of_the_same_algorithm_agrees(product, tmp_path):
+    """algo's parser and product builder on the same controller: same states, same verdicts."""
+    need_nusmv()
+    need_storm()
+    from lts2smv.algorithms.parser import load_algorithm
+    from lts2smv.algorithms.product import build_product
+    from lts2smv.algorithms.skeleton import product_lts
+
+    lts, prod, props = product
+    path = tmp_path / "two_modes.toml"
+    path.write_text(CENTRAL_TOML)
+    built = product_lts(build_product(lts, load_algorithm(path)))
+    assert built.num_states == prod.num_states
+    builtin_props = [parse_property(p.text, "ltl", built.propositions) for p in props]
+    expected = [r.holds for r in run_nusmv(prod, props, encoding="flat")]
+    assert [r.holds for r in run_nusmv(built, builtin_props)] == expected
+    assert [r.holds for r in run_storm(built, builtin_props)] == expected
