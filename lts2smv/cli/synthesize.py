@@ -32,13 +32,16 @@ def synthesize_cmd(
     out: Path = typer.Option(..., "--output", "-o", help="Algorithm file to write (*.toml)."),
     winning: Optional[Path] = typer.Option(None, "--winning", help="Also write the winning states as JSON (default when the goal cannot be forced: OUT with .winning.json)."),
     name: str = typer.Option("synthesised", "--name", help="The algorithm's name in the file."),
+    cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="Free-LTS cache folder (default $LTS2SMV_CACHE or ~/.cache/lts2smv/lts)."),
+    no_cache: bool = typer.Option(False, "--no-cache", help="Do not read or write the free-LTS cache."),
 ) -> None:
     """Synthesise a central controller that forces GOAL whatever first exit the geometry takes.
 
     Exit 0 with the file written; exit 1 when no controller wins from the initial state (the
     winning states are written as JSON instead); exit 2 on bad input.
     """
-    from lts2smv.cli.models import _load
+    from lts2smv.algorithms.load import free_observations
+    from lts2smv.cli.app import warn
     from lts2smv.synthesis.algorithm_file import algorithm_text, winning_json
     from lts2smv.synthesis.goals import parse_goal
     from lts2smv.synthesis.strategy import solve
@@ -49,9 +52,7 @@ def synthesize_cmd(
         raise InputError(f"--name {name!r}: not an identifier; use letters, digits and _ (starting with a letter)")
     if not out.parent.is_dir():
         raise InputError(f"{out}: folder {out.parent} does not exist; create it first")
-    lts = _load(source, "free")
-    if lts.policy != "free":
-        raise InputError(f"{source}: an LTS of policy {lts.policy!r}; synthesize needs the free LTS: pass the robot system file")
+    lts = free_observations(source, cache_dir=cache_dir, use_cache=not no_cache, warn=warn).lts
     parsed = parse_goal(goal, lts.propositions)
     strategy = solve(lts, parsed)
     count = int(strategy.winning.sum())

@@ -59,8 +59,8 @@ def test_one_robot_lshape_by_hand():
         assert set(np.flatnonzero(strategy.winning).tolist()) == wins, goal
 
 
-def _run(args):
-    return CliRunner().invoke(app, ["synthesize", *map(str, args)])
+def _run(args, cache=("--no-cache",)):
+    return CliRunner().invoke(app, ["synthesize", *map(str, args), *map(str, cache)])
 
 
 def _product_verdicts(free, alg_path, goals):
@@ -110,8 +110,10 @@ def test_fig1b_synthesised_file_satisfies_its_goal(goal, tmp_path):
     assert res.exit_code == 0, res.output
     text = out.read_bytes()
     assert b'kind = "central"' in text and b"central controller" in text.lower()
-    res = _run([FIG1B, "--goal", goal, "-o", tmp_path / "again.toml"])
-    assert (tmp_path / "again.toml").read_bytes() == text  # deterministic
+    for again in ("again1.toml", "again2.toml"):  # through the free-LTS cache: written, then read
+        res = _run([FIG1B, "--goal", goal, "-o", tmp_path / again], cache=("--cache-dir", tmp_path / "cache"))
+        assert res.exit_code == 0 and (tmp_path / again).read_bytes() == text  # deterministic
+    assert len(list((tmp_path / "cache").iterdir())) == 1
     _, nusmv, storm = _product_verdicts(fig1b(), out, [goal])
     assert nusmv == storm == [True]
 
