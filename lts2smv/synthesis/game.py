@@ -35,6 +35,7 @@ class Game:
     choice_action: np.ndarray
     choice_start: np.ndarray
     dst: np.ndarray
+    angelic: bool = False
 
     @property
     def num_choices(self) -> int:
@@ -44,11 +45,13 @@ class Game:
         return self.dst[self.choice_start[c]:self.choice_start[c + 1]]
 
 
-def game_of(lts: LTS, moves: tuple[str, ...] | None = None) -> Game:
+def game_of(lts: LTS, moves: tuple[str, ...] | None = None, angelic: bool = False) -> Game:
     """The game whose choices are the LTS transitions grouped by (state, action).
 
     Only actions in ``moves`` are the controller's (default: every action but ``idle``, which is
     not a robot move; a deadlock state thus has no choice and loses every goal that needs a step).
+    ``angelic``: the geometry picks the exit the controller wants (a baseline for benchmarks,
+    showing what assuming a cooperative geometry would wrongly claim; never used to synthesise).
     """
     moves = tuple(a for a in lts.actions if a != "idle") if moves is None else moves
     allowed = np.array([a in moves for a in lts.actions], dtype=bool)
@@ -66,15 +69,17 @@ def game_of(lts: LTS, moves: tuple[str, ...] | None = None) -> Game:
         choice_action=_frozen(trans[starts, 1], np.int64),
         choice_start=_frozen(np.append(starts, len(trans)), np.int64),
         dst=_frozen(trans[:, 2], np.int64),
+        angelic=angelic,
     )
 
 
 def safe_choices(game: Game, target: np.ndarray) -> np.ndarray:
-    """Boolean per choice: every exit of the choice lies in ``target``."""
+    """Boolean per choice: every exit of the choice lies in ``target`` (angelic game: some exit)."""
     if not game.num_choices:
         return np.zeros(0, dtype=bool)
     bad = (~np.asarray(target, dtype=bool)[game.dst]).astype(np.int64)
-    return np.add.reduceat(bad, game.choice_start[:-1]) == 0
+    misses = np.add.reduceat(bad, game.choice_start[:-1])
+    return misses < np.diff(game.choice_start) if game.angelic else misses == 0
 
 
 def cpre(game: Game, target: np.ndarray) -> np.ndarray:

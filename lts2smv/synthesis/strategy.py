@@ -35,9 +35,12 @@ def _staying(game: Game, region: np.ndarray, where: np.ndarray) -> np.ndarray:
     return first_choice(game, safe_choices(game, region), where)
 
 
-def solve(lts: LTS, goal: Goal) -> Strategy:
-    """Exact winning region of ``goal`` and one memoryless strategy winning from all of it."""
-    game = game_of(lts)
+def solve(lts: LTS, goal: Goal, *, angelic: bool = False) -> Strategy:
+    """Exact winning region of ``goal`` and one memoryless strategy winning from all of it.
+
+    ``angelic`` (benchmarks only): pretend the geometry picks the exit the controller wants.
+    """
+    game = game_of(lts, angelic=angelic)
     n = lts.num_states
     everywhere = np.ones(n, dtype=bool)
     if goal.safe is not None:

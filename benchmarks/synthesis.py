@@ -1,0 +1,84 @@
+"""Synthesis on the Table 1 polygons: winning regions, file size and solver time.
+
+    python benchmarks/synthesis.py                 # fig1a..fig1d with two robots
+    python benchmarks/synthesis.py fig1a:3         # add (or choose) NAME:K systems
+
+Each NAME:K is benchmarks/polygons/NAME.json with K robots at event-interval midpoints (as in
+bench_validate.py). For each goal: does a controller win from the initial state, the sure-winning
+region (the geometry adversarial, as synthesize computes it), the region a cooperative geometry
+would give (what an MDP scheduler of Storm, resolving both choices, would claim), the number of
+rules of the written file, and the seconds of the solver and of writing the file.
+Writes benchmarks/results/synthesis.md.
+"""
+from __future__ import annotations
+
+import resource
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from bench_validate import midpoint_lts  # noqa: E402
+
+from lts2smv.synthesis.algorithm_file import algorithm_text  # noqa: E402
+from lts2smv.synthesis.game import game_of  # noqa: E402
+from lts2smv.synthesis.goals import parse_goal  # noqa: E402
+from lts2smv.synthesis.strategy import solve  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+GOALS = ["G connectivity", "F covering", "G connectivity & F covering", "G F covering",
+         "G connectivity & G F covering", "G !covering"]
+DEFAULT = ["fig1a:2", "fig1b:2", "fig1c:2", "fig1d:2"]
+
+
+def main(specs: list[str]) -> None:
+    rows = []
+    for spec in specs:
+        start = time.perf_counter()
+        lts = midpoint_lts(spec)
+        built = time.perf_counter() - start
+        game = game_of(lts)
+        multi = int((np.diff(game.choice_start) > 1).sum())
+        print(f"{spec}: {lts.num_states} states, {len(lts.transitions)} transitions, {multi} moves with several exits, built in {built:.1f} s", flush=True)
+        for text in GOALS:
+            goal = parse_goal(text, lts.propositions)
+            t = time.perf_counter()
+            strategy = solve(lts, goal)
+            solve_s = time.perf_counter() - t
+            coop = int(solve(lts, goal, angelic=True).winning.sum())
+            t = time.perf_counter()
+            rules = algorithm_text(lts, strategy, "bench", spec).count("'when at ") if strategy.wins else 0
+            write_s = time.perf_counter() - t
+            row = (spec, f"{lts.num_states:,}", f"{len(lts.transitions):,}", f"{multi:,}", f"`{text}`",
+                   "yes" if strategy.wins else "no", f"{int(strategy.winning.sum()):,}", f"{coop:,}",
+                   f"{rules:,}" if strategy.wins else "-", f"{solve_s:.2f}", f"{write_s:.2f}" if strategy.wins else "-")
+            print("  " + " | ".join(row[4:]), flush=True)
+            rows.append(row)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024
+    head = ("system", "states", "transitions", "moves with >1 exit", "goal", "initial wins", "sure-winning states",
+            "if the geometry cooperated", "rules written", "solve s", "write s")
+    lines = [
+        "# Synthesis on the Table 1 polygons",
+        "",
+        f"`python benchmarks/synthesis.py {' '.join(specs)}` (robots at event-interval midpoints; peak RSS {peak:,} MB",
+        "for the whole run, LTS builds included). *Sure-winning states*: the states from which a central",
+        "controller forces the goal whatever first exit the geometry takes (what `lts2smv synthesize`",
+        "computes). *If the geometry cooperated*: the same fixpoints when the controller may also pick the",
+        "exit, which is what resolving both choices by one MDP scheduler (Storm's `Pmax`) would claim; the",
+        "difference is the states where that claim is wrong. *Rules written*: states the written controller",
+        "can visit from the initial state (one rule each).",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "|".join("---" for _ in head) + "|",
+    ]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    out = ROOT / "benchmarks" / "results" / "synthesis.md"
+    out.write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:] or DEFAULT)
