@@ -32,6 +32,7 @@ def synthesize_cmd(
     out: Path = typer.Option(..., "--output", "-o", help="Algorithm file to write (*.toml)."),
     winning: Optional[Path] = typer.Option(None, "--winning", help="Also write the winning states as JSON (default when the goal cannot be forced: OUT with .winning.json)."),
     name: str = typer.Option("synthesised", "--name", help="The algorithm's name in the file."),
+    fair: bool = typer.Option(False, "--fair", help="Also make every robot move infinitely often (goals G p, G F q, G p & G F q)."),
     cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="Free-LTS cache folder (default $LTS2SMV_CACHE or ~/.cache/lts2smv/lts)."),
     no_cache: bool = typer.Option(False, "--no-cache", help="Do not read or write the free-LTS cache."),
 ) -> None:
@@ -42,7 +43,8 @@ def synthesize_cmd(
     """
     from lts2smv.algorithms.load import free_observations
     from lts2smv.cli.app import warn
-    from lts2smv.synthesis.algorithm_file import algorithm_text, winning_json
+    from lts2smv.synthesis.algorithm_file import algorithm_text, fair_algorithm_text, winning_json
+    from lts2smv.synthesis.fair import solve_fair
     from lts2smv.synthesis.goals import parse_goal
     from lts2smv.synthesis.strategy import solve
 
@@ -54,20 +56,24 @@ def synthesize_cmd(
         raise InputError(f"{out}: folder {out.parent} does not exist; create it first")
     lts = free_observations(source, cache_dir=cache_dir, use_cache=not no_cache, warn=warn).lts
     parsed = parse_goal(goal, lts.propositions)
-    strategy = solve(lts, parsed)
-    count = int(strategy.winning.sum())
+    if fair and parsed.reach is not None:
+        raise InputError(f"--goal {goal!r} with --fair: fairness is about infinite plays; use G p, G F q or G p & G F q "
+                         "(or drop --fair: reaching q needs no robot to move forever)")
+    strategy = solve_fair(lts, parsed) if fair else solve(lts, parsed)
+    count = int((strategy.free_winning() if fair else strategy.winning).sum())
     if winning is None and not strategy.wins:
         winning = out.with_name(out.stem + ".winning.json")
     if winning is not None:
-        _write_text(winning, winning_json(lts, strategy, str(source)))
+        _write_text(winning, winning_json(lts, strategy, str(source), fair))
     if not strategy.wins:
         where = f"; wrote them to {winning}" if count else f"; wrote the empty list to {winning}"
-        typer.echo(f"synthesize: no central controller can force {goal!r} from the initial state of {source}; "
+        typer.echo(f"synthesize: no {'fair ' if fair else ''}central controller can force {goal!r} from the initial state of {source}; "
                    f"{count} of {lts.num_states} states can still win{where}; {out} not written", err=True)
         raise typer.Exit(1)
-    text = algorithm_text(lts, strategy, name, str(source))
+    text = (fair_algorithm_text if fair else algorithm_text)(lts, strategy, name, str(source))
     _write_text(out, text)
     rules = text.count("'when at ")
-    typer.echo(f"wrote {out}: central controller with {rules} state rules; the goal can be forced from {count} of {lts.num_states} states")
+    kind = "fair central controller" if fair else "central controller"
+    typer.echo(f"wrote {out}: {kind} with {rules} state rules; the goal can be forced from {count} of {lts.num_states} states")
     if winning is not None:
         typer.echo(f"wrote {winning}")

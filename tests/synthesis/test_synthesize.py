@@ -147,6 +147,22 @@ def test_the_example_is_up_to_date(tmp_path, monkeypatch):
     """examples/algorithms/synthesised_patrol.toml is what its documented command writes."""
     monkeypatch.chdir(ROOT)
     out = tmp_path / "synthesised_patrol.toml"
-    res = _run(["benchmarks/polygons/fig1b.json", "--goal", "G connectivity & G F covering", "--name", "synthesised_patrol", "-o", out])
+    res = _run(["benchmarks/polygons/fig1b.json", "--goal", "G connectivity & G F covering", "--fair", "--name", "synthesised_patrol", "-o", out])
     assert res.exit_code == 0, res.output
     assert out.read_bytes() == (ROOT / "examples" / "algorithms" / "synthesised_patrol.toml").read_bytes()
+
+
+def test_fig1b_fair_patrol_moves_both_robots(tmp_path):
+    """--fair: the written controller (modes = next obligation) also moves every robot again and
+    again; NuSMV and Storm check it on the product (enabled_ri: the controller picks ri)."""
+    need_nusmv()
+    need_storm()
+    out = tmp_path / "fair.toml"
+    goal = "G connectivity & G F covering"
+    res = _run([FIG1B, "--goal", goal, "--fair", "-o", out])
+    assert res.exit_code == 0, res.output
+    assert set(load_algorithm(out).controllers[0][1].modes) == {"want_goal", "want_r1", "want_r2"}
+    _, nusmv, storm = _product_verdicts(fig1b(), out, [f"{goal} & G F enabled_r1 & G F enabled_r2", "F deadlock"])
+    assert nusmv == storm == [True, False]
+    res = _run([FIG1B, "--goal", "F covering", "--fair", "-o", out])
+    assert res.exit_code == 2 and "--fair" in res.output
