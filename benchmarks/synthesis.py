@@ -23,14 +23,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_validate import midpoint_lts  # noqa: E402
 
-from lts2smv.synthesis.algorithm_file import algorithm_text  # noqa: E402
+from lts2smv.synthesis.algorithm_file import algorithm_text, fair_algorithm_text  # noqa: E402
+from lts2smv.synthesis.fair import solve_fair  # noqa: E402
 from lts2smv.synthesis.game import game_of  # noqa: E402
 from lts2smv.synthesis.goals import parse_goal  # noqa: E402
 from lts2smv.synthesis.strategy import solve  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 GOALS = ["G connectivity", "F covering", "G connectivity & F covering", "G F covering",
-         "G connectivity & G F covering", "G !covering"]
+         "G connectivity & G F covering", "G !covering", "G F covering --fair", "G connectivity & G F covering --fair"]
 DEFAULT = ["fig1a:2", "fig1b:2", "fig1c:2", "fig1d:2"]
 
 
@@ -44,16 +45,19 @@ def main(specs: list[str]) -> None:
         multi = int((np.diff(game.choice_start) > 1).sum())
         print(f"{spec}: {lts.num_states} states, {len(lts.transitions)} transitions, {multi} moves with several exits, built in {built:.1f} s", flush=True)
         for text in GOALS:
-            goal = parse_goal(text, lts.propositions)
+            fair = text.endswith(" --fair")
+            goal = parse_goal(text.removesuffix(" --fair"), lts.propositions)
             t = time.perf_counter()
-            strategy = solve(lts, goal)
+            strategy = solve_fair(lts, goal) if fair else solve(lts, goal)
             solve_s = time.perf_counter() - t
-            coop = int(solve(lts, goal, angelic=True).winning.sum())
+            winning = int((strategy.free_winning() if fair else strategy.winning).sum())
+            coop = "-" if fair else f"{int(solve(lts, goal, angelic=True).winning.sum()):,}"
             t = time.perf_counter()
-            rules = algorithm_text(lts, strategy, "bench", spec).count("'when at ") if strategy.wins else 0
+            write = fair_algorithm_text if fair else algorithm_text
+            rules = write(lts, strategy, "bench", spec).count("'when at ") if strategy.wins else 0
             write_s = time.perf_counter() - t
             row = (spec, f"{lts.num_states:,}", f"{len(lts.transitions):,}", f"{multi:,}", f"`{text}`",
-                   "yes" if strategy.wins else "no", f"{int(strategy.winning.sum()):,}", f"{coop:,}",
+                   "yes" if strategy.wins else "no", f"{winning:,}", coop,
                    f"{rules:,}" if strategy.wins else "-", f"{solve_s:.2f}", f"{write_s:.2f}" if strategy.wins else "-")
             print("  " + " | ".join(row[4:]), flush=True)
             rows.append(row)
@@ -69,7 +73,8 @@ def main(specs: list[str]) -> None:
         "computes). *If the geometry cooperated*: the same fixpoints when the controller may also pick the",
         "exit, which is what resolving both choices by one MDP scheduler (Storm's `Pmax`) would claim; the",
         "difference is the states where that claim is wrong. *Rules written*: states the written controller",
-        "can visit from the initial state (one rule each).",
+        "can visit from the initial state (one rule each; with `--fair`: (state, mode) pairs). `--fair`: every",
+        "robot must also move infinitely often (no cooperative baseline computed for those rows).",
         "",
         "| " + " | ".join(head) + " |",
         "|" + "|".join("---" for _ in head) + "|",
