@@ -147,7 +147,7 @@ def test_the_example_is_up_to_date(tmp_path, monkeypatch):
     """examples/algorithms/synthesised_patrol.toml is what its documented command writes."""
     monkeypatch.chdir(ROOT)
     out = tmp_path / "synthesised_patrol.toml"
-    res = _run(["benchmarks/polygons/fig1b.json", "--goal", "G connectivity & G F covering", "--fair", "--name", "synthesised_patrol", "-o", out])
+    res = _run(["examples/lshape.json", "--goal", "G connectivity & G F covering", "--fair", "--name", "synthesised_patrol", "-o", out])
     assert res.exit_code == 0, res.output
     assert out.read_bytes() == (ROOT / "examples" / "algorithms" / "synthesised_patrol.toml").read_bytes()
 
