@@ -2,7 +2,6 @@
 explicit products built in the test itself, and NuSMV / Storm runs of hand-written models."""
 from __future__ import annotations
 
-import os
 import re
 import subprocess
 from functools import lru_cache
@@ -10,35 +9,15 @@ from pathlib import Path
 
 import numpy as np
 
-import pytest
-
 from lts2smv.abstraction.build import build_lts
-from lts2smv.check.checkers import _unlimited_stack, find_nusmv
+from lts2smv.checking.checkers import _unlimited_stack, find_nusmv
 from lts2smv.lts import LTS
 from lts2smv.system import parse_system
 
+from checker_tools import need_nusmv, need_storm  # noqa: F401  (re-exported for the tests)
 from repo_paths import POLYGONS, ROOT  # noqa: F401  (ROOT re-exported for the tests)
 
 FIG1B = POLYGONS / "fig1b.json"
-REQUIRE = bool(os.environ.get("LTS2SMV_REQUIRE_CHECKERS"))
-
-
-def need_nusmv():
-    """Skip without NuSMV, or fail when LTS2SMV_REQUIRE_CHECKERS is set."""
-    if find_nusmv() is None:
-        if REQUIRE:
-            pytest.fail("LTS2SMV_REQUIRE_CHECKERS is set but NuSMV is missing: run bash scripts/install-nusmv.sh and set $NUSMV")
-        pytest.skip("NuSMV not found ($NUSMV, PATH, ~/.cache/lts2smv); run bash scripts/install-nusmv.sh")
-
-
-def need_storm():
-    """Skip without stormpy, or fail when LTS2SMV_REQUIRE_CHECKERS is set."""
-    try:
-        import stormpy  # noqa: F401
-    except ImportError:
-        if REQUIRE:
-            pytest.fail("LTS2SMV_REQUIRE_CHECKERS is set but stormpy is missing: pip install -e '.[storm]'")
-        pytest.skip("stormpy not installed; pip install -e '.[storm]'")
 
 
 @lru_cache(maxsize=None)

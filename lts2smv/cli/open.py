@@ -10,7 +10,7 @@ from lts2smv.errors import InputError
 
 def export_open_cmd(source: Path, fmt: str, out: Path, policy: str, has_properties: bool, fair: bool, encoding, algorithm=None) -> None:
     from lts2smv.cli.models import _load
-    from lts2smv.export.open_world import OPEN_FORMATS, export_open
+    from lts2smv.exporting.open_world import OPEN_FORMATS, export_open
 
     if fmt not in OPEN_FORMATS:
         raise InputError(f"--open writes --format {' or '.join(OPEN_FORMATS)}, not {fmt!r}")

@@ -16,8 +16,8 @@ from lts2smv.algorithms.parser import load_algorithm, parse_algorithm
 from lts2smv.algorithms.product import build_product
 from lts2smv.algorithms.queries import parse_query, run_queries
 from lts2smv.algorithms.skeleton import product_lts
-from lts2smv.check.checkers import find_nusmv, run_nusmv, run_storm
-from lts2smv.export.formats import export
+from lts2smv.checking.checkers import find_nusmv, run_nusmv, run_storm
+from lts2smv.exporting.formats import export
 from lts2smv.properties import parse_property
 
 REQUIRE = bool(os.environ.get("LTS2SMV_REQUIRE_CHECKERS"))

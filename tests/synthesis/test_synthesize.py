@@ -13,7 +13,7 @@ from lts2smv.abstraction.build import build_lts
 from lts2smv.algorithms.parser import load_algorithm
 from lts2smv.algorithms.product import build_product
 from lts2smv.algorithms.skeleton import product_lts
-from lts2smv.check.checkers import run_nusmv, run_storm
+from lts2smv.checking.checkers import run_nusmv, run_storm
 from lts2smv.cli import app
 from lts2smv.properties import parse_property
 from lts2smv.synthesis.goals import parse_goal

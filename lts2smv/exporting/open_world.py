@@ -11,10 +11,10 @@ import numpy as np
 
 from lts2smv.algorithms.observations import PROJECTION, VERTEX, ObservationTable
 from lts2smv.errors import ExportError
-from lts2smv.export.formats import _comment, _prism_set, _require_total, _wrap, balanced_parens, runs
-from lts2smv.export.identifiers import identifier_map
+from lts2smv.exporting.formats import _comment, _prism_set, _require_total, _wrap, balanced_parens, runs
+from lts2smv.exporting.identifiers import identifier_map
 from lts2smv.lts import LTS
-from lts2smv.export.render import generate
+from lts2smv.exporting.render import generate
 
 OPEN_FORMATS = ("nusmv", "prism-lang")
 STAY = "stay"

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lts2smv.check.checkers import run_nusmv, run_storm, storm_formula
+from lts2smv.checking.checkers import run_nusmv, run_storm, storm_formula
 from lts2smv.algorithms.observations import PROJECTION, VERTEX, token_kind
-from lts2smv.export.open_world import export_open, observables
+from lts2smv.exporting.open_world import export_open, observables
 from lts2smv.properties import parse_property
 
 from composition_helpers import ROOT, explicit_product, fig1b, need_nusmv, need_storm, run_nusmv_file, run_storm_file
