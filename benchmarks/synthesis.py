@@ -33,6 +33,7 @@ ROOT = Path(__file__).resolve().parent.parent
 GOALS = ["G connectivity", "F covering", "G connectivity & F covering", "G F covering",
          "G connectivity & G F covering", "G !covering", "G F covering --fair", "G connectivity & G F covering --fair"]
 DEFAULT = ["fig1a:2", "fig1b:2", "fig1c:2", "fig1d:2"]
+FAIR_MAX_STATES = 10**6  # the fair game has (k + 1) copies of every choice: keep it within a few GB
 
 
 def main(specs: list[str]) -> None:
@@ -46,6 +47,8 @@ def main(specs: list[str]) -> None:
         print(f"{spec}: {lts.num_states} states, {len(lts.transitions)} transitions, {multi} moves with several exits, built in {built:.1f} s", flush=True)
         for text in GOALS:
             fair = text.endswith(" --fair")
+            if fair and lts.num_states > FAIR_MAX_STATES:
+                continue
             goal = parse_goal(text.removesuffix(" --fair"), lts.propositions)
             t = time.perf_counter()
             strategy = solve_fair(lts, goal) if fair else solve(lts, goal)
@@ -74,7 +77,8 @@ def main(specs: list[str]) -> None:
         "exit, which is what resolving both choices by one MDP scheduler (Storm's `Pmax`) would claim; the",
         "difference is the states where that claim is wrong. *Rules written*: states the written controller",
         "can visit from the initial state (one rule each; with `--fair`: (state, mode) pairs). `--fair`: every",
-        "robot must also move infinitely often (no cooperative baseline computed for those rows).",
+        "robot must also move infinitely often (no cooperative baseline computed for those rows; not run above",
+        f"{FAIR_MAX_STATES:,} states, where the expanded game would need several GB).",
         "",
         "| " + " | ".join(head) + " |",
         "|" + "|".join("---" for _ in head) + "|",
