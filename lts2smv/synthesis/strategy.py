@@ -79,7 +79,12 @@ def reachable_under(lts: LTS, strategy: Strategy) -> np.ndarray:
     seen[lts.initial] = True
     frontier = np.array([lts.initial])
     while len(frontier):
-        nxt = np.concatenate([played[starts[s]:starts[s + 1], 2] for s in frontier.tolist()]) if len(frontier) else frontier
+        if len(frontier) * 64 > lts.num_states:  # a wide level: one pass over the played moves
+            inside = np.zeros(lts.num_states, dtype=bool)
+            inside[frontier] = True
+            nxt = played[inside[played[:, 0]], 2]
+        else:
+            nxt = np.concatenate([played[starts[s]:starts[s + 1], 2] for s in frontier.tolist()])
         nxt = np.unique(nxt)
         nxt = nxt[~seen[nxt]]
         seen[nxt] = True
