@@ -1,14 +1,15 @@
 """Synthesis on the Table 1 polygons: winning regions, file size and solver time.
 
     python benchmarks/synthesis.py                 # fig1a..fig1d with two robots
-    python benchmarks/synthesis.py fig1a:3         # add (or choose) NAME:K systems
+    python benchmarks/synthesis.py fig1a:3         # choose NAME:K systems
+    python benchmarks/synthesis.py --out benchmarks/results/synthesis_fig1a3.md fig1a:3
 
 Each NAME:K is benchmarks/polygons/NAME.json with K robots at event-interval midpoints (as in
 bench_validate.py). For each goal: does a controller win from the initial state, the sure-winning
 region (the geometry adversarial, as synthesize computes it), the region a cooperative geometry
 would give (what an MDP scheduler of Storm, resolving both choices, would claim), the number of
 rules of the written file, and the seconds of the solver and of writing the file.
-Writes benchmarks/results/synthesis.md.
+Writes benchmarks/results/synthesis.md (or --out FILE).
 """
 from __future__ import annotations
 
@@ -30,13 +31,14 @@ from lts2smv.synthesis.goals import parse_goal  # noqa: E402
 from lts2smv.synthesis.strategy import solve  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "benchmarks" / "results" / "synthesis.md"
 GOALS = ["G connectivity", "F covering", "G connectivity & F covering", "G F covering",
          "G connectivity & G F covering", "G !covering", "G F covering --fair", "G connectivity & G F covering --fair"]
 DEFAULT = ["fig1a:2", "fig1b:2", "fig1c:2", "fig1d:2"]
 FAIR_MAX_STATES = 10**6  # the fair game has (k + 1) copies of every choice: keep it within a few GB
 
 
-def main(specs: list[str]) -> None:
+def main(specs: list[str], out: Path) -> None:
     rows = []
     for spec in specs:
         start = time.perf_counter()
@@ -70,7 +72,7 @@ def main(specs: list[str]) -> None:
     lines = [
         "# Synthesis on the Table 1 polygons",
         "",
-        f"`python benchmarks/synthesis.py {' '.join(specs)}` (robots at event-interval midpoints; peak RSS {peak:,} MB",
+        f"`python benchmarks/synthesis.py {'' if out == OUT else '--out ' + str(out.relative_to(ROOT)) + ' '}{' '.join(specs)}` (robots at event-interval midpoints; peak RSS {peak:,} MB",
         "for the whole run, LTS builds included). *Sure-winning states*: the states from which a central",
         "controller forces the goal whatever first exit the geometry takes (what `lts2smv synthesize`",
         "computes). *If the geometry cooperated*: the same fixpoints when the controller may also pick the",
@@ -84,10 +86,13 @@ def main(specs: list[str]) -> None:
         "|" + "|".join("---" for _ in head) + "|",
     ]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
-    out = ROOT / "benchmarks" / "results" / "synthesis.md"
     out.write_text("\n".join(lines) + "\n")
     print(f"wrote {out}")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or DEFAULT)
+    args = sys.argv[1:]
+    out = OUT
+    if args[:1] == ["--out"]:
+        out, args = Path(args[1]).resolve(), args[2:]
+    main(args or DEFAULT, out)

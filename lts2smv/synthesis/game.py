@@ -123,26 +123,56 @@ class Attractor:
     choice: np.ndarray
 
 
+def _ranges(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """The concatenation of ``arange(starts[i], ends[i])`` over i, without a Python loop."""
+    lengths = ends - starts
+    total = int(lengths.sum())
+    if not total:
+        return np.zeros(0, dtype=np.int64)
+    offsets = np.repeat(starts - np.concatenate(([0], np.cumsum(lengths)[:-1])), lengths)
+    return np.arange(total, dtype=np.int64) + offsets
+
+
 def attractor(game: Game, target: np.ndarray, region: np.ndarray | None = None) -> Attractor:
-    """The least fixpoint A = target | (region & cpre(A)), one layer per iteration."""
+    """The least fixpoint A = target | (region & cpre(A)), one layer per iteration.
+
+    Each choice keeps a count of its exits outside A; a layer touches only the transitions into
+    the states added by the previous layer, so the whole computation is linear in the number of
+    transitions (as the classical counter algorithm), however many layers there are.
+    """
     n = game.num_states
     region = np.ones(n, dtype=bool) if region is None else np.asarray(region, dtype=bool)
     won = np.asarray(target, dtype=bool) & region
     rank = np.where(won, 0, -1).astype(np.int64)
     choice = np.full(n, NO_CHOICE, dtype=np.int64)
+    lengths = np.diff(game.choice_start)
+    trans_choice = np.repeat(np.arange(game.num_choices, dtype=np.int64), lengths)
+    by_dst = np.argsort(game.dst, kind="stable")
+    dst_start = np.searchsorted(game.dst[by_dst], np.arange(n + 1))
+    if game.angelic:  # a choice is good as soon as one exit is in A
+        missing = np.ones(game.num_choices, dtype=np.int64)
+    else:
+        missing = lengths.astype(np.int64).copy()
+    added = np.flatnonzero(won)
     level = 0
-    while True:
-        good = safe_choices(game, won)
-        fresh = np.zeros(n, dtype=bool)
-        fresh[game.choice_src[good]] = True
-        fresh &= region & ~won
-        if not fresh.any():
+    while len(added):
+        hits = trans_choice[by_dst[_ranges(dst_start[added], dst_start[added + 1])]]
+        touched, counts = np.unique(hits, return_counts=True)
+        before = missing[touched] > 0
+        missing[touched] = np.maximum(missing[touched] - counts, 0)
+        good_now = touched[before & (missing[touched] == 0)]
+        src = game.choice_src[good_now]
+        keep = region[src] & ~won[src]
+        good_now, src = good_now[keep], src[keep]
+        if not len(good_now):
             break
         level += 1
-        picked = first_choice(game, good, fresh)
-        choice[fresh] = picked[fresh]
-        rank[fresh] = level
-        won = won | fresh
+        # choices are sorted by (state, action): the first good one of each state is the lowest action
+        states, first = np.unique(src, return_index=True)
+        choice[states] = good_now[first]
+        rank[states] = level
+        won[states] = True
+        added = states
     return Attractor(_frozen(won, bool), _frozen(rank, np.int64), _frozen(choice, np.int64))
 
 
