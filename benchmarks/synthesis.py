@@ -22,7 +22,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_validate import midpoint_lts  # noqa: E402
+from lts2smv.algorithms.cache import free_table  # noqa: E402
 
 from lts2smv.synthesis.algorithm_file import algorithm_text, fair_algorithm_text  # noqa: E402
 from lts2smv.synthesis.fair import solve_fair  # noqa: E402
@@ -38,8 +38,30 @@ DEFAULT = ["fig1a:2", "fig1b:2", "fig1c:2", "fig1d:2"]
 FAIR_MAX_STATES = 10**6  # the fair game has (k + 1) copies of every choice: keep it within a few GB
 
 
+def midpoint_lts(spec: str):
+    """benchmarks/polygons/NAME.json with K robots at event-interval midpoints, exactly as
+    bench_validate.midpoint_lts places them, through the free-LTS cache ($LTS2SMV_CACHE)."""
+    import json
+
+    from lts2smv.abstraction.build import build_lts
+    from lts2smv.abstraction.events import compute_events
+    from lts2smv.system import parse_system
+
+    name, k = spec.split(":")
+    polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
+    ev = compute_events(parse_system({"polygon": polygon}, name, require_robots=False))
+    m = len(ev.intervals)
+    robots = []
+    for i in (0, m // 3 + 1, 2 * m // 3 + 2)[: int(k)]:
+        iv = ev.intervals[i]
+        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
+        robots.append([str(p.x), str(p.y)])
+    system = parse_system({"polygon": polygon, "robots": robots}, name)
+    return free_table(system, lambda: build_lts(system, nudge=True, events=ev), nudge=True, warn=print).lts
+
+
 def main(specs: list[str], out: Path) -> None:
-    rows = []
+    rows, builds = [], []
     for spec in specs:
         start = time.perf_counter()
         lts = midpoint_lts(spec)
@@ -47,6 +69,7 @@ def main(specs: list[str], out: Path) -> None:
         game = game_of(lts)
         multi = int((np.diff(game.choice_start) > 1).sum())
         print(f"{spec}: {lts.num_states} states, {len(lts.transitions)} transitions, {multi} moves with several exits, built in {built:.1f} s", flush=True)
+        builds.append(f"{spec}: {built:.1f} s")
         for text in GOALS:
             fair = text.endswith(" --fair")
             if fair and lts.num_states > FAIR_MAX_STATES:
@@ -72,8 +95,8 @@ def main(specs: list[str], out: Path) -> None:
     lines = [
         "# Synthesis on the Table 1 polygons",
         "",
-        f"`python benchmarks/synthesis.py {'' if out == OUT else '--out ' + str(out.relative_to(ROOT)) + ' '}{' '.join(specs)}` (robots at event-interval midpoints; peak RSS {peak:,} MB",
-        "for the whole run, LTS builds included). *Sure-winning states*: the states from which a central",
+        f"`python benchmarks/synthesis.py {'' if out == OUT else '--out ' + (str(out.relative_to(ROOT)) if out.is_relative_to(ROOT) else str(out)) + ' '}{' '.join(specs)}` (robots at event-interval midpoints; peak RSS {peak:,} MB",
+        "for the whole run, LTS builds included; *built* is the free LTS's build or cache read). *Sure-winning states*: the states from which a central",
         "controller forces the goal whatever first exit the geometry takes (what `lts2smv synthesize`",
         "computes). *If the geometry cooperated*: the same fixpoints when the controller may also pick the",
         "exit, which is what resolving both choices by one MDP scheduler (Storm's `Pmax`) would claim; the",
@@ -86,6 +109,7 @@ def main(specs: list[str], out: Path) -> None:
         "|" + "|".join("---" for _ in head) + "|",
     ]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
+    lines += ["", "Free LTS built (or read from the cache) in: " + ", ".join(builds) + "."]
     out.write_text("\n".join(lines) + "\n")
     print(f"wrote {out}")
 
