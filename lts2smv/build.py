@@ -15,6 +15,7 @@ import numpy as np
 
 from .errors import CoveringUndeterminedError, InputError, NotGenericError
 from .events import Events, boundary_pos, compute_events
+from .certificates import Recorder, for_rows as certificates_for_rows
 from .exact import format_number
 from .labels import StateLabeler, configuration_labels
 from .lts import LTS, read_lts
@@ -216,8 +217,12 @@ def build_lts(
     warn: Callable[[str], None] | None = None,
     progress: Callable[[int], None] | None = None,
     events: Events | None = None,
+    certify: bool = False,
 ) -> LTS:
-    """The part of the LTS reachable from the initial configuration under ``policy``."""
+    """The part of the LTS reachable from the initial configuration under ``policy``.
+
+    ``certify`` also stores a certificate for every transition (``lts2smv.certificates``).
+    """
     ev = events or compute_events(system)
     k = len(system.robots)
     if not 1 <= k <= 3:
@@ -225,6 +230,8 @@ def build_lts(
     decide = resolve_policy(policy)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
     walker = Walker(ev, k)
+    if certify:
+        walker.recorder = Recorder()
     space = walker.run(progress=progress)
     start = space.index[walker.key_of(intervals0, params0)]
     space.witness[start] = tuple(params0)
@@ -314,6 +321,7 @@ def build_lts(
         witnesses=Derived(n, witness),
         initial=0,
         transitions=trans,
+        certificates=certificates_for_rows(ev, walker.recorder, LTS.sorted_rows(trans), old_of, idle) if certify else None,
     )
 
 

@@ -58,6 +58,7 @@ def build(
     output: Path = typer.Option(..., "-o", "--output", help="LTS file to write (.json, or .npz for the compact binary form)"),
     policy: str = typer.Option("free", help="free, cw, ccw or package.module:function"),
     nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval"),
+    witnesses: bool = typer.Option(False, "--witnesses", help="store a certificate for every transition (checked by 'lts2smv validate --certificates')"),
 ) -> None:
     """Build the LTS reachable from the system's robots and write it."""
     if output.suffix not in (".json", ".npz"):
@@ -65,7 +66,7 @@ def build(
     system = load_system(system_file)
     ev = compute_events(system)
     with progress_bar("building", len(ev.intervals) * len(system.robots)) as advance:
-        lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev)
+        lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev, certify=witnesses)
     (write_npz if output.suffix == ".npz" else write_json)(lts, output)
     typer.echo(f"{output}: {lts.num_states} states, {len(lts.transitions)} transitions")
 

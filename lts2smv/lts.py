@@ -44,16 +44,26 @@ class LTS:
     witnesses: tuple[tuple[tuple[str, str], ...], ...]
     initial: int
     transitions: np.ndarray
+    # Optional, one per transition row (after sorting): (robot coordinates, crossing point) or None.
+    certificates: tuple | None = None
 
-    def __post_init__(self) -> None:
-        n = len(self.sequences)
-        trans = np.asarray(self.transitions, dtype=np.int64).reshape(-1, 3)
+    @staticmethod
+    def sorted_rows(transitions) -> np.ndarray:
+        """Transition rows as the LTS keeps them: sorted, without repeats."""
+        trans = np.asarray(transitions, dtype=np.int64).reshape(-1, 3)
         if len(trans):
             order = np.lexsort((trans[:, 2], trans[:, 1], trans[:, 0]))
             trans = trans[order]
             keep = np.ones(len(trans), dtype=bool)
             keep[1:] = np.any(trans[1:] != trans[:-1], axis=1)
             trans = trans[keep]
+        return trans
+
+    def __post_init__(self) -> None:
+        n = len(self.sequences)
+        trans = self.sorted_rows(self.transitions)
+        if self.certificates is not None and len(self.certificates) != len(trans):
+            raise ValueError(f"{len(self.certificates)} certificates for {len(trans)} transitions")
         object.__setattr__(self, "transitions", _frozen(trans, np.int64))
         object.__setattr__(self, "labels", _frozen(np.asarray(self.labels).reshape(n, len(self.propositions)), bool))
         k = len(self.names)
@@ -129,6 +139,14 @@ def write_json(lts: LTS, path: Path) -> None:
             a, b, c = rows[i]
             handle.write(f"[{a},{b},{c}]".encode())
             handle.write(b",\n" if i + 1 < len(rows) else b"\n")
+        if lts.certificates is None:
+            handle.write(b"]}\n")
+            return
+        handle.write(b'],\n"certificates":[\n')
+        certs = lts.certificates
+        for i, cert in enumerate(certs):
+            handle.write(dump(None if cert is None else [[list(p) for p in cert[0]], list(cert[1])]).encode())
+            handle.write(b",\n" if i + 1 < len(certs) else b"\n")
         handle.write(b"]}\n")
 
     _atomic_write(path, write)
@@ -145,6 +163,8 @@ def write_npz(lts: LTS, path: Path) -> None:
         "sequences": [list(q) for q in lts.sequences],
         "witnesses": [[list(p) for p in w] for w in lts.witnesses],
     }
+    if lts.certificates is not None:
+        header["certificates"] = [None if c is None else [[list(p) for p in c[0]], list(c[1])] for c in lts.certificates]
 
     def write(handle) -> None:
         np.savez_compressed(
@@ -157,6 +177,29 @@ def write_npz(lts: LTS, path: Path) -> None:
         )
 
     _atomic_write(path, write)
+
+
+def certificates_of(raw, k: int, rows: int) -> tuple | None:
+    """The optional ``certificates`` field, checked for shape (ValueError when malformed)."""
+    if raw is None:
+        return None
+    if not isinstance(raw, list) or len(raw) != rows:
+        raise ValueError(f"certificates must be a list of {rows} entries, one per transition")
+
+    def point(p, where: str) -> tuple[str, str]:
+        if not (isinstance(p, list) and len(p) == 2 and all(isinstance(c, str) for c in p)):
+            raise ValueError(f"{where} must be a pair of number strings")
+        return (p[0], p[1])
+
+    out = []
+    for i, cert in enumerate(raw):
+        if cert is None:
+            out.append(None)
+            continue
+        if not (isinstance(cert, list) and len(cert) == 2 and isinstance(cert[0], list) and len(cert[0]) == k):
+            raise ValueError(f"certificates[{i}] must be [[{k} robot points], crossing point] or null")
+        out.append((tuple(point(p, f"certificates[{i}] robot") for p in cert[0]), point(cert[1], f"certificates[{i}] crossing")))
+    return tuple(out)
 
 
 def read_lts(path: Path) -> LTS:
@@ -201,6 +244,7 @@ def read_lts(path: Path) -> LTS:
             sequences=tuple(tuple(q) for q in sequences),
             witnesses=tuple(tuple(tuple(p) for p in w) for w in witnesses),
             initial=int(head["initial"]),
+            certificates=certificates_of(head.get("certificates"), len(system["names"]), len(arrays["transitions"])),
             **arrays,
         )
     except (OSError, ValueError, KeyError, TypeError, IndexError) as err:

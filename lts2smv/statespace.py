@@ -214,6 +214,7 @@ class Walker:
         self._thresholds: dict = {}
         self._walked: set = set()
         self._swapped: dict = {}
+        self.recorder = None  # a certificates.Recorder when transitions are to be certified
 
     # -- pair bits -------------------------------------------------------------------------
     def pair_bits(self, a: int, b: int, t: Fraction, s: Fraction) -> int:
@@ -337,9 +338,21 @@ class Walker:
             params[m] = (iv.lo + iv.hi) / 2
             return space.add((*intervals, *base), tuple(params))
 
-        def link(x: int, y: int) -> None:
+        recorder = self.recorder
+
+        def link(x: int, y: int, before=None, after=None, crossing=None) -> None:
             src.append(x); act.append(cw); dst.append(y)
             src.append(y); act.append(ccw); dst.append(x)
+            if recorder is not None:
+                recorder.link(m, intervals, params, x, y, before, after, crossing)
+
+        def mid(a: int) -> tuple[int, Fraction]:
+            iv = ev.intervals[a]
+            return (a, (iv.lo + iv.hi) / 2)
+
+        def end(a: int) -> tuple[int, Fraction]:
+            iv = ev.intervals[a]
+            return (iv.edge, iv.hi)
 
         if fixed_key not in self._walked:
             self._walked.add(fixed_key)
@@ -350,24 +363,38 @@ class Walker:
             for a in range(count):
                 nxt = (a + 1) % count
                 if a in ids and nxt in ids and (a != nxt):
-                    link(ids[a], ids[nxt])
+                    link(ids[a], ids[nxt], mid(a), mid(nxt), end(a))
         arcs_of: dict[int, list[int]] = {}
+        samples_of: dict[int, list[Fraction]] = {}
         for a in sorted(active):
             intervals[m] = a
             ids = []
+            ts = []
             for t, bits in self.interval_arcs(m, a, fixed, base):
                 params[m] = t
                 ids.append(space.add((*intervals, *bits), tuple(params)))
-            for x, y in zip(ids, ids[1:]):
-                link(x, y)
+                ts.append(t)
+            if recorder is not None:
+                edge = ev.intervals[a].edge
+                cuts = self.cut_points(m, a, fixed)
+                for n, (x, y) in enumerate(zip(ids, ids[1:])):
+                    link(x, y, (a, ts[n]), (a, ts[n + 1]), (edge, cuts[n]))
+            else:
+                for x, y in zip(ids, ids[1:]):
+                    link(x, y)
             arcs_of[a] = ids
+            samples_of[a] = ts
         for a, ids in arcs_of.items():
             nxt = (a + 1) % count
             following = arcs_of.get(nxt)
-            link(ids[-1], following[0] if following is not None else trivial_id(nxt))
+            last = (a, samples_of[a][-1])
+            if following is not None:
+                link(ids[-1], following[0], last, (nxt, samples_of[nxt][0]), end(a))
+            else:
+                link(ids[-1], trivial_id(nxt), last, mid(nxt), end(a))
             prev = (a - 1) % count
             if prev not in arcs_of:
-                link(trivial_id(prev), ids[0])
+                link(trivial_id(prev), ids[0], mid(prev), (a, samples_of[a][0]), end(prev))
 
     # -- samples of the other robots -----------------------------------------------------------
     def samples_1d(self, b: int) -> list[Fraction]:
@@ -546,4 +573,6 @@ class Walker:
                 mapped = np.fromiter((index[self.permute_key(key, perm)] for key in self.space.keys), dtype=np.int64, count=len(self.space.keys))
                 moved = np.stack([mapped[rows[:, 0]], rows[:, 1] + 2 * m, mapped[rows[:, 2]]], axis=1)
                 self.space.extra.append(moved)
+                if self.recorder is not None:
+                    self.recorder.add_permuted(k, m, mapped)
         return self.space
