@@ -15,6 +15,19 @@ from lts2smv.errors import InputError
 SCHEMA = "lts2smv-lts/1"
 
 
+def _sorted_rows(transitions) -> tuple[np.ndarray, np.ndarray]:
+    """Rows sorted without repeats, and the index of each kept row among the given ones."""
+    trans = np.asarray(transitions, dtype=np.int64).reshape(-1, 3)
+    picked = np.arange(len(trans))
+    if len(trans):
+        order = np.lexsort((trans[:, 2], trans[:, 1], trans[:, 0]))
+        trans, picked = trans[order], picked[order]
+        keep = np.ones(len(trans), dtype=bool)
+        keep[1:] = np.any(trans[1:] != trans[:-1], axis=1)
+        trans, picked = trans[keep], picked[keep]
+    return trans, picked
+
+
 def _frozen(array: np.ndarray, dtype) -> np.ndarray:
     out = np.ascontiguousarray(array, dtype=dtype)
     out.setflags(write=False)
@@ -50,20 +63,16 @@ class LTS:
     @staticmethod
     def sorted_rows(transitions) -> np.ndarray:
         """Transition rows as the LTS keeps them: sorted, without repeats."""
-        trans = np.asarray(transitions, dtype=np.int64).reshape(-1, 3)
-        if len(trans):
-            order = np.lexsort((trans[:, 2], trans[:, 1], trans[:, 0]))
-            trans = trans[order]
-            keep = np.ones(len(trans), dtype=bool)
-            keep[1:] = np.any(trans[1:] != trans[:-1], axis=1)
-            trans = trans[keep]
-        return trans
+        return _sorted_rows(transitions)[0]
 
     def __post_init__(self) -> None:
         n = len(self.sequences)
-        trans = self.sorted_rows(self.transitions)
-        if self.certificates is not None and len(self.certificates) != len(trans):
-            raise ValueError(f"{len(self.certificates)} certificates for {len(trans)} transitions")
+        given = np.asarray(self.transitions).reshape(-1, 3)
+        trans, picked = _sorted_rows(given)
+        if self.certificates is not None:
+            if len(self.certificates) != len(given):
+                raise ValueError(f"{len(self.certificates)} certificates for {len(given)} transitions")
+            object.__setattr__(self, "certificates", tuple(self.certificates[i] for i in picked.tolist()))
         object.__setattr__(self, "transitions", _frozen(trans, np.int64))
         object.__setattr__(self, "labels", _frozen(np.asarray(self.labels).reshape(n, len(self.propositions)), bool))
         k = len(self.names)

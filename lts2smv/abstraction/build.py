@@ -321,7 +321,7 @@ def build_lts(
         witnesses=Derived(n, witness),
         initial=0,
         transitions=trans,
-        certificates=certificates_for_rows(ev, walker.recorder, LTS.sorted_rows(trans), old_of, idle) if certify else None,
+        certificates=certificates_for_rows(ev, walker.recorder, trans, old_of, idle) if certify else None,
     )
 
 

@@ -23,8 +23,11 @@ def validate_command(
     workers: Optional[int] = typer.Option(None, "--workers", "-j", help="Worker processes (default: all cores)."),
     witness_dir: Optional[Path] = typer.Option(None, "--witness-dir", help="Where to write witness systems (default ./validate-witnesses, only on violations)."),
     policy: str = typer.Option("free", "--policy", help="Policy used when SOURCE is a system file."),
+    certificates: bool = typer.Option(False, "--certificates", help="Replay every transition certificate (from 'lts2smv build --witnesses') instead of sampling."),
 ) -> None:
     """Check that random configurations map to states with the right labels, and motions to transitions."""
+    if certificates:
+        return certificates_command(source, policy, workers, as_json)
     from lts2smv.validate.sampling import load_lts, validate, write_witnesses
 
     if samples < 0 or steps < 0:
@@ -62,3 +65,39 @@ def validate_command(
         typer.echo(f"time: {report.seconds:.1f} s on {report.workers} workers")
     if report.violations:
         raise typer.Exit(1)
+
+
+def certificates_command(source: Path, policy: str, workers: Optional[int], as_json: bool) -> None:
+    """``validate --certificates``: every transition's certificate replayed exactly; exit 1 if any fails."""
+    from lts2smv.validate.certificates import check_certificates
+
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers {workers}: give at least 1")
+    lts = _certified_lts(source, policy)
+    if lts.certificates is None:
+        raise InputError(f"{source}: the LTS has no transition certificates; rebuild it with 'lts2smv build --witnesses'")
+    report = check_certificates(lts, workers=workers)
+    if as_json:
+        typer.echo(json.dumps(report.to_dict(), indent=1, sort_keys=True))
+    else:
+        typer.echo(f"certificates: {report.confirmed} of {report.transitions} transitions confirmed")
+        typer.echo(f"violations: {report.violations}" + "".join(f", {k} {v}" for k, v in report.counts.items() if v))
+        for kind, examples in report.examples.items():
+            first = examples[0]
+            typer.echo(f"  e.g. {kind}: {first['transition']}: {first.get('reason', 'no certificate stored')}")
+        typer.echo(f"time: {report.seconds:.2f} s on {report.workers} workers ({report.rate:,.0f} transitions/s)")
+    if report.violations:
+        raise typer.Exit(1)
+
+
+def _certified_lts(source: Path, policy: str):
+    """An LTS file as it is; a system file built with certificates."""
+    from lts2smv.abstraction.build import build_lts
+    from lts2smv.system import parse_system, read_json
+    from lts2smv.validate.sampling import load_lts
+
+    if source.suffix != ".npz":
+        head = read_json(source)
+        if isinstance(head, dict) and "schema" not in head:
+            return build_lts(parse_system(head, str(source)), policy=policy, certify=True)
+    return load_lts(source, policy=policy)

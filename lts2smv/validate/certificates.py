@@ -11,9 +11,11 @@ The middle claim is decided exactly, not by sampling: while ri moves along the b
 the others fixed, the sequence can change only where two of its points coincide or a window of
 ri appears, vanishes or changes where it ends; every such place has ri on a line through a
 reflex vertex (a pivot) and a vertex or a fixed point of the sequence, or ri on a fixed point.
-Those lines cut ri's path at finitely many rational *candidates*; between consecutive
-candidates the sequence is constant. Observing ri at every candidate before the crossing and
-at the midpoint of every piece between them therefore decides what ri passes through.
+Those lines cut ri's path at finitely many rational *candidates* (only lines through points
+the pivot sees can matter); between consecutive candidates the sequence is constant.
+Observing ri at the midpoint of every piece between the start and the crossing, and of the
+piece just past the crossing, therefore decides which states ri passes through. (A momentary
+coincidence at a candidate with the same sequence on both sides is not a change of state.)
 """
 from __future__ import annotations
 
@@ -30,7 +32,7 @@ from lts2smv.geometry.exact import parse_number
 from lts2smv.geometry.predicates import Point, cross
 from lts2smv.lts import LTS
 from lts2smv.validate.sampling import Context, coordinate, spot_at
-from lts2smv.validate.geometry import NonGeneric, Spot
+from lts2smv.validate.geometry import ZERO, NonGeneric, Spot
 
 KINDS = ("missing_certificate", "bad_start", "left_early", "wrong_target")
 KEEP = 25
@@ -75,6 +77,8 @@ class _Job:
     actions: tuple[str, ...]
     sequences: list[tuple[str, ...]]
     static: dict = field(default_factory=dict)  # edge -> candidates from fixed lines only
+    seen: dict = field(default_factory=dict)  # (pivot, point key) -> the pivot sees the point
+    located: dict = field(default_factory=dict)  # coordinate strings -> (point, spot)
 
 
 _JOB: _Job | None = None
@@ -85,46 +89,92 @@ def _init(job: _Job) -> None:
     _JOB = job
 
 
-def _line_cuts(geo, edge: int, points: Sequence[Point]) -> list:
-    """Parameters t in [0, 1) of ``edge`` on a line through a pivot and one of ``points``."""
+def _line_cuts(geo, edge: int, pivot: int, points: Sequence[Point], beyond_only: bool) -> list:
+    """Parameters t in [0, 1) of ``edge`` where the edge point is on the line (pivot, q), q in ``points``.
+
+    ``beyond_only`` keeps only edge points on the far side of the pivot from q (where a window
+    through the pivot ends at q).
+    """
     vs, n = geo.vertices, geo.n
     a, b = vs[edge], vs[(edge + 1) % n]
     ab = b - a
+    p = vs[pivot]
     out = []
-    for j in geo.reflex:
-        p = vs[j]
-        for q in points:
-            if q == p:
-                continue
-            d = q - p
-            den = cross(d, ab)
-            if den == 0:
-                continue  # the edge is parallel to (or lies on) the line: nothing changes along it
-            t = -cross(d, a - p) / den
-            if 0 <= t < 1:
-                out.append(t)
+    for q in points:
+        if q == p:
+            continue
+        d = q - p
+        den = cross(d, ab)
+        if den == 0:
+            continue  # the edge is parallel to (or lies on) the line: nothing changes along it
+        t = -cross(d, a - p) / den
+        if 0 <= t < 1:
+            if beyond_only:
+                x = Point(a.x + ab.x * t, a.y + ab.y * t)
+                if (x.x - p.x) * d.x + (x.y - p.y) * d.y >= 0:
+                    continue
+            out.append(t)
     return out
 
 
+def _seen_from(job: _Job, pivot: int, q: Point, key) -> bool:
+    """Whether reflex vertex ``pivot`` sees q (closed segment); memoised by ``key``."""
+    hit = job.seen.get((pivot, key))
+    if hit is None:
+        geo = job.ctx.geo
+        hit = geo.visible(geo.vertices[pivot], (pivot, ZERO), q)
+        if len(job.seen) > 200_000:
+            job.seen.clear()
+        job.seen[(pivot, key)] = hit
+    return hit
+
+
 def _static_cuts(job: _Job, edge: int) -> list:
-    """Candidates of an edge that depend on the polygon only (vertices, vertex projections)."""
+    """Candidates of an edge that depend on the polygon only (vertices, vertex projections).
+
+    Only points a pivot sees can matter: a window ends at a point the pivot sees, a vertex that
+    blocks or ends a window is seen from the pivot at that moment, and so are its neighbours.
+    """
     hit = job.static.get(edge)
     if hit is None:
         geo = job.ctx.geo
-        fixed_points = [geo.point(s) for s in geo.fixed]
-        cuts = set(_line_cuts(geo, edge, [*geo.vertices, *fixed_points]))
-        cuts.update(s[1] for s in geo.fixed if s[0] == edge)
+        cuts = set(s[1] for s in geo.fixed if s[0] == edge)
+        for j in geo.reflex:
+            verts = [v for i, v in enumerate(geo.vertices) if _seen_from(job, j, v, ("v", i))]
+            fixed = [geo.point(s) for s in geo.fixed if s[1] != 0]
+            fixed = [q for s, q in zip([s for s in geo.fixed if s[1] != 0], fixed) if _seen_from(job, j, q, s)]
+            cuts.update(_line_cuts(geo, edge, j, verts, False))
+            cuts.update(_line_cuts(geo, edge, j, fixed, True))
         hit = sorted(mpq(t) for t in cuts)
         job.static[edge] = hit
     return hit
 
 
-def _candidates(job: _Job, edge: int, others: Sequence[Point], other_spots: Sequence[Spot]) -> list:
-    """All candidates (edge parameters) of ``edge`` for the mover, the other robots fixed."""
+def _candidates(job: _Job, edge: int, others: Sequence[tuple[Spot, Point]]) -> list:
+    """All candidates (edge parameters) of ``edge`` for the mover, the other robots fixed.
+
+    ``others`` are the other robots' points and window ends (with their spots): the mover's
+    window can end on one of them, or the mover can stand on one.
+    """
+    geo = job.ctx.geo
     cuts = set(_static_cuts(job, edge))
-    cuts.update(mpq(t) for t in _line_cuts(job.ctx.geo, edge, others))
-    cuts.update(mpq(s[1]) for s in other_spots if s[0] == edge)
+    cuts.update(mpq(s[1]) for s, _ in others if s[0] == edge)
+    for j in geo.reflex:
+        seen = [q for s, q in others if _seen_from(job, j, q, s)]
+        cuts.update(mpq(t) for t in _line_cuts(geo, edge, j, seen, True))
     return sorted(cuts)
+
+
+def _locate(job: _Job, text: tuple[str, str]) -> tuple[Point, Spot | None]:
+    """The exact point of a coordinate pair and its boundary spot (None off the boundary); memoised."""
+    hit = job.located.get(text)
+    if hit is None:
+        p = Point(mpq(parse_number(text[0])), mpq(parse_number(text[1])))
+        hit = (p, job.ctx.geo.spot_of(p))
+        if len(job.located) > 200_000:
+            job.located.clear()
+        job.located[text] = hit
+    return hit
 
 
 def _observe(job: _Job, spots: list[Spot], robot: int, u) -> tuple[str, ...] | None:
@@ -152,12 +202,12 @@ def check_one(job: _Job, i: int) -> tuple[str, dict] | None:
     robot = ctx.names.index(name)
     where["robots"], where["crossing"] = [list(p) for p in cert[0]], list(cert[1])
     try:
-        points = [Point(mpq(parse_number(x)), mpq(parse_number(y))) for x, y in cert[0]]
-        target = Point(mpq(parse_number(cert[1][0])), mpq(parse_number(cert[1][1])))
+        located = [_locate(job, p) for p in (*cert[0], cert[1])]
     except ValueError as err:
         return "bad_start", {**where, "reason": f"bad coordinate ({err})"}
-    spots = [geo.spot_of(p) for p in points]
-    cross_spot = geo.spot_of(target)
+    points = [p for p, _ in located[:-1]]
+    spots = [s for _, s in located[:-1]]
+    cross_spot = located[-1][1]
     if any(s is None for s in spots) or cross_spot is None:
         return "bad_start", {**where, "reason": "a point is not on the boundary"}
     want, then = job.sequences[src], job.sequences[dst]
@@ -170,18 +220,16 @@ def check_one(job: _Job, i: int) -> tuple[str, dict] | None:
     goal = dist(mpq(coordinate(cross_spot)))
     if goal == 0:
         return "left_early", {**where, "reason": "the crossing is the starting point"}
-    others = [p for r, p in enumerate(points) if r != robot]
-    other_spots = [s for r, s in enumerate(spots) if r != robot]
-    for s in list(other_spots):
+    others = [(s, p) for r, (s, p) in enumerate(zip(spots, points)) if r != robot]
+    for s, _ in list(others):
         for _, end_spot, end, _, _ in geo.projections(s):
-            others.append(end)
-            other_spots.append(end_spot)
+            others.append((end_spot, end))
     # Walk the edges from the mover's one in the direction of motion, collecting candidates,
     # until one lies beyond the crossing.
     before, beyond = [], None
     e = int(u0)
     for step in range(n + 1):
-        for t in _candidates(job, e, others, other_spots):
+        for t in _candidates(job, e, others):
             u = e + t
             if step == 0 and (u - u0) * sign <= 0:
                 continue  # behind the mover on its own edge
@@ -197,11 +245,10 @@ def check_one(job: _Job, i: int) -> tuple[str, dict] | None:
     at = lambda d: u0 + sign * d
     marks = [mpq(0), *before, goal]
     for x, y in zip(marks, marks[1:]):
-        for d in ((x + y) / 2, y) if y != goal else ((x + y) / 2,):
-            seen = _observe(job, spots, robot, at(d))
-            if seen != want:
-                return "left_early", {**where, "reason": f"the sequence changes after {float(d):.6g} edge lengths, before the crossing",
-                                      "sequence": list(seen) if seen else None}
+        seen = _observe(job, spots, robot, at((x + y) / 2))
+        if seen != want:
+            return "left_early", {**where, "reason": f"the sequence changes between {float(x):.6g} and {float(y):.6g} edge lengths, before the crossing",
+                                  "sequence": list(seen) if seen else None}
     seen = _observe(job, spots, robot, at((goal + beyond) / 2))
     if seen != then:
         return "wrong_target", {**where, "reason": "just past the crossing the sequence is not the target state's",
