@@ -283,6 +283,10 @@ def build_lts(
     slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
     labels, unsure = state_labels(space, ev, k, order)
     labels[:, -1] = dead
+    if unsure and k == 3:
+        from lts2smv.abstraction.refined_build import build_refined
+
+        return build_refined(system, ev, policy, tuple(zip(intervals0, params0)), certify, warn, progress)
     if unsure:
         state, trio = unsure[0]
         windows = ", ".join(f"{names[r]}>p{pivot + 1}" for r, pivot in trio)

@@ -3,7 +3,8 @@
 A certificate of (s, ri_dir, s') is a configuration and a crossing point. It is confirmed
 when, with the independent geometry of ``validate_geometry`` (no builder event logic):
 
-* the configuration is generic and its sequence is s;
+* the configuration is generic and its sequence is s (with the refinement tokens of a split
+  state, see ``validate.refined``);
 * moving ri in direction dir from there to the crossing point, the sequence stays s;
 * just past the crossing point it is s'.
 
@@ -11,7 +12,9 @@ The middle claim is decided exactly, not by sampling: while ri moves along the b
 the others fixed, the sequence can change only where two of its points coincide or a window of
 ri appears, vanishes or changes where it ends; every such place has ri on a line through a
 reflex vertex (a pivot) and a vertex or a fixed point of the sequence, or ri on a fixed point.
-Those lines cut ri's path at finitely many rational *candidates* (only lines through points
+For refined states the sign tokens also change where a window of ri passes the crossing of
+two other robots' windows: those crossings are points of the same kind (ri on a line through a
+pivot and the crossing). Those lines cut ri's path at finitely many rational *candidates* (only lines through points
 the pivot sees can matter); between consecutive candidates the sequence is constant.
 Observing ri at the midpoint of every piece between the start and the crossing, and of the
 piece just past the crossing, therefore decides which states ri passes through. (A momentary
@@ -158,11 +161,30 @@ def _candidates(job: _Job, edge: int, others: Sequence[tuple[Spot, Point]]) -> l
     """
     geo = job.ctx.geo
     cuts = set(_static_cuts(job, edge))
-    cuts.update(mpq(s[1]) for s, _ in others if s[0] == edge)
+    cuts.update(mpq(s[1]) for s, _ in others if s is not None and s[0] == edge)
     for j in geo.reflex:
-        seen = [q for s, q in others if _seen_from(job, j, q, s)]
+        seen = [q for s, q in others if _seen_from(job, j, q, s if s is not None else ("x", q.x, q.y))]
         cuts.update(mpq(t) for t in _line_cuts(geo, edge, j, seen, True))
     return sorted(cuts)
+
+
+def window_crossings(geo, spots: Sequence[Spot], robot: int) -> list[Point]:
+    """Crossing points of the windows of two distinct robots other than ``robot``."""
+    chords = [c for c in geo.chords(spots) if c.robot != robot]
+    out = []
+    for i, c in enumerate(chords):
+        for d in chords[i + 1:]:
+            if d.robot == c.robot:
+                continue
+            r, t = c.b - c.a, d.b - d.a
+            den = cross(r, t)
+            if den == 0:
+                continue
+            u = cross(d.a - c.a, t) / den
+            v = cross(d.a - c.a, r) / den
+            if 0 < u < 1 and 0 < v < 1:
+                out.append(Point(c.a.x + r.x * u, c.a.y + r.y * u))
+    return out
 
 
 def _locate(job: _Job, text: tuple[str, str]) -> tuple[Point, Spot | None]:
@@ -224,6 +246,10 @@ def check_one(job: _Job, i: int) -> tuple[str, dict] | None:
     for s, _ in list(others):
         for _, end_spot, end, _, _ in geo.projections(s):
             others.append((end_spot, end))
+    if ctx.refined:
+        # Refined states also change where the mover's window passes the crossing of two other
+        # robots' windows (three windows concurrent).
+        others.extend((None, x) for x in window_crossings(geo, spots, robot))
     # Walk the edges from the mover's one in the direction of motion, collecting candidates,
     # until one lies beyond the crossing.
     before, beyond = [], None

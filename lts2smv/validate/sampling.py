@@ -29,6 +29,7 @@ from lts2smv.errors import InputError
 from lts2smv.geometry.exact import format_number, parse_number
 from lts2smv.geometry.predicates import Point, signed_area2
 from lts2smv.lts import LTS, read_lts
+from lts2smv.validate.refined import bracket, refinements
 from lts2smv.validate.geometry import Boundary, NonGeneric, Observation, Spot
 
 PRIME = 2147483647  # positions are k / PRIME: never dyadic, rarely an event point
@@ -83,6 +84,7 @@ class Context:
     actions: dict[str, int]
     check_transitions: bool
     weights: tuple[float, ...] = field(default=())
+    refined: dict = field(default_factory=dict)  # plain sequence -> window triples of its refined states
 
     @classmethod
     def of(cls, lts: LTS) -> "Context":
@@ -100,10 +102,15 @@ class Context:
             actions={a: i for i, a in enumerate(lts.actions)},
             check_transitions=lts.policy == "free",
             weights=geo.lengths,
+            refined=refinements(lts.sequences),
         )
 
     def observe(self, spots: Sequence[Spot], full: bool = True) -> Observation:
-        return self.geo.observe(spots, self.names, covering="covering" in self.labels, full=full)
+        obs = self.geo.observe(spots, self.names, covering="covering" in self.labels, full=full)
+        triples = self.refined.get(obs.sequence) if self.refined else None
+        if triples:  # a split state: add the refinement tokens, decided by validate's own windows
+            obs = obs._replace(sequence=(*obs.sequence, *(bracket(self.geo, spots, self.names, w) for w in triples)))
+        return obs
 
     def label_diff(self, state: int, obs: Observation) -> dict[str, dict[str, bool]]:
         diff = {}

@@ -1,0 +1,181 @@
+"""Refined states: where a concurrency of three windows can change covering inside a state.
+
+A plain state is *split* when its labeler finds window triples whose concurrency could change
+covering (``Labels.unsure``). For each such triple the refined state records whether the small
+triangle of the three pairwise crossing windows lies in all three pockets (``+``: nobody sees it)
+or in none (``-``); docs/refinement.md proves that the sequence and these values decide covering.
+
+The refined transitions are read off the same walks as the plain ones: the concurrency
+determinant of a triple is linear in the moving robot's edge parameter (the other robots fixed),
+so along every arc of a split state it vanishes at most once, at a rational point; the arc is cut
+there. Consecutive pieces are transitions, each with a configuration and crossing point.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Sequence
+
+import numpy as np
+
+from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.labels import Chord, StateLabeler, _chord_points, _det3, _triangle_inside, _window_line
+
+Triple = tuple[int, int, int]  # pocket index of each robot (robots 0, 1, 2) in its interval
+Config = tuple[tuple[int, Fraction], ...]
+
+
+class RefineRecorder:
+    """Collects refined states and the transitions touching split states from the walks."""
+
+    def __init__(self, ev: Events, k: int, space, certificates=None):
+        self.ev, self.k, self.space = ev, k, space
+        self.labeler = StateLabeler(ev, k)
+        self.certificates = certificates  # a certificates.Recorder for the plain rows, or None
+        self.triples: dict[int, tuple[Triple, ...]] = {}
+        self.ids: dict[tuple[int, tuple[bool, ...]], int] = {}
+        self.keys: list[tuple[int, tuple[bool, ...]]] = []
+        self.configs: list[Config] = []
+        self.found: dict[tuple[int, int, int], tuple[Config, tuple[int, Fraction]]] = {}
+
+    # -- per plain state ---------------------------------------------------------------------
+    def triples_of(self, x: int) -> tuple[Triple, ...]:
+        hit = self.triples.get(x)
+        if hit is None:
+            key = self.space.keys[x]
+            k = self.k
+            lab = self.labeler.labels(key[:k], self.space.witness[x], key[k:])
+            out = []
+            for trio in lab.unsure:
+                out.append(tuple(_pocket_index(self.ev, key[r], pivot) for r, pivot in trio))
+            hit = tuple(out)
+            self.triples[x] = hit
+        return hit
+
+    def values(self, x: int, config: Config) -> tuple[bool, ...]:
+        """For each split triple of x: whether its triangle lies in all three pockets at ``config``."""
+        return tuple(triangle_unseen(self.labeler, config, t) for t in self.triples_of(x))
+
+    def state(self, x: int, config: Config) -> int:
+        key = (x, self.values(x, config))
+        rid = self.ids.get(key)
+        if rid is None:
+            rid = len(self.keys)
+            self.ids[key] = rid
+            self.keys.append(key)
+            self.configs.append(config)
+        return rid
+
+    # -- walker hook -------------------------------------------------------------------------
+    def link(self, m: int, intervals, params, x: int, y: int, before, after, crossing) -> None:
+        if self.certificates is not None:
+            self.certificates.link(m, intervals, params, x, y, before, after, crossing)
+        tx, ty = self.triples_of(x), self.triples_of(y)
+        if not tx and not ty:
+            return  # the plain transition is the refined one
+        base = list(zip(intervals, params))
+        ev = self.ev
+        a_y = after[0]
+        ours = self.pieces(base, m, before, crossing[1], tx)  # from x's sample to the crossing
+        theirs = self.pieces(base, m, after, ev.intervals[a_y].lo, ty)[::-1]  # crossing to y's sample
+        edge_x, edge_y = ev.intervals[before[0]].edge, ev.intervals[a_y].edge
+        # Pieces in clockwise order, each with the crossing into the next one.
+        chain = [(x, cfg, (edge_x, cut)) for cfg, cut in ours[:-1]]
+        chain.append((x, ours[-1][0], crossing))
+        for j, (cfg, _) in enumerate(theirs):
+            nxt = (edge_y, theirs[j + 1][1]) if j + 1 < len(theirs) else None
+            chain.append((y, cfg, nxt))
+        ids = [self.state(p, cfg) for p, cfg, _ in chain]
+        for i in range(len(ids) - 1):
+            cut = chain[i][2]
+            self._add((ids[i], 2 * m, ids[i + 1]), chain[i][1], cut)
+            self._add((ids[i + 1], 2 * m + 1, ids[i]), chain[i + 1][1], cut)
+
+    def _add(self, key, config: Config, crossing) -> None:
+        if key not in self.found:
+            self.found[key] = (config, crossing)
+
+    def pieces(self, base: list, m: int, start: tuple[int, Fraction], end: Fraction, triples) -> list[tuple[Config, Fraction]]:
+        """Pieces of robot m's arc from its sample ``start`` towards ``end``: (sample config, cut after it).
+
+        The cut after a piece is the root where the next piece begins (towards ``end``); the
+        last piece's cut is ``end``.
+        """
+        a, t0 = start
+        roots = set()
+        for trio in triples:
+            r = concurrency_root(self.ev, base, m, a, trio)
+            if r is not None and (t0 < r < end or end < r < t0):
+                roots.add(r)
+        ordered = sorted(roots, reverse=end < t0)
+        samples = [t0] + [(u + v) / 2 for u, v in zip(ordered, [*ordered[1:], end])]
+        cuts = [*ordered, end]
+        out = []
+        for t, cut in zip(samples, cuts):
+            cfg = list(base)
+            cfg[m] = (a, t)
+            out.append((tuple(cfg), cut))
+        return out
+
+
+def _pocket_index(ev: Events, interval: int, pivot: int) -> int:
+    for i, pocket in enumerate(ev.pockets[interval]):
+        if pocket.pivot == pivot:
+            return i
+    raise ValueError(f"no pocket through p{pivot + 1} in interval {interval}")
+
+
+def concurrency_root(ev: Events, base: Sequence[tuple[int, Fraction]], m: int, a: int, trio: Triple) -> Fraction | None:
+    """The edge parameter of robot m (in interval a, others at ``base``) where the triple's windows meet.
+
+    The determinant of the three window lines is linear in m's parameter: D(t) = D(0) + (D(1) - D(0)) t.
+    """
+    def det(t: Fraction) -> Fraction:
+        lines = []
+        for r, (b, s) in enumerate(base):
+            if r == m:
+                b, s = a, t
+            lines.append(_window_line(ev, b, trio[r], s))
+        return _det3(*lines)
+
+    d0, d1 = det(Fraction(0)), det(Fraction(1))
+    if d0 == d1:
+        return None
+    return d0 / (d0 - d1)
+
+
+def triangle_unseen(labeler: StateLabeler, config: Config, trio: Triple) -> bool:
+    """Whether the small triangle of the triple's windows lies in all three pockets (else in none)."""
+    chords = []
+    for r, ((a, t), idx) in enumerate(zip(config, trio)):
+        arc = labeler._arcs(a, t)[idx]
+        chords.append(Chord(arc, _chord_points(labeler.ev, a, t, idx, arc)))
+    inside = _triangle_inside(*chords)
+    if inside not in (0, 3):
+        raise AssertionError("a split triple's triangle must lie in all or none of the pockets")
+    return inside == 3
+
+
+def permuted(rec: RefineRecorder, k: int, m: int, mapped: np.ndarray) -> None:
+    """Refined rows of robot m: robot 0's, with the roles of robots 0 and m exchanged."""
+    mine = [(key, v) for key, v in rec.found.items() if key[1] < 2]
+    for (src, a, dst), (config, crossing) in mine:
+        new = []
+        for rid, cfg in ((src, config), (dst, None)):
+            x, _ = rec.keys[rid]
+            new.append(int(mapped[x]))
+        swapped = list(config)
+        swapped[0], swapped[m] = swapped[m], swapped[0]
+        swapped = tuple(swapped)
+        s2 = rec.state(new[0], swapped)
+        # The destination's configuration: the source's own, past the crossing, is not stored;
+        # its refined identity follows from the destination's values with the roles exchanged.
+        d2 = _mapped_state(rec, dst, m, new[1])
+        rec._add((s2, a + 2 * m, d2), swapped, crossing)
+
+
+def _mapped_state(rec: RefineRecorder, rid: int, m: int, x2: int) -> int:
+    """The refined state with robot m's role exchanged with robot 0's, of refined state rid."""
+    x, values = rec.keys[rid]
+    cfg = list(rec.configs[rid])
+    cfg[0], cfg[m] = cfg[m], cfg[0]
+    return rec.state(x2, tuple(cfg))

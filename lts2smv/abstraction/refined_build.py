@@ -1,0 +1,180 @@
+"""The LTS of a system some of whose states must be split (three robots, Lemma 1 fails).
+
+Called by ``build_lts`` only when a reachable state's covering is not decided by its sequence,
+so every LTS that builds without splitting is produced by the plain path, byte for byte.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Callable
+
+import numpy as np
+
+from lts2smv.abstraction.build import BUILTIN_MOVES, _bfs, _view, actions, propositions
+from lts2smv.abstraction.certificates import Recorder, point_strings
+from lts2smv.abstraction.policy import resolve_policy
+from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.labels import StateLabeler
+from lts2smv.abstraction.refined import RefineRecorder, permuted
+from lts2smv.abstraction.sequence import configuration_sequence
+from lts2smv.abstraction.statespace import Walker, _unique_rows
+from lts2smv.errors import InputError
+from lts2smv.geometry.exact import format_number
+from lts2smv.lts import LTS
+
+
+class _Hook:
+    """The walker's recorder: refined pieces (and plain certificates), permuted roles too."""
+
+    def __init__(self, rec: RefineRecorder):
+        self.rec = rec
+
+    def link(self, *args) -> None:
+        self.rec.link(*args)
+
+    def add_permuted(self, k: int, m: int, mapped: np.ndarray) -> None:
+        if self.rec.certificates is not None:
+            self.rec.certificates.add_permuted(k, m, mapped)
+        permuted(self.rec, k, m, mapped)
+
+
+def bracket(ev: Events, names, config, trio, unseen: bool) -> str:
+    """``[r1>p9 r2>p6 r3>p3: +]``: the triple's windows, + when their triangle is in all three pockets."""
+    windows = " ".join(f"{names[r]}>p{ev.pockets[a][idx].pivot + 1}" for r, ((a, _), idx) in enumerate(zip(config, trio)))
+    return f"[{windows}: {'+' if unseen else '-'}]"
+
+
+def _allowed_for(policy: str, names, ev: Events, acts, view_of):
+    """The BFS row filter of a policy (as in ``build_lts``), on refined states."""
+    if policy in BUILTIN_MOVES:
+        ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
+        return lambda s, mine: mine[ok[mine[:, 1]]]
+    decide = resolve_policy(policy)
+    act_index = {a: i for i, a in enumerate(acts)}
+
+    def allowed(s: int, mine: np.ndarray) -> np.ndarray:
+        intervals, params, lab = view_of(s)
+        enabled = decide(_view(names, intervals, params, ev, lab))
+        unknown = sorted(set(enabled) - set(acts))
+        if unknown:
+            raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")
+        chosen = np.zeros(len(acts), dtype=bool)
+        chosen[[act_index[a] for a in enabled]] = True
+        return mine[chosen[mine[:, 1]]]
+
+    return allowed
+
+
+def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None) -> LTS:
+    """Walk again with the refinement hook, assemble refined states and transitions, BFS, labels."""
+    k = len(system.robots)
+    names = system.names
+    walker = Walker(ev, k)
+    rec = RefineRecorder(ev, k, walker.space, Recorder() if certify else None)
+    walker.recorder = _Hook(rec)
+    space = walker.run(progress=progress)
+    plain = space.transitions()
+    # Every plain state gets its refined identity; unsplit ones keep values ().
+    split = np.zeros(len(space.keys), dtype=bool)
+    plain_id = np.full(len(space.keys), -1, dtype=np.int64)
+    for x in range(len(space.keys)):
+        if rec.triples_of(x):
+            split[x] = True
+        else:
+            plain_id[x] = rec.state(x, tuple(zip(space.keys[x][:k], space.witness[x])))
+    start_plain = space.index[walker.key_of([a for a, _ in config0], [t for _, t in config0])]
+    start = rec.state(start_plain, tuple(config0))
+    rec.configs[start] = tuple(config0)  # the LTS's initial configuration is the system's
+    keep = ~split[plain[:, 0]] & ~split[plain[:, 2]]
+    simple = np.stack([plain_id[plain[keep, 0]], plain[keep, 1], plain_id[plain[keep, 2]]], axis=1)
+    found = np.array(list(rec.found), dtype=np.int64).reshape(-1, 3)
+    n_ref = len(rec.keys)
+    rows = _unique_rows(np.concatenate([simple, found]), n_ref)
+    offsets = np.searchsorted(rows[:, 0], np.arange(n_ref + 1))
+    labeler = StateLabeler(ev, k)
+
+    def labels_of(rid: int):
+        x, values = rec.keys[rid]
+        cfg = rec.configs[rid]
+        lab = labeler.labels([a for a, _ in cfg], [t for _, t in cfg], space.keys[x][k:])
+        if values or lab.unsure:
+            lab = lab._replace(covering=not any(values), unsure=())
+        return lab
+
+    def view_of(rid: int):
+        cfg = rec.configs[rid]
+        return [a for a, _ in cfg], [t for _, t in cfg], labels_of(rid)
+
+    acts = actions(names)
+    order, kept = _bfs(start, rows, offsets, _allowed_for(policy, names, ev, acts, view_of))
+    n = len(order)
+    new_id = np.full(n_ref, -1, dtype=np.int64)
+    new_id[order] = np.arange(n)
+    dead = np.array([len(m) == 0 for m in kept], dtype=bool)
+    parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
+    idle = len(acts)
+    dead_ids = np.flatnonzero(dead)
+    if len(dead_ids):
+        parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
+        if warn:
+            warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
+    trans = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
+    props = propositions(names)
+    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    labels = np.zeros((n, len(props)), dtype=bool)
+    old_of = order.tolist()
+    for i, rid in enumerate(old_of):
+        lab = labels_of(rid)
+        labels[i, 0], labels[i, 1] = lab.connectivity, lab.covering
+        for p, slot in enumerate(slots):
+            labels[i, 2 + p] = lab.see[slot]
+    labels[:, -1] = dead
+    intervals = np.array([[a for a, _ in rec.configs[rid]] for rid in old_of], dtype=np.int32).reshape(n, k)
+    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
+
+    def sequence(rid: int) -> tuple[str, ...]:
+        x, values = rec.keys[rid]
+        cfg = rec.configs[rid]
+        seq = configuration_sequence(ev, names, [a for a, _ in cfg], [t for _, t in cfg])
+        return (*seq, *(bracket(ev, names, cfg, trio, v) for trio, v in zip(rec.triples_of(x), values)))
+
+    def witness(rid: int):
+        return tuple(point_strings(ev, ev.intervals[a].edge, t) for a, t in rec.configs[rid])
+
+    certificates = None
+    if certify:
+        certificates = []
+        for s, a, d in LTS.sorted_rows(trans).tolist():
+            if a == idle:
+                certificates.append(None)
+                continue
+            src, dst = old_of[s], old_of[d]
+            hit = rec.found.get((src, a, dst))
+            if hit is None:
+                hit = rec.certificates.found[(rec.keys[src][0], a, rec.keys[dst][0])]
+            config, (edge, u) = hit
+            certificates.append((tuple(point_strings(ev, ev.intervals[b].edge, t) for b, t in config), point_strings(ev, edge, u)))
+        certificates = tuple(certificates)
+    return LTS(
+        polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
+        robots=witness(old_of[0]),
+        names=tuple(names),
+        policy=policy,
+        actions=acts + (("idle",) if len(dead_ids) else ()),
+        propositions=props,
+        sequences=tuple(sequence(rid) for rid in old_of),
+        labels=labels,
+        robot_edges=edge_of[intervals],
+        robot_intervals=intervals,
+        witnesses=tuple(witness(rid) for rid in old_of),
+        initial=0,
+        transitions=trans,
+        certificates=certificates if certificates is None else _aligned(certificates, trans),
+    )
+
+
+def _aligned(certificates: tuple, trans: np.ndarray) -> tuple:
+    """Certificates were made for the sorted rows; put them in the order of ``trans``."""
+    rows = LTS.sorted_rows(trans).tolist()
+    by_row = {tuple(r): c for r, c in zip(rows, certificates)}
+    return tuple(by_row[tuple(r)] for r in trans.tolist())
