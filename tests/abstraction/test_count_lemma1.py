@@ -1,4 +1,5 @@
-"""Counting against the builder, the convex formula at k = 4, and the Lemma 1 refusal."""
+"""Counting against the builder, the convex formula at k = 4, and the undecided states of Lemma 1
+(built as refined states: tests/abstraction/test_refined.py)."""
 from __future__ import annotations
 
 import math
@@ -11,7 +12,6 @@ from typer.testing import CliRunner
 from lts2smv.abstraction.build import build_lts
 from lts2smv.cli import app
 from lts2smv.abstraction.count import ClusterCounter, arrangements, count_states, set_partitions
-from lts2smv.errors import CoveringUndeterminedError
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.abstraction.statespace import Walker
@@ -92,17 +92,6 @@ def test_two_robots_never_leave_covering_undecided():
     space = Walker(ev, 2).run()
     labeler = StateLabeler(ev, 2)
     assert not any(labeler.labels(key[:2], w, key[2:]).unsure for key, w in zip(space.keys, space.witness))
-
-
-def test_lemma1_counterexample_is_refused_not_mislabelled(tmp_path):
-    system = load_system(ROOT / "examples" / "lemma1_counterexample.json")
-    with pytest.raises(CoveringUndeterminedError, match="Lemma 1 fails"):
-        build_lts(system)
-    out = tmp_path / "out.json"
-    result = CliRunner().invoke(app, ["build", str(ROOT / "examples" / "lemma1_counterexample.json"), "-o", str(out)])
-    assert result.exit_code == 2
-    assert result.stderr.count("\n") == 1 and result.stderr.startswith("error: ")
-    assert not out.exists()
 
 
 def test_the_undecided_state_holds_both_covering_values():

@@ -1,0 +1,128 @@
+"""Refined states: the Lemma 1 counterexample builds, its two configurations land in different
+refined states with the right covering, and the refined LTS passes validate's independent checks."""
+from __future__ import annotations
+
+from fractions import Fraction as F
+
+import pytest
+from hypothesis import given, settings, strategies as st
+from typer.testing import CliRunner
+
+from lts2smv.abstraction.build import build_lts
+from lts2smv.abstraction.events import boundary_pos, compute_events
+from lts2smv.abstraction.labels import configuration_labels
+from lts2smv.abstraction.refined import concurrency_root
+from lts2smv.cli import app
+from lts2smv.geometry.exact import parse_number
+from lts2smv.geometry.predicates import Point
+from lts2smv.lts import read_lts
+from lts2smv.system import load_system, parse_system
+from lts2smv.validate import certificates as vc
+from lts2smv.validate.refined import split_sequence, windows_of
+from lts2smv.validate.sampling import Context, validate
+
+from repo_paths import EXAMPLES
+
+LEMMA1 = EXAMPLES / "lemma1_counterexample.json"
+
+
+@pytest.fixture(scope="module")
+def lemma(tmp_path_factory):
+    """The refined LTS of the counterexample, built once through the CLI with certificates."""
+    out = tmp_path_factory.mktemp("lemma") / "lemma.json"
+    result = CliRunner().invoke(app, ["build", str(LEMMA1), "-o", str(out), "--witnesses"])
+    assert result.exit_code == 0, result.output
+    return read_lts(out)
+
+
+def spots_of(ctx: Context, robots):
+    return [ctx.geo.spot_of(Point(parse_number(x), parse_number(y))) for x, y in robots]
+
+
+def test_both_lemma1_configurations_land_in_different_refined_states(lemma):
+    ctx = Context.of(lemma)
+    a = ("14/5", "-4"), ("14", "13/4"), ("31/5", "14")  # the file: the triangle is unseen
+    b = ("14/5", "-4"), ("14", "2"), ("31/5", "14")  # r2 below the concurrency at 44/21: covered
+    obs_a, obs_b = (ctx.observe(spots_of(ctx, c)) for c in (a, b))
+    plain_a, triples_a = split_sequence(obs_a.sequence)
+    plain_b, triples_b = split_sequence(obs_b.sequence)
+    assert plain_a == plain_b and triples_a == triples_b == (windows_of("[r1>p9 r2>p6 r3>p3: +]"),)
+    assert obs_a.sequence[-1] == "[r1>p9 r2>p6 r3>p3: +]" and obs_b.sequence[-1] == "[r1>p9 r2>p6 r3>p3: -]"
+    sa, sb = ctx.states[obs_a.sequence], ctx.states[obs_b.sequence]
+    assert sa == lemma.initial == 0 and sb != sa
+    cov = lemma.propositions.index("covering")
+    assert not lemma.labels[sa, cov] and lemma.labels[sb, cov]
+    assert obs_a.labels["covering"] is False and obs_b.labels["covering"] is True  # independent geometry
+
+
+def test_concurrency_root_is_the_hand_computed_point():
+    # r1 and r3 fixed as in the file; the windows r1>p3 and r3>p9 meet at (29/5, 6), and r2's
+    # window through p6 = (10, 4) passes there when r2 = (14, 44/21) (docs/validate.md).
+    system = load_system(LEMMA1)
+    ev = compute_events(system)
+    pos = [boundary_pos(p, system.vertices) for p in system.robots]
+    base = [(ev.interval_of(p), p[1]) for p in pos]
+    e2, t2 = boundary_pos(Point(F(14), F(44, 21)), system.vertices)
+    assert e2 == pos[1][0]
+    trio = []
+    for r, pivot in ((0, 8), (1, 5), (2, 2)):  # r1>p9, r2>p6, r3>p3 in the internal numbering
+        pockets = ev.pockets[base[r][0]]
+        trio.append(next(i for i, pk in enumerate(pockets) if pk.pivot == pivot))
+    assert concurrency_root(ev, base, 1, base[1][0], tuple(trio)) == t2
+
+
+def test_every_refined_witness_has_its_labels(lemma):
+    """The builder's exact labels at each token state's witness equal the state's labels."""
+    system = load_system(LEMMA1)
+    ev = compute_events(system)
+    cov = lemma.propositions.index("covering")
+    checked = 0
+    for s, seq in enumerate(lemma.sequences):
+        if not seq[-1].startswith("["):
+            continue
+        pos = [boundary_pos(Point(parse_number(x), parse_number(y)), system.vertices) for x, y in lemma.witnesses[s]]
+        lab = configuration_labels(ev, [ev.interval_of(p) for p in pos], [p[1] for p in pos])
+        assert lab.covering == bool(lemma.labels[s, cov])
+        assert lab.covering == all(tok.endswith(": -]") for tok in seq if tok.startswith("["))
+        checked += 1
+    assert checked > 100
+
+
+def test_refined_lts_passes_validate(lemma):
+    report = validate(lemma, samples=1000, steps=1000, seed=3, workers=2, witness_states=1000)
+    assert report.violations == 0, report.counts
+
+
+def test_refined_transitions_have_confirmed_certificates(lemma):
+    job = vc._Job(ctx=Context.of(lemma), rows=[tuple(map(int, r)) for r in lemma.transitions],
+                  certificates=lemma.certificates, actions=lemma.actions, sequences=[tuple(q) for q in lemma.sequences])
+    tokens = {s for s, q in enumerate(lemma.sequences) if q[-1].startswith("[")}
+    rows = [i for i, (s, a, d) in enumerate(job.rows) if s in tokens or d in tokens]
+    within = [i for i in rows if split_sequence(lemma.sequences[job.rows[i][0]])[0] == split_sequence(lemma.sequences[job.rows[i][2]])[0]]
+    assert within  # moves that only cross a concurrency exist and are transitions
+    for i in within + rows[:300]:
+        assert vc.check_one(job, i) is None, (i, job.rows[i])
+
+
+POLYGONS = [
+    [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]],
+    [[0, 0], [5, 0], [5, 3], [4, 3], [4, 1], [3, 1], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]],
+    [[0, 10], [-2, 3], [-10, 3], [-4, -1], [-6, -8], [0, -4], [6, -8], [4, -1], [10, 3], [2, 3]],
+]
+
+
+@settings(max_examples=4)
+@given(st.integers(0, len(POLYGONS) - 1), st.lists(st.tuples(st.integers(0, 11), st.integers(1, 6)), min_size=3, max_size=3, unique_by=lambda x: x[0]))
+def test_random_three_robot_systems_build_and_validate(which, picks):
+    polygon = POLYGONS[which]
+    n = len(polygon)
+    robots = []
+    for e, num in picks:
+        a, b = polygon[e % n], polygon[(e + 1) % n]
+        t = F(num, 7)
+        robots.append([str(a[0] + (b[0] - a[0]) * t), str(a[1] + (b[1] - a[1]) * t)])
+    if len({tuple(r) for r in robots}) < 3:
+        return
+    lts = build_lts(parse_system({"polygon": polygon, "robots": robots}, "random"), nudge=True)
+    report = validate(lts, samples=300, steps=300, seed=1, workers=1, witness_states=200)
+    assert report.violations == 0, report.counts
