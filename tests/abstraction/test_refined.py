@@ -126,3 +126,21 @@ def test_random_three_robot_systems_build_and_validate(which, picks):
     lts = build_lts(parse_system({"polygon": polygon, "robots": robots}, "random"), nudge=True)
     report = validate(lts, samples=300, steps=300, seed=1, workers=1, witness_states=200)
     assert report.violations == 0, report.counts
+
+
+def test_crossing_order_is_the_concurrency_determinant():
+    """t_ab - t_ac = D(a, b, c) / (cross(r, s_b) cross(r, s_c)) (docs/refinement.md), on random rationals."""
+    import random
+
+    from lts2smv.abstraction.labels import _det3
+
+    rng = random.Random(7)
+    cr = lambda a, b: a[0] * b[1] - a[1] * b[0]
+    line = lambda o, d: (d[1], -d[0], d[0] * o[1] - d[1] * o[0])  # as labels._window_line
+    for _ in range(300):
+        p, r, qb, sb, qc, sc = [(F(rng.randint(-40, 40), rng.randint(1, 9)), F(rng.randint(-40, 40), rng.randint(1, 9))) for _ in range(6)]
+        if cr(r, sb) == 0 or cr(r, sc) == 0:
+            continue
+        t_ab = cr((qb[0] - p[0], qb[1] - p[1]), sb) / cr(r, sb)
+        t_ac = cr((qc[0] - p[0], qc[1] - p[1]), sc) / cr(r, sc)
+        assert t_ab - t_ac == _det3(line(p, r), line(qb, sb), line(qc, sc)) / (cr(r, sb) * cr(r, sc))
