@@ -23,7 +23,7 @@ sys.path.insert(0, str(ROOT))
 from lts2smv.abstraction.build import build_lts  # noqa: E402
 from lts2smv.abstraction.events import compute_events  # noqa: E402
 from lts2smv.system import load_system, parse_system  # noqa: E402
-from lts2smv.validate.certificates import check_certificates  # noqa: E402
+from lts2smv.validating.certificates import check_certificates  # noqa: E402
 
 
 def system_of(spec: str):

@@ -28,7 +28,8 @@ def validate_command(
     """Check that random configurations map to states with the right labels, and motions to transitions."""
     if certificates:
         return certificates_command(source, policy, workers, as_json)
-    from lts2smv.validate.sampling import load_lts, validate, write_witnesses
+    from lts2smv.abstraction.build import load_lts
+    from lts2smv.validating.sampling import validate, write_witnesses
 
     if samples < 0 or steps < 0:
         raise InputError("--samples and --steps must be 0 or more")
@@ -69,7 +70,7 @@ def validate_command(
 
 def certificates_command(source: Path, policy: str, workers: Optional[int], as_json: bool) -> None:
     """``validate --certificates``: every transition's certificate replayed exactly; exit 1 if any fails."""
-    from lts2smv.validate.certificates import check_certificates
+    from lts2smv.validating.certificates import check_certificates
 
     if workers is not None and workers < 1:
         raise InputError(f"--workers {workers}: give at least 1")
@@ -92,9 +93,8 @@ def certificates_command(source: Path, policy: str, workers: Optional[int], as_j
 
 def _certified_lts(source: Path, policy: str):
     """An LTS file as it is; a system file built with certificates."""
-    from lts2smv.abstraction.build import build_lts
+    from lts2smv.abstraction.build import build_lts, load_lts
     from lts2smv.system import parse_system, read_json
-    from lts2smv.validate.sampling import load_lts
 
     if source.suffix != ".npz":
         head = read_json(source)

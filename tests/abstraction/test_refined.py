@@ -9,7 +9,8 @@ from hypothesis import given, settings, strategies as st
 from typer.testing import CliRunner
 
 from lts2smv.abstraction.build import build_lts
-from lts2smv.abstraction.events import boundary_pos, compute_events
+from lts2smv.abstraction.events import compute_events
+from lts2smv.geometry.boundary import locate as boundary_pos
 from lts2smv.abstraction.labels import configuration_labels
 from lts2smv.abstraction.refined import concurrency_root
 from lts2smv.cli import app
@@ -17,9 +18,9 @@ from lts2smv.geometry.exact import parse_number
 from lts2smv.geometry.predicates import Point
 from lts2smv.lts import read_lts
 from lts2smv.system import load_system, parse_system
-from lts2smv.validate import certificates as vc
-from lts2smv.validate.refined import split_sequence, windows_of
-from lts2smv.validate.sampling import Context, validate
+from lts2smv.validating import certificates as vc
+from lts2smv.validating.refined import split_sequence, windows_of
+from lts2smv.validating.sampling import Context, validate
 
 from repo_paths import EXAMPLES
 

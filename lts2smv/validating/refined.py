@@ -12,7 +12,7 @@ import re
 from typing import Sequence
 
 from lts2smv.geometry.predicates import Point, cross, dot
-from lts2smv.validate.geometry import Boundary, NonGeneric, Spot
+from lts2smv.validating.geometry import Boundary, NonGeneric, Spot
 
 _BRACKET = re.compile(r"^\[((?:[A-Za-z][A-Za-z0-9_]*>p\d+ ?)+): [+-]\]$")
 
