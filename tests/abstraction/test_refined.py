@@ -89,11 +89,13 @@ def test_every_refined_witness_has_its_labels(lemma):
     assert checked > 100
 
 
+@pytest.mark.slow
 def test_refined_lts_passes_validate(lemma):
     report = validate(lemma, samples=1000, steps=1000, seed=3, workers=2, witness_states=1000)
     assert report.violations == 0, report.counts
 
 
+@pytest.mark.slow
 def test_refined_transitions_have_confirmed_certificates(lemma):
     job = vc._Job(ctx=Context.of(lemma), rows=[tuple(map(int, r)) for r in lemma.transitions],
                   certificates=lemma.certificates, actions=lemma.actions, sequences=[tuple(q) for q in lemma.sequences])
