@@ -75,9 +75,12 @@ class RefineRecorder:
         base = list(zip(intervals, params))
         ev = self.ev
         a_y = after[0]
-        ours = self.pieces(base, m, before, crossing[1], tx)  # from x's sample to the crossing
-        theirs = self.pieces(base, m, after, ev.intervals[a_y].lo, ty)[::-1]  # crossing to y's sample
         edge_x, edge_y = ev.intervals[before[0]].edge, ev.intervals[a_y].edge
+        # The crossing in y's edge parameter: the same point, or the start of y's edge when the
+        # crossing is the end of x's edge (a vertex).
+        end_y = crossing[1] if crossing[0] == edge_y else ev.intervals[a_y].lo
+        ours = self.pieces(base, m, before, crossing[1], tx)  # from x's sample to the crossing
+        theirs = self.pieces(base, m, after, end_y, ty)[::-1]  # crossing to y's sample
         # Pieces in clockwise order, each with the crossing into the next one.
         chain = [(x, cfg, (edge_x, cut)) for cfg, cut in ours[:-1]]
         chain.append((x, ours[-1][0], crossing))

@@ -13,6 +13,7 @@ from lts2smv.abstraction.events import compute_events
 from lts2smv.geometry.boundary import locate as boundary_pos
 from lts2smv.abstraction.labels import configuration_labels
 from lts2smv.abstraction.refined import concurrency_root
+from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.cli import app
 from lts2smv.geometry.exact import parse_number
 from lts2smv.geometry.predicates import Point
@@ -73,7 +74,7 @@ def test_concurrency_root_is_the_hand_computed_point():
 
 
 def test_every_refined_witness_has_its_labels(lemma):
-    """The builder's exact labels at each token state's witness equal the state's labels."""
+    """Each token state's witness has the state's plain sequence and, by the builder's exact labels, its labels."""
     system = load_system(LEMMA1)
     ev = compute_events(system)
     cov = lemma.propositions.index("covering")
@@ -82,7 +83,9 @@ def test_every_refined_witness_has_its_labels(lemma):
         if not seq[-1].startswith("["):
             continue
         pos = [boundary_pos(Point(parse_number(x), parse_number(y)), system.vertices) for x, y in lemma.witnesses[s]]
-        lab = configuration_labels(ev, [ev.interval_of(p) for p in pos], [p[1] for p in pos])
+        intervals, params = [ev.interval_of(p) for p in pos], [p[1] for p in pos]
+        assert configuration_sequence(ev, system.names, intervals, params) == split_sequence(seq)[0]
+        lab = configuration_labels(ev, intervals, params)
         assert lab.covering == bool(lemma.labels[s, cov])
         assert lab.covering == all(tok.endswith(": -]") for tok in seq if tok.startswith("["))
         checked += 1
