@@ -19,6 +19,19 @@ from lts2smv.errors import InputError
 SCHEMA = "lts2smv-lts/1"
 
 
+def _sorted_rows(transitions) -> tuple[np.ndarray, np.ndarray]:
+    """Rows sorted without repeats, and the index of each kept row among the given ones."""
+    trans = np.asarray(transitions, dtype=np.int64).reshape(-1, 3)
+    picked = np.arange(len(trans))
+    if len(trans):
+        order = np.lexsort((trans[:, 2], trans[:, 1], trans[:, 0]))
+        trans, picked = trans[order], picked[order]
+        keep = np.ones(len(trans), dtype=bool)
+        keep[1:] = np.any(trans[1:] != trans[:-1], axis=1)
+        trans, picked = trans[keep], picked[keep]
+    return trans, picked
+
+
 def _frozen(array: np.ndarray, dtype) -> np.ndarray:
     out = np.ascontiguousarray(array, dtype=dtype)
     out.setflags(write=False)
@@ -96,16 +109,22 @@ class LTS:
     witnesses: tuple[tuple[tuple[str, str], ...], ...]
     initial: int
     transitions: np.ndarray
+    # Optional, one per transition row (after sorting): (robot coordinates, crossing point) or None.
+    certificates: tuple | None = None
+
+    @staticmethod
+    def sorted_rows(transitions) -> np.ndarray:
+        """Transition rows as the LTS keeps them: sorted, without repeats."""
+        return _sorted_rows(transitions)[0]
 
     def __post_init__(self) -> None:
         n = len(self.sequences)
-        trans = np.asarray(self.transitions, dtype=np.int64).reshape(-1, 3)
-        if len(trans):
-            order = np.lexsort((trans[:, 2], trans[:, 1], trans[:, 0]))
-            trans = trans[order]
-            keep = np.ones(len(trans), dtype=bool)
-            keep[1:] = np.any(trans[1:] != trans[:-1], axis=1)
-            trans = trans[keep]
+        given = np.asarray(self.transitions).reshape(-1, 3)
+        trans, picked = _sorted_rows(given)
+        if self.certificates is not None:
+            if len(self.certificates) != len(given):
+                raise ValueError(f"{len(self.certificates)} certificates for {len(given)} transitions")
+            object.__setattr__(self, "certificates", tuple(self.certificates[i] for i in picked.tolist()))
         object.__setattr__(self, "transitions", _frozen(trans, np.int64))
         object.__setattr__(self, "labels", _frozen(np.asarray(self.labels).reshape(n, len(self.propositions)), bool))
         k = len(self.names)
@@ -204,6 +223,12 @@ def write_json(lts: LTS, path: Path) -> None:
             chunk = rows[lo : lo + 200_000].tolist()
             text = ",\n".join(f"[{a},{b},{c}]" for a, b, c in chunk)
             handle.write((text + (",\n" if lo + len(chunk) < len(rows) else "\n")).encode())
+        if lts.certificates is not None:
+            handle.write(b'],\n"certificates":[\n')
+            certs = lts.certificates
+            for i, cert in enumerate(certs):
+                handle.write(_dump(_certificate_json(cert)).encode())
+                handle.write(b",\n" if i + 1 < len(certs) else b"\n")
         handle.write(b"]}\n")
 
     _atomic_write(path, write)
@@ -231,7 +256,14 @@ def _header_chunks(lts: LTS) -> Iterator[bytes]:
                 batch, first = [], False
         if batch:
             yield (("" if first else ",") + ",".join(batch)).encode()
+    if lts.certificates is not None:
+        yield b'],"certificates":' + _dump([_certificate_json(c) for c in lts.certificates]).encode() + b"}"
+        return
     yield b"]}"
+
+
+def _certificate_json(cert):
+    return None if cert is None else [[list(p) for p in cert[0]], list(cert[1])]
 
 
 def write_npz(lts: LTS, path: Path) -> None:
@@ -246,7 +278,6 @@ def write_npz(lts: LTS, path: Path) -> None:
         "robot_intervals": lts.robot_intervals,
         "transitions": lts.transitions,
     }
-
     def write(handle) -> None:
         with tempfile.TemporaryFile(dir=Path(path).parent or ".") as tmp:
             size = 0
@@ -263,6 +294,29 @@ def write_npz(lts: LTS, path: Path) -> None:
                         np.lib.format.write_array(fid, np.asanyarray(array))
 
     _atomic_write(path, write)
+
+
+def certificates_of(raw, k: int, rows: int) -> tuple | None:
+    """The optional ``certificates`` field, checked for shape (ValueError when malformed)."""
+    if raw is None:
+        return None
+    if not isinstance(raw, list) or len(raw) != rows:
+        raise ValueError(f"certificates must be a list of {rows} entries, one per transition")
+
+    def point(p, where: str) -> tuple[str, str]:
+        if not (isinstance(p, list) and len(p) == 2 and all(isinstance(c, str) for c in p)):
+            raise ValueError(f"{where} must be a pair of number strings")
+        return (p[0], p[1])
+
+    out = []
+    for i, cert in enumerate(raw):
+        if cert is None:
+            out.append(None)
+            continue
+        if not (isinstance(cert, list) and len(cert) == 2 and isinstance(cert[0], list) and len(cert[0]) == k):
+            raise ValueError(f"certificates[{i}] must be [[{k} robot points], crossing point] or null")
+        out.append((tuple(point(p, f"certificates[{i}] robot") for p in cert[0]), point(cert[1], f"certificates[{i}] crossing")))
+    return tuple(out)
 
 
 def read_lts(path: Path) -> LTS:
@@ -307,6 +361,7 @@ def read_lts(path: Path) -> LTS:
             sequences=tuple(tuple(q) for q in sequences),
             witnesses=tuple(tuple(tuple(p) for p in w) for w in witnesses),
             initial=int(head["initial"]),
+            certificates=certificates_of(head.get("certificates"), len(system["names"]), len(arrays["transitions"])),
             **arrays,
         )
     except (OSError, ValueError, KeyError, TypeError, IndexError) as err:

@@ -13,6 +13,7 @@ import numpy as np
 from lts2smv.errors import CoveringUndeterminedError, InputError, NotGenericError
 from lts2smv.abstraction.events import Events, compute_events
 from lts2smv.geometry.boundary import locate
+from lts2smv.abstraction.certificates import Recorder, for_rows as certificates_for_rows
 from lts2smv.geometry.exact import format_number
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, TextRows, read_lts
@@ -191,8 +192,12 @@ def build_lts(
     warn: Callable[[str], None] | None = None,
     progress: Callable[[int], None] | None = None,
     events: Events | None = None,
+    certify: bool = False,
 ) -> LTS:
-    """The part of the LTS reachable from the initial configuration under ``policy``."""
+    """The part of the LTS reachable from the initial configuration under ``policy``.
+
+    ``certify`` also stores a certificate for every transition (``lts2smv.certificates``).
+    """
     ev = events or compute_events(system)
     k = len(system.robots)
     if not 1 <= k <= 4:
@@ -200,6 +205,8 @@ def build_lts(
     decide = resolve_policy(policy)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
     walker = Walker(ev, k)
+    if certify:
+        walker.recorder = Recorder()
     space = walker.run(progress=progress)
     start = space.index[walker.key_of(intervals0, params0)]
     space.witness[start] = tuple(params0)
@@ -255,6 +262,10 @@ def build_lts(
     props = propositions(names)
     labels, unsure = state_labels(space, ev, k, order)
     labels[:, -1] = dead
+    if unsure and k == 3:
+        from lts2smv.abstraction.refined_build import build_refined
+
+        return build_refined(system, ev, policy, tuple(zip(intervals0, params0)), certify, warn, progress)
     if unsure:
         state, trio = unsure[0]
         windows = ", ".join(f"{names[r]}>p{pivot + 1}" for r, pivot in trio)
@@ -298,6 +309,7 @@ def build_lts(
         witnesses=TextRows(n, witness, witness_json),
         initial=0,
         transitions=trans,
+        certificates=certificates_for_rows(ev, walker.recorder, trans, old_of, idle) if certify else None,
     )
 
 

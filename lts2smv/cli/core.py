@@ -61,6 +61,7 @@ def build(
     algorithm: Optional[Path] = typer.Option(None, "--algorithm", help="algorithm file (docs/algorithms.md): build the product with the robots' controllers"),
     cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="free-LTS cache folder (default $LTS2SMV_CACHE or ~/.cache/lts2smv/lts)"),
     no_cache: bool = typer.Option(False, "--no-cache", help="do not read or write the free-LTS cache"),
+    witnesses: bool = typer.Option(False, "--witnesses", help="store a certificate for every transition (checked by 'lts2smv validate --certificates')"),
 ) -> None:
     """Build the LTS reachable from the system's robots and write it."""
     if output.suffix not in (".json", ".npz"):
@@ -70,6 +71,8 @@ def build(
 
         if policy != "free":
             raise InputError(f"--policy {policy} and --algorithm exclude each other; the algorithm decides the moves")
+        if witnesses:
+            raise InputError("--witnesses is not available with --algorithm yet; build the free LTS with --witnesses instead")
         loaded = load_product(system_file, algorithm, nudge=nudge, cache_dir=cache_dir, use_cache=not no_cache, warn=warn)
         (write_npz if output.suffix == ".npz" else write_json)(loaded.lts, output)
         p = loaded.product
@@ -79,7 +82,7 @@ def build(
     system = load_system(system_file)
     ev = compute_events(system)
     with progress_bar("building", progress_steps(ev, len(system.robots))) as advance:
-        lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev)
+        lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev, certify=witnesses)
     (write_npz if output.suffix == ".npz" else write_json)(lts, output)
     typer.echo(f"{output}: {lts.num_states} states, {len(lts.transitions)} transitions")
 

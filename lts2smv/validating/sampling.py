@@ -30,6 +30,7 @@ from lts2smv.geometry.exact import format_number, parse_number
 from lts2smv.geometry.predicates import Point, signed_area2
 from lts2smv.lts import LTS
 from lts2smv.validating.geometry import Boundary, NonGeneric, Observation, Spot
+from lts2smv.validating.refined import bracket, refinements
 
 PRIME = 2147483647  # positions are k / PRIME: never dyadic, rarely an event point
 SAMPLE_CHUNK = 200
@@ -65,6 +66,7 @@ class Context:
     actions: dict[str, int]
     check_transitions: bool
     weights: tuple[float, ...] = field(default=())
+    refined: dict = field(default_factory=dict)  # plain sequence -> window triples of its refined states
 
     @classmethod
     def of(cls, lts: LTS) -> "Context":
@@ -82,10 +84,15 @@ class Context:
             actions={a: i for i, a in enumerate(lts.actions)},
             check_transitions=lts.policy == "free",
             weights=geo.lengths,
+            refined=refinements(lts.sequences),
         )
 
     def observe(self, spots: Sequence[Spot], full: bool = True) -> Observation:
-        return self.geo.observe(spots, self.names, covering="covering" in self.labels, full=full)
+        obs = self.geo.observe(spots, self.names, covering="covering" in self.labels, full=full)
+        triples = self.refined.get(obs.sequence) if self.refined else None
+        if triples:  # a split state: add the refinement tokens, decided by validate's own windows
+            obs = obs._replace(sequence=(*obs.sequence, *(bracket(self.geo, spots, self.names, w) for w in triples)))
+        return obs
 
     def label_diff(self, state: int, obs: Observation) -> dict[str, dict[str, bool]]:
         diff = {}
