@@ -5,8 +5,6 @@ so every LTS that builds without splitting is produced by the plain path, byte f
 """
 from __future__ import annotations
 
-from fractions import Fraction
-from typing import Callable
 
 import numpy as np
 

@@ -26,7 +26,6 @@ import multiprocessing
 import os
 import time
 from dataclasses import dataclass, field
-from fractions import Fraction
 from typing import Callable, Sequence
 
 from gmpy2 import mpq
