@@ -5,7 +5,6 @@ so every LTS that builds without splitting is produced by the plain path, byte f
 """
 from __future__ import annotations
 
-
 import numpy as np
 
 from lts2smv.abstraction.build import BUILTIN_MOVES, _bfs, _view, actions, propositions
