@@ -16,7 +16,7 @@ _SIZE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
 def parse_size(text: str | None) -> tuple[int, int] | None:
     if text is None:
         return None
-    m = _SIZE.match(text)
+    m = _SIZE.fullmatch(text)
     if not m:
         raise InputError(f"--size {text!r}: give the picture size in pixels as WIDTHxHEIGHT, e.g. 800x800")
     return int(m.group(1)), int(m.group(2))

@@ -79,7 +79,7 @@ def identifier_map(names: Iterable[str], dialect: str = "any") -> IdentifierMap:
     forward: dict[str, str] = {}
     taken: set[str] = set()
     for name in names:
-        if _LEGAL.match(name) and name.lower() not in reserved:
+        if _LEGAL.fullmatch(name) and name.lower() not in reserved:
             forward[name] = name
             taken.add(name.lower())
     for name in names:
@@ -98,4 +98,4 @@ def identifier_map(names: Iterable[str], dialect: str = "any") -> IdentifierMap:
 
 def is_identifier(text: str) -> bool:
     """True when ``text`` is a plain identifier this module would keep unchanged (ignoring keywords)."""
-    return bool(_LEGAL.match(text))
+    return bool(_LEGAL.fullmatch(text))

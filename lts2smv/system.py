@@ -9,6 +9,7 @@ from pathlib import Path
 
 from .errors import InputError
 from .exact import format_number, parse_number
+from .jsonio import read_json
 from .geometry import Point, dot, on_segment, orient, segment_parameter, segments_intersect, signed_area2
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
@@ -146,24 +147,28 @@ def parse_system(data: object, source: str = "<system>", require_robots: bool = 
     if not isinstance(names, list) or len(names) != len(robots):
         raise InputError(f"{source}: \"names\" must list one name per robot ({len(robots)} robots)")
     for i, name in enumerate(names):
-        if not isinstance(name, str) or not NAME.match(name):
+        if not isinstance(name, str) or not NAME.fullmatch(name):
             raise InputError(f"{source}: names[{i}] {json.dumps(name)} is not an identifier; use letters, digits and _ starting with a letter")
         if name in ("idle", "move", "state") or name in names[:i]:
             raise InputError(f"{source}: names[{i}] {name!r} is {'used twice' if name in names[:i] else 'reserved'}; choose another name")
+    _check_derived_names(tuple(names), source)
     return RobotSystem(vertices, robots, tuple(names), source)
 
 
-def read_json(path: Path | str) -> object:
-    """A JSON file's content; an unreadable or malformed file is one InputError line."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise InputError(f"{path}: cannot read the file ({err.strerror}); check the path") from err
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as err:
-        raise InputError(f"{path}: not valid JSON at line {err.lineno} column {err.colno} ({err.msg})") from err
+def derived_names(names: tuple[str, ...]) -> list[str]:
+    """Every identifier a model declares for these robots: actions, propositions, observables."""
+    from .build import actions, propositions  # the one definition of the derived names
+
+    return [*actions(names), *propositions(names), *(f"edge_{r}" for r in names), *(f"interval_{r}" for r in names)]
+
+
+def _check_derived_names(names: tuple[str, ...], source: str) -> None:
+    seen: dict[str, int] = {}
+    for ident in derived_names(names):
+        seen[ident] = seen.get(ident, 0) + 1
+    clash = sorted(i for i, c in seen.items() if c > 1)
+    if clash:
+        raise InputError(f"{source}: the robot names {', '.join(names)} give the identifier {clash[0]!r} twice (actions r_cw/r_ccw, propositions see_r_s, edge_r, interval_r); rename a robot")
 
 
 def load_system(path: Path | str, require_robots: bool = True) -> RobotSystem:

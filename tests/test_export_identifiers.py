@@ -43,6 +43,6 @@ def test_map_is_legal_injective_and_keyword_free(names, dialect):
     assert len(set(out)) == len(out)
     keywords = {w.lower() for w in (NUSMV_KEYWORDS if dialect == "nusmv" else PRISM_KEYWORDS if dialect == "prism" else NUSMV_KEYWORDS | PRISM_KEYWORDS)}
     for name, ident in zip(names, out):
-        assert LEGAL.match(ident) and ident.isascii()
+        assert LEGAL.fullmatch(ident) and ident.isascii()
         assert ident.lower() not in keywords
         assert ids.name_of(ident) == name
