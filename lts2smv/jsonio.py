@@ -38,17 +38,13 @@ def decode_json(data: bytes, source: str) -> object:
         hint = "it looks like UTF-16" if data[:2] in (b"\xff\xfe", b"\xfe\xff") or b"\x00" in data[:4] else f"byte {data[err.start]:#04x} at offset {err.start}"
         raise InputError(f"{source}: not UTF-8 text ({hint}); save the file as UTF-8") from None
     try:
-        return json.loads(text, object_pairs_hook=_no_duplicates, parse_int=_bounded_int, parse_constant=_reject_constant)
+        return json.loads(text, object_pairs_hook=_no_duplicates, parse_int=_bounded_int)
     except json.JSONDecodeError as err:
         raise InputError(f"{source}: not valid JSON at line {err.lineno} column {err.colno} ({err.msg})") from None
     except _JsonLimit as err:
         raise InputError(f"{source}: {err}") from None
     except RecursionError:
         raise InputError(f"{source}: JSON nested too deeply; a system or LTS file nests a few levels only") from None
-
-
-def _reject_constant(name: str) -> object:
-    raise _JsonLimit(f"{name} is not JSON; give a number")
 
 
 def read_json(path: Path | str) -> object:
