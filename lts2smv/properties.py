@@ -147,7 +147,11 @@ class _Build(Transformer):
         return Bin("<->", a, b)
 
 
-_PARSER = Lark(_GRAMMAR, parser="lalr", lexer="contextual", propagate_positions=False)
+# The transformer runs inside the LALR parser (no recursion over the tree), so any depth parses;
+# the translators recurse, hence the explicit limit on the formula's nesting depth.
+_PARSER = Lark(_GRAMMAR, parser="lalr", lexer="contextual", propagate_positions=False, transformer=_Build())
+MAX_DEPTH = 250
+MAX_LENGTH = 100_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -176,6 +180,20 @@ def walk(f) -> Iterable:
         stack.extend(reversed(_children(node)))
 
 
+def depth(f) -> int:
+    """Nesting depth of a formula (an atom has depth 1), computed without recursion."""
+    best, stack = 0, [(f, 1)]
+    while stack:
+        node, d = stack.pop()
+        best = max(best, d)
+        stack.extend((c, d + 1) for c in _children(node))
+    return best
+
+
+def _short(text: str, limit: int = 80) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def is_propositional(f) -> bool:
     return all(isinstance(n, (Prop, Const, Not, Bin)) for n in walk(f))
 
@@ -191,11 +209,13 @@ def _is_state_formula(f) -> bool:
 
 def parse_property(text: str, kind: str, propositions: Iterable[str], where: str | None = None) -> Property:
     """Parse one property of ``kind``; raise PropertyError with the column on any problem."""
-    where = where or f"--{kind} {text!r}"
+    where = where or f"--{kind} {_short(text)!r}"
     if kind not in KINDS:
         raise PropertyError(f"{where}: unknown property kind {kind!r}; use one of {', '.join(KINDS)}")
+    if len(text) > MAX_LENGTH:
+        raise PropertyError(f"{where}: the formula has {len(text)} characters, more than {MAX_LENGTH}; split it into several properties")
     try:
-        tree = _PARSER.parse(text)
+        formula = _PARSER.parse(text)
     except UnexpectedEOF as err:
         raise PropertyError(f"{where}: syntax error at column {len(text) + 1}: the formula ends too early") from err
     except UnexpectedCharacters as err:
@@ -206,7 +226,9 @@ def parse_property(text: str, kind: str, propositions: Iterable[str], where: str
         raise PropertyError(f"{where}: syntax error at column {err.column}: unexpected {str(err.token)!r}") from err
     except UnexpectedInput as err:  # pragma: no cover - other lark input errors
         raise PropertyError(f"{where}: syntax error at column {getattr(err, 'column', '?')}") from err
-    formula = _Build().transform(tree)
+    deep = depth(formula)
+    if deep > MAX_DEPTH:
+        raise PropertyError(f"{where}: the formula nests {deep} operators deep, more than {MAX_DEPTH}; split it into several properties")
     known = set(propositions)
     for node in walk(formula):
         if isinstance(node, Prop) and node.name not in known:
