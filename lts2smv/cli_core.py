@@ -18,6 +18,7 @@ from .errors import InputError
 from .events import compute_events
 from .labels import configuration_labels
 from .lts import write_json, write_npz
+from .outputs import check_writable
 from .sequence import configuration_sequence
 from .system import load_system
 
@@ -62,6 +63,7 @@ def build(
     """Build the LTS reachable from the system's robots and write it."""
     if output.suffix not in (".json", ".npz"):
         raise InputError(f"-o {output}: unknown output type; name the file *.json or *.npz")
+    check_writable([output])
     system = load_system(system_file)
     ev = compute_events(system)
     with progress_bar("building", len(ev.intervals) * len(system.robots)) as advance:

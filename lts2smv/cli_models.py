@@ -8,6 +8,7 @@ import typer
 
 from .app import app, user_errors
 from .errors import CheckerError, InputError, PropertyError
+from .outputs import check_writable
 
 
 def _load(path: Path, policy: str):
@@ -114,6 +115,8 @@ def check_cmd(
     else:
         raise CheckerError(f"--backend {backend!r} is unknown; use one of {', '.join(BACKENDS)} or all")
     encoding = _encoding(encoding)
+    if trace_out is not None:
+        check_writable([trace_out], "--trace-out")
     lts = _load(source, policy)
     props = _properties(lts, ltl, ctl, invar, spec_file)
     if not props:

@@ -9,6 +9,7 @@ import typer
 
 from .app import app, user_errors
 from .errors import InputError
+from .outputs import check_writable
 
 _SIZE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
 
@@ -46,6 +47,7 @@ def show(
     if columns < 1:
         raise InputError(f"--columns {columns}: give at least 1")
     draw.output_format(output, ("gif",) if gif else draw.FORMATS)
+    check_writable([output])
     system = load_system(system_path)
     if trace_path is not None:
         trace = picture.load_trace(trace_path, system, index)

@@ -7,8 +7,6 @@ the target folder and is renamed into place, so a failed run leaves no half-writ
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Sequence
 
@@ -20,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import FancyArrowPatch, Polygon as PolygonPatch  # noqa: E402
 
 from .errors import InputError  # noqa: E402
+from .outputs import atomic_save  # noqa: E402
 from .picture import Picture, grid_shape  # noqa: E402
 
 DPI = 100
@@ -165,19 +164,7 @@ def _legend(fig) -> None:
 
 
 def _atomic_save(path: Path, save) -> None:
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=str(path.parent) if str(path.parent) else ".", prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        save(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_save(path, save)
 
 
 def output_format(path: Path | str, allowed: Sequence[str] = FORMATS) -> str:

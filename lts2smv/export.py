@@ -12,6 +12,7 @@ import numpy as np
 from .errors import ExportError
 from .identifiers import IdentifierMap, identifier_map
 from .lts import LTS
+from .outputs import check_writable, file_set
 from .properties import Property, display, to_nusmv, to_prism, to_storm
 from .render import generate
 
@@ -557,17 +558,16 @@ def export(lts: LTS, fmt: str, out: Path, properties: Sequence[Property] = (), *
     if fmt == "nusmv":
         encoding = resolve_encoding(lts, encoding)
     paths = output_paths(fmt, out)
-    for path in paths:
-        if not path.parent.is_dir():
-            raise ExportError(f"{path}: folder {path.parent} does not exist; create it first")
+    check_writable(paths, "-o", ExportError)
     if fmt == "nusmv" and encoding == "factored":
         return {paths[0]: generate("nusmv_factored.smv.j2", nusmv_factored_context(lts, properties, fair, translate), paths[0])}
     if fmt == "nusmv":
         return {paths[0]: generate("nusmv.smv.j2", nusmv_context(lts, properties, fair, translate), paths[0])}
-    if fmt == "prism":
+    if fmt == "prism":  # the four files appear together or not at all
         written = {}
-        for path, template in zip(paths, ("prism.tra.j2", "prism.sta.j2", "prism.lab.j2", "prism.props.j2")):
-            written[path] = generate(template, prism_context(lts, properties), path)
+        with file_set(paths) as temps:
+            for path, template in zip(paths, ("prism.tra.j2", "prism.sta.j2", "prism.lab.j2", "prism.props.j2")):
+                written[path] = generate(template, prism_context(lts, properties), temps[path], shown=path)
         return written
     if fmt == "prism-lang":
         return {paths[0]: generate("prism_lang.prism.j2", prism_lang_context(lts, properties), paths[0])}

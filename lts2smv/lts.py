@@ -3,14 +3,13 @@ from __future__ import annotations
 
 import io
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError
+from .outputs import atomic_write
 
 SCHEMA = "lts2smv-lts/1"
 
@@ -93,16 +92,7 @@ def _state_record(lts: LTS, s: int) -> dict:
 
 def _atomic_write(path: Path, write) -> None:
     """Write through a temporary file in the same folder, so no half-written output remains."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            write(handle)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, write)
 
 
 def write_json(lts: LTS, path: Path) -> None:

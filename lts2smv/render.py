@@ -35,8 +35,11 @@ def render(template: str, context: dict) -> str:
     return ENV.get_template(template).render(**context)
 
 
-def generate(template: str, context: dict, path: Path) -> int:
-    """Stream a template to ``path`` atomically, 7-bit ASCII; return the number of bytes written."""
+def generate(template: str, context: dict, path: Path, shown: Path | None = None) -> int:
+    """Stream a template to ``path`` atomically, 7-bit ASCII; return the number of bytes written.
+
+    ``shown`` is the name used in messages when ``path`` is a temporary of a file set."""
+    shown = path if shown is None else shown
     written = 0
 
     def write(handle) -> None:
@@ -58,7 +61,7 @@ def generate(template: str, context: dict, path: Path) -> int:
     try:
         _atomic_write(Path(path), write)
     except UnicodeEncodeError as err:
-        raise ExportError(f"{path}: output would contain a non-ASCII character ({err.object[err.start:err.end]!r}); rename the item") from err
+        raise ExportError(f"{shown}: output would contain a non-ASCII character ({err.object[err.start:err.end]!r}); rename the item") from err
     except OSError as err:
-        raise ExportError(f"{path}: cannot write ({err.strerror}); check the folder exists and is writable") from err
+        raise ExportError(f"{shown}: cannot write ({err.strerror}); check the folder exists and is writable") from err
     return written
