@@ -149,38 +149,79 @@ def write_npz(lts: LTS, path: Path) -> None:
     _atomic_write(path, write)
 
 
-def read_lts(path: Path) -> LTS:
-    """Read an LTS written by ``write_json`` or ``write_npz``."""
+def _decode(raw: bytes, source: str) -> object:
+    from .jsonio import decode_json
+
+    return decode_json(raw, source)
+
+
+def read_lts(path: Path | str) -> LTS:
+    """Read and validate an LTS written by ``write_json`` or ``write_npz`` (the one LTS loader).
+
+    Checks the schema, the system block, names, shapes and every index, so that a damaged or
+    hand-edited file is one InputError line, never a wrong model or a crash later."""
+    from .lts_schema import LtsFileError, check_arrays, check_header
+
     path = Path(path)
+    source = str(path)
     try:
         if path.suffix == ".npz":
-            with np.load(path) as data:
-                head = json.loads(bytes(data["header"]).decode())
+            with np.load(path, allow_pickle=False) as data:
+                for key in ("header", "labels", "robot_edges", "robot_intervals", "transitions"):
+                    if key not in data.files:
+                        raise LtsFileError(f"the array {key!r} is missing")
+                head = _decode(bytes(data["header"]), source)
+                check_header(head, source)
                 arrays = {k: data[k] for k in ("labels", "robot_edges", "robot_intervals", "transitions")}
+            for key in ("sequences", "witnesses"):
+                if not isinstance(head.get(key), list):
+                    raise LtsFileError(f"the header has no list {key!r}")
             sequences = head["sequences"]
             witnesses = head["witnesses"]
         else:
-            head = json.loads(path.read_text())
-            states = head["states"]
+            head = _decode(path.read_bytes(), source)
+            check_header(head, source)
+            states = head.get("states")
+            raw_trans = head.get("transitions")
+            if not isinstance(states, list) or not isinstance(raw_trans, list):
+                raise LtsFileError("\"states\" and \"transitions\" must be lists")
             props = head["propositions"]
             index = {p: i for i, p in enumerate(props)}
+            k = len(head["system"]["names"])
             labels = np.zeros((len(states), len(props)), dtype=bool)
             for s, rec in enumerate(states):
-                if rec["id"] != s:
-                    raise ValueError(f"states[{s}] has id {rec['id']}")
+                if not isinstance(rec, dict) or rec.get("id") != s:
+                    raise LtsFileError(f"states[{s}] must be an object with id {s}")
+                for key in ("sequence", "labels", "edges", "intervals", "witness"):
+                    if not isinstance(rec.get(key), list):
+                        raise LtsFileError(f"states[{s}].{key} must be a list")
                 for name in rec["labels"]:
+                    if not isinstance(name, str) or name not in index:
+                        raise LtsFileError(f"states[{s}] has the label {str(name)[:40]!r}, which is not a proposition")
                     labels[s, index[name]] = True
+                for key in ("edges", "intervals"):
+                    if len(rec[key]) != k or not all(isinstance(v, int) and not isinstance(v, bool) for v in rec[key]):
+                        raise LtsFileError(f"states[{s}].{key} must list {k} integers")
+            if not all(isinstance(t, list) and len(t) == 3 and all(isinstance(v, int) and not isinstance(v, bool) for v in t) for t in raw_trans):
+                raise LtsFileError("transitions must be a list of [source, action, target] integer triples")
             arrays = {
                 "labels": labels,
-                "robot_edges": np.array([rec["edges"] for rec in states], dtype=np.int32),
-                "robot_intervals": np.array([rec["intervals"] for rec in states], dtype=np.int32),
-                "transitions": np.array(head["transitions"], dtype=np.int64).reshape(-1, 3),
+                "robot_edges": np.array([rec["edges"] for rec in states], dtype=np.int64).reshape(len(states), k),
+                "robot_intervals": np.array([rec["intervals"] for rec in states], dtype=np.int64).reshape(len(states), k),
+                "transitions": np.array(raw_trans, dtype=np.int64).reshape(-1, 3),
             }
             sequences = [rec["sequence"] for rec in states]
             witnesses = [rec["witness"] for rec in states]
-        if head.get("schema") != SCHEMA:
-            raise ValueError(f"schema is {head.get('schema')!r}, expected {SCHEMA!r}")
+            for key, count in (("num_states", len(states)), ("num_transitions", len(raw_trans))):
+                if key in head and head[key] != count:
+                    raise LtsFileError(f"{key} is {str(head[key])[:20]} but the file lists {count}; the file is truncated or edited")
         system = head["system"]
+        check_arrays(len(sequences), len(system["names"]), len(system["polygon"]), len(head["actions"]), len(head["propositions"]),
+                     head["initial"], arrays["labels"], arrays["robot_edges"], arrays["robot_intervals"], arrays["transitions"],
+                     sequences, witnesses)
+        for key in ("robot_edges", "robot_intervals"):
+            if arrays[key].size and int(arrays[key].max()) > np.iinfo(np.int32).max:
+                raise LtsFileError(f"{key} has an entry out of range")
         return LTS(
             polygon=tuple(tuple(p) for p in system["polygon"]),
             robots=tuple(tuple(r) for r in system["robots"]),
@@ -193,5 +234,7 @@ def read_lts(path: Path) -> LTS:
             initial=int(head["initial"]),
             **arrays,
         )
-    except (OSError, ValueError, KeyError, TypeError, IndexError) as err:
-        raise InputError(f"{path}: not a readable lts2smv LTS file ({err}); rebuild it with 'lts2smv build'") from err
+    except LtsFileError as err:
+        raise InputError(f"{path}: not a readable lts2smv LTS file ({err}); rebuild it with 'lts2smv build'") from None
+    except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError) as err:
+        raise InputError(f"{path}: not a readable lts2smv LTS file ({type(err).__name__}: {str(err)[:100]}); rebuild it with 'lts2smv build'") from None
