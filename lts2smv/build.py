@@ -18,7 +18,7 @@ from .events import Events, boundary_pos, compute_events
 from .exact import format_number
 from .labels import StateLabeler, configuration_labels
 from .lts import LTS, read_lts
-from .policy import StateView, resolve_policy
+from .policy import StateView, enabled_moves, resolve_policy
 from .sequence import configuration_sequence
 from .statespace import Space, Walker
 from .system import RobotSystem, fmt_point, load_system, parse_system, read_json
@@ -251,10 +251,7 @@ def build_lts(
 
         def allowed(s: int, mine: np.ndarray) -> np.ndarray:
             key = space.keys[s]
-            enabled = decide(_view(names, key[:k], space.witness[s], ev, labels_of(s)))
-            unknown = sorted(set(enabled) - set(acts))
-            if unknown:
-                raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")
+            enabled = enabled_moves(decide, policy, _view(names, key[:k], space.witness[s], ev, labels_of(s)), acts)
             chosen = np.zeros(len(acts), dtype=bool)
             chosen[[act_index[a] for a in enabled]] = True
             return mine[chosen[mine[:, 1]]]

@@ -1,12 +1,12 @@
 """Navigation algorithms: which moves are enabled in a state (built-in and plugin policies)."""
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
 from .errors import InputError
+from .plugins import call_plugin, load_plugin
 
 
 @dataclass(frozen=True, slots=True)
@@ -40,17 +40,33 @@ BUILTIN: Mapping[str, Policy] = MappingProxyType({"free": free, "cw": cw, "ccw":
 
 
 def resolve_policy(spec: str) -> Policy:
-    """A built-in name or ``package.module:function``."""
+    """A built-in name or ``package.module:function`` (a plugin: arbitrary code, see plugins.py)."""
     if spec in BUILTIN:
         return BUILTIN[spec]
     if ":" not in spec:
         raise InputError(f"--policy {spec!r}: unknown policy; use free, cw, ccw or package.module:function")
-    module_name, _, func_name = spec.partition(":")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as err:
-        raise InputError(f"--policy {spec!r}: cannot import module {module_name!r} ({err}); check PYTHONPATH") from err
-    func = getattr(module, func_name, None)
-    if not callable(func):
-        raise InputError(f"--policy {spec!r}: module {module_name!r} has no function {func_name!r}")
-    return func
+    return load_plugin(spec, "--policy")
+
+
+def _move_set(moves: Sequence[str]) -> Callable[[object], frozenset[str]]:
+    """The check of a policy's return value: a set, list or tuple of known move names."""
+    known = frozenset(moves)
+
+    def check(value: object) -> frozenset[str]:
+        if isinstance(value, (str, bytes)) or not isinstance(value, (set, frozenset, list, tuple)):
+            raise ValueError(f"a policy returns a set, list or tuple of moves like {{{moves[0]!r}}}, not a value of type {type(value).__name__}")
+        for move in value:
+            if not isinstance(move, str):
+                raise ValueError(f"the move {move!r} is of type {type(move).__name__}, not a move name")
+            if move not in known:
+                raise ValueError(f"unknown move {move!r}; moves are {', '.join(moves)}")
+        return frozenset(value)
+
+    return check
+
+
+def enabled_moves(decide: Policy, spec: str, view: StateView, moves: Sequence[str]) -> frozenset[str]:
+    """The moves the policy enables in ``view``; a built-in policy is trusted, a plugin checked."""
+    if spec in BUILTIN:
+        return frozenset(decide(view))
+    return call_plugin(decide, spec, view, option="--policy", check=_move_set(moves))
