@@ -4,8 +4,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .errors import InputError
-from .exact import MAX_DIGITS
+from lts2smv.errors import InputError
+from lts2smv.geometry.exact import MAX_DIGITS
 
 
 class _JsonLimit(ValueError):

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .outputs import atomic_write
+from lts2smv.errors import InputError
+from lts2smv.outputs import atomic_write
 
 SCHEMA = "lts2smv-lts/1"
 
@@ -150,7 +150,7 @@ def write_npz(lts: LTS, path: Path) -> None:
 
 
 def _decode(raw: bytes, source: str) -> object:
-    from .jsonio import decode_json
+    from lts2smv.jsonio import decode_json
 
     return decode_json(raw, source)
 
@@ -160,7 +160,7 @@ def read_lts(path: Path | str) -> LTS:
 
     Checks the schema, the system block, names, shapes and every index, so that a damaged or
     hand-edited file is one InputError line, never a wrong model or a crash later."""
-    from .lts_schema import LtsFileError, check_arrays, check_header
+    from lts2smv.lts_schema import LtsFileError, check_arrays, check_header
 
     path = Path(path)
     source = str(path)

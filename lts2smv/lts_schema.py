@@ -9,7 +9,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import InputError
+from lts2smv.errors import InputError
 
 
 class LtsFileError(ValueError):
@@ -34,8 +34,8 @@ def _names(value: object, what: str) -> tuple[str, ...]:
 
 def check_header(head: object, source: str) -> None:
     """Schema, system block, actions and propositions of a decoded LTS header."""
-    from .lts import SCHEMA
-    from .system import parse_system
+    from lts2smv.lts import SCHEMA
+    from lts2smv.system import check_names, parse_system
 
     _need(isinstance(head, dict), "the file must hold a JSON object")
     _need("schema" in head or "polygon" not in head, "no schema: this is a robot system file, give the LTS written by 'lts2smv build'")
@@ -47,11 +47,15 @@ def check_header(head: object, source: str) -> None:
     for key in ("polygon", "robots"):
         rows = system.get(key)
         _need(isinstance(rows, list) and all(isinstance(p, list) and len(p) == 2 and all(isinstance(c, str) for c in p) for p in rows), f"system.{key} must be a list of [x, y] number strings")
+    names = _names(system.get("names"), "system.names")
     try:
-        parse_system({k: system[k] for k in ("polygon", "robots", "names") if k in system}, f"{source}: system")
+        if system["robots"]:  # an LTS made by hand for tests may leave the robots out
+            parse_system({k: system[k] for k in ("polygon", "robots", "names") if k in system}, f"{source}: system")
+        else:
+            parse_system({"polygon": system["polygon"]}, f"{source}: system", require_robots=False)
+            check_names(list(names), f"{source}: system")
     except InputError as err:
         raise LtsFileError(str(err).removeprefix(f"{source}: ")) from None
-    _names(system.get("names"), "system.names")
     actions = _names(head["actions"], "actions")
     _need(len(actions) > 0, "actions is empty")
     props = _names(head["propositions"], "propositions")
@@ -73,8 +77,8 @@ def check_arrays(num_states: int, k: int, n_vertices: int, num_actions: int, num
     for s, seq in enumerate(sequences):
         _need(isinstance(seq, (list, tuple)) and all(isinstance(t, str) for t in seq), f"states[{s}].sequence must be a list of strings")
     for s, w in enumerate(witnesses):
-        _need(isinstance(w, (list, tuple)) and len(w) == k and all(isinstance(p, (list, tuple)) and len(p) == 2 and all(isinstance(c, str) for c in p) for p in w),
-              f"states[{s}].witness must list {k} points [x, y] as number strings")
+        _need(isinstance(w, (list, tuple)) and len(w) in (0, k) and all(isinstance(p, (list, tuple)) and len(p) == 2 and all(isinstance(c, str) for c in p) for p in w),
+              f"states[{s}].witness must list {k} points [x, y] as number strings (or none)")
     _need(labels.shape == (num_states, num_props) and labels.dtype == bool, f"labels must be a {num_states} x {num_props} boolean matrix")
     for name, arr, top in (("edges", edges, n_vertices), ("intervals", intervals, None)):
         _need(arr.shape == (num_states, k) and arr.dtype.kind in "iu", f"{name} must give {k} integers per state")

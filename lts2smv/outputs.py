@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable, Iterable, Iterator, Sequence
 
-from .errors import InputError, Lts2SmvError
+from lts2smv.errors import InputError, Lts2SmvError
 
 TMP_TAG = ".lts2smv-tmp"
 

@@ -10,7 +10,7 @@ import importlib
 import re
 from typing import Any, Callable
 
-from .errors import InputError, Lts2SmvError
+from lts2smv.errors import InputError, Lts2SmvError
 
 _SPEC = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
 

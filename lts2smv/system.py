@@ -7,10 +7,11 @@ from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
-from .errors import InputError
-from .exact import format_number, parse_number
-from .jsonio import read_json
-from .geometry import Point, dot, on_segment, orient, segment_parameter, segments_intersect, signed_area2
+from lts2smv.errors import InputError
+from lts2smv.geometry.exact import format_number, parse_number
+from lts2smv.geometry.predicates import Point, dot, on_segment, orient, segment_parameter, segments_intersect, signed_area2
+from lts2smv.jsonio import read_json
+from lts2smv.naming import derived_names
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 KEYS = ("polygon", "robots", "names")
@@ -32,20 +33,12 @@ class RobotSystem:
     def edge(self, e: int) -> tuple[Point, Point]:
         return self.vertices[e], self.vertices[(e + 1) % self.n]
 
-    def with_robots(self, robots: tuple[Point, ...], names: tuple[str, ...] | None = None) -> "RobotSystem":
-        return RobotSystem(self.vertices, tuple(robots), tuple(names) if names is not None else default_names(len(robots)), self.source)
-
-
 def default_names(k: int) -> tuple[str, ...]:
     return tuple(f"r{i + 1}" for i in range(k))
 
 
 def fmt_point(p: Point) -> str:
     return f"({format_number(p.x)}, {format_number(p.y)})"
-
-
-def point_strings(p: Point) -> tuple[str, str]:
-    return (format_number(p.x), format_number(p.y))
 
 
 def _point(raw: object, where: str, source: str) -> Point:
@@ -146,20 +139,18 @@ def parse_system(data: object, source: str = "<system>", require_robots: bool = 
         names = list(default_names(len(robots)))
     if not isinstance(names, list) or len(names) != len(robots):
         raise InputError(f"{source}: \"names\" must list one name per robot ({len(robots)} robots)")
+    check_names(names, source)
+    return RobotSystem(vertices, robots, tuple(names), source)
+
+
+def check_names(names: list, source: str) -> None:
+    """Robot names: identifiers (fullmatch), unique, not reserved, no clash of derived names."""
     for i, name in enumerate(names):
         if not isinstance(name, str) or not NAME.fullmatch(name):
             raise InputError(f"{source}: names[{i}] {json.dumps(name)} is not an identifier; use letters, digits and _ starting with a letter")
         if name in ("idle", "move", "state") or name in names[:i]:
             raise InputError(f"{source}: names[{i}] {name!r} is {'used twice' if name in names[:i] else 'reserved'}; choose another name")
     _check_derived_names(tuple(names), source)
-    return RobotSystem(vertices, robots, tuple(names), source)
-
-
-def derived_names(names: tuple[str, ...]) -> list[str]:
-    """Every identifier a model declares for these robots: actions, propositions, observables."""
-    from .build import actions, propositions  # the one definition of the derived names
-
-    return [*actions(names), *propositions(names), *(f"edge_{r}" for r in names), *(f"interval_{r}" for r in names)]
 
 
 def _check_derived_names(names: tuple[str, ...], source: str) -> None:
