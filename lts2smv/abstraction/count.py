@@ -17,6 +17,7 @@ from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.statespace import Geometry, Walker
 
 Tuple = tuple[int, ...]
+MAX_COUNT_ROBOTS = 4  # exact counting is implemented for 1 to 4 robots
 
 
 def set_partitions(items: Sequence[int]) -> Iterable[list[Tuple]]:
@@ -137,8 +138,8 @@ def count_states(ev: Events, k: int, workers: int = 1, progress: Callable[[int],
     m = len(ev.events)
     if k == 1:
         return m
-    if not 1 <= k <= 4:
-        raise InputError(f"-k {k}: exact counting is implemented for 1 to 4 robots")
+    if not 1 <= k <= MAX_COUNT_ROBOTS:
+        raise InputError(f"-k {k}: exact counting is implemented for 1 to {MAX_COUNT_ROBOTS} robots")
     counter = ClusterCounter(ev)
     sums = {1: m}
     for j in range(2, k + 1):

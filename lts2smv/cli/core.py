@@ -21,6 +21,7 @@ from lts2smv.lts import write_json, write_npz
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.system import load_system
 from lts2smv.outputs import check_writable
+from lts2smv.abstraction.budget import DEFAULT_MAX_STATES, check_state_budget
 
 _stderr = Console(stderr=True)
 
@@ -59,6 +60,7 @@ def build(
     output: Path = typer.Option(..., "-o", "--output", help="LTS file to write (.json, or .npz for the compact binary form)"),
     policy: str = typer.Option("free", help="free, cw, ccw or package.module:function"),
     nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval"),
+    max_states: int = typer.Option(DEFAULT_MAX_STATES, "--max-states", help="refuse to build when the free system (lts2smv count) has more states; 0: no limit"),
 ) -> None:
     """Build the LTS reachable from the system's robots and write it."""
     if output.suffix not in (".json", ".npz"):
@@ -66,6 +68,7 @@ def build(
     check_writable([output])
     system = load_system(system_file)
     ev = compute_events(system)
+    check_state_budget(ev, len(system.robots), max_states, str(system_file))
     with progress_bar("building", len(ev.intervals) * len(system.robots)) as advance:
         lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev)
     (write_npz if output.suffix == ".npz" else write_json)(lts, output)
@@ -82,9 +85,11 @@ def count(
     """Number of states of the free system with K labelled robots."""
     from lts2smv.abstraction.count import count_states, progress_total
 
+    from lts2smv.abstraction.count import MAX_COUNT_ROBOTS
+
+    if not 1 <= k <= MAX_COUNT_ROBOTS:
+        raise InputError(f"-k {k}: exact counting is implemented for 1 to {MAX_COUNT_ROBOTS} robots; give -k between 1 and {MAX_COUNT_ROBOTS}")
     system = load_system(system_file, require_robots=False)
-    if k < 1:
-        raise InputError(f"-k {k}: the number of robots must be at least 1")
     start = time.perf_counter()
     ev = compute_events(system)
     workers = 1 if k == 1 else min(2, os.cpu_count() or 1)
