@@ -9,12 +9,14 @@ from pathlib import Path
 
 from lts2smv.errors import InputError
 from lts2smv.geometry.exact import format_number, parse_number
+from lts2smv.geometry.simple import meeting_edges
 from lts2smv.geometry.predicates import Point, dot, on_segment, orient, segment_parameter, segments_intersect, signed_area2
 from lts2smv.jsonio import read_json
 from lts2smv.naming import derived_names
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 KEYS = ("polygon", "robots", "names")
+MAX_POLYGON = 5000  # vertices; see lts2smv.abstraction.limits for the event computation's limit
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,23 +64,19 @@ def _check_simple(vertices: list[Point], source: str) -> None:
             raise InputError(f"{source}: polygon[{seen[v]}] and polygon[{i}] are the same point {fmt_point(v)}; the boundary touches itself there")
         seen[v] = i
     for i in range(n):
-        a, b = vertices[i], vertices[(i + 1) % n]
-        for j in range(i + 1, n):
-            if j == i or (j + 1) % n == i or j == (i + 1) % n:
-                # adjacent edges may only share their common vertex
-                c, d = vertices[j], vertices[(j + 1) % n]
-                shared = b if j == (i + 1) % n else a
-                other = d if j == (i + 1) % n else c
-                mine = a if shared == b else b
-                if orient(mine, shared, other) == 0 and dot(mine - shared, other - shared) > 0:
-                    raise InputError(f"{source}: edges {i} and {j} fold back onto each other at {fmt_point(shared)}; remove the spike")
-                continue
-            c, d = vertices[j], vertices[(j + 1) % n]
-            if segments_intersect(a, b, c, d):
-                raise InputError(
-                    f"{source}: the boundary is not simple: edge polygon[{i}]-polygon[{(i + 1) % n}] meets edge "
-                    f"polygon[{j}]-polygon[{(j + 1) % n}] near {fmt_point(_meeting_point(a, b, c, d))}; fix the vertex order or coordinates"
-                )
+        # adjacent edges may only share their common vertex
+        prev, shared, nxt = vertices[i - 1], vertices[i], vertices[(i + 1) % n]
+        if orient(prev, shared, nxt) == 0 and dot(prev - shared, nxt - shared) > 0:
+            e, f = sorted(((i - 1) % n, i))
+            raise InputError(f"{source}: edges {e} and {f} fold back onto each other at {fmt_point(shared)}; remove the spike")
+    crossing = min(meeting_edges(vertices), default=None)
+    if crossing is not None:
+        i, j = crossing
+        a, b, c, d = vertices[i], vertices[(i + 1) % n], vertices[j], vertices[(j + 1) % n]
+        raise InputError(
+            f"{source}: the boundary is not simple: edge polygon[{i}]-polygon[{(i + 1) % n}] meets edge "
+            f"polygon[{j}]-polygon[{(j + 1) % n}] near {fmt_point(_meeting_point(a, b, c, d))}; fix the vertex order or coordinates"
+        )
 
 
 def _meeting_point(a: Point, b: Point, c: Point, d: Point) -> Point:
@@ -116,6 +114,8 @@ def parse_system(data: object, source: str = "<system>", require_robots: bool = 
         raise InputError(f"{source}: missing \"polygon\": give a list of at least 3 vertices [x, y]")
     if len(raw_poly) < 3:
         raise InputError(f"{source}: polygon has {len(raw_poly)} vertices; a polygon needs at least 3")
+    if len(raw_poly) > MAX_POLYGON:
+        raise InputError(f"{source}: polygon has {len(raw_poly)} vertices; lts2smv handles at most {MAX_POLYGON}; simplify the polygon")
     given = [_point(v, f"polygon[{i}]", source) for i, v in enumerate(raw_poly)]
     _check_simple(given, source)
     area2 = signed_area2(given)

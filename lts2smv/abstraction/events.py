@@ -148,8 +148,10 @@ def compute_events(system: RobotSystem) -> Events:
     labels: dict[Pos, list[str]] = {}
     points: dict[Pos, Point] = {}
 
+    vertex_pos = {v: (i, Fraction(0)) for i, v in enumerate(vertices)}
+
     def add(p: Point, label: str) -> Pos:
-        pos = boundary_pos(p, vertices)
+        pos = vertex_pos.get(p) or boundary_pos(p, vertices)
         labels.setdefault(pos, []).append(label)
         points[pos] = p
         return pos

@@ -21,6 +21,7 @@ from lts2smv.lts import write_json, write_npz
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.system import load_system
 from lts2smv.outputs import check_writable
+from lts2smv.abstraction.limits import check_event_work
 from lts2smv.abstraction.budget import DEFAULT_MAX_STATES, check_state_budget
 
 _stderr = Console(stderr=True)
@@ -39,6 +40,7 @@ def progress_bar(label: str, total: int):
 def info(system_file: Path = typer.Argument(..., help="robot system JSON"), nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval")) -> None:
     """Vertices, reflex vertices, |I|, the initial state and its labels."""
     system = load_system(system_file)
+    check_event_work(system)
     ev = compute_events(system)
     intervals, params = initial_configuration(system, ev, nudge, warn)
     labels = configuration_labels(ev, intervals, params)
@@ -67,6 +69,7 @@ def build(
         raise InputError(f"-o {output}: unknown output type; name the file *.json or *.npz")
     check_writable([output])
     system = load_system(system_file)
+    check_event_work(system)
     ev = compute_events(system)
     check_state_budget(ev, len(system.robots), max_states, str(system_file))
     with progress_bar("building", len(ev.intervals) * len(system.robots)) as advance:
@@ -90,6 +93,7 @@ def count(
     if not 1 <= k <= MAX_COUNT_ROBOTS:
         raise InputError(f"-k {k}: exact counting is implemented for 1 to {MAX_COUNT_ROBOTS} robots; give -k between 1 and {MAX_COUNT_ROBOTS}")
     system = load_system(system_file, require_robots=False)
+    check_event_work(system)
     start = time.perf_counter()
     ev = compute_events(system)
     workers = 1 if k == 1 else min(2, os.cpu_count() or 1)

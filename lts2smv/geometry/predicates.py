@@ -54,9 +54,9 @@ def signed_area2(vertices: Sequence[Point]) -> Fraction:
 
 def on_segment(p: Point, a: Point, b: Point) -> bool:
     """Whether p lies on the closed segment ab."""
-    if orient(a, b, p) != 0:
-        return False
-    return min(a.x, b.x) <= p.x <= max(a.x, b.x) and min(a.y, b.y) <= p.y <= max(a.y, b.y)
+    if not (min(a.x, b.x) <= p.x <= max(a.x, b.x) and min(a.y, b.y) <= p.y <= max(a.y, b.y)):
+        return False  # the cheap box test first: most edges are rejected without a product
+    return orient(a, b, p) == 0
 
 
 def segment_parameter(p: Point, a: Point, b: Point) -> Fraction:

@@ -47,9 +47,24 @@ def windows(p: Point, vertices: Sequence[Point], reflex: Sequence[int] | None = 
     faster than Fractions); the window ends come back as Fractions.
     """
     reflex = reflex_vertices(vertices) if reflex is None else reflex
-    fast = tuple(map(_mpq_point, vertices))
+    if not reflex:
+        return ()
+    fast = _fast_polygon(vertices)
     found = (window(_mpq_point(p), r, fast) for r in reflex)
     return tuple(Window(w.pivot, Point(*(Fraction(int(c.numerator), int(c.denominator)) for c in w.end))) for w in found if w is not None)
+
+
+_LAST: list = [None, None]  # the last polygon converted and its gmpy2 form (one polygon per run)
+
+
+def _fast_polygon(vertices: Sequence[Point]) -> tuple[Point, ...]:
+    """``vertices`` on gmpy2 rationals, converted once per polygon object, not once per call."""
+    if not isinstance(vertices, tuple):  # only an immutable polygon may be remembered
+        return tuple(map(_mpq_point, vertices))
+    if _LAST[0] is not vertices:
+        _LAST[1] = tuple(map(_mpq_point, vertices))
+        _LAST[0] = vertices
+    return _LAST[1]
 
 
 def _mpq_point(p: Point) -> Point:
