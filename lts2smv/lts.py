@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import io
 import json
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -236,5 +237,5 @@ def read_lts(path: Path | str) -> LTS:
         )
     except LtsFileError as err:
         raise InputError(f"{path}: not a readable lts2smv LTS file ({err}); rebuild it with 'lts2smv build'") from None
-    except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError) as err:
+    except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, zipfile.BadZipFile) as err:
         raise InputError(f"{path}: not a readable lts2smv LTS file ({type(err).__name__}: {str(err)[:100]}); rebuild it with 'lts2smv build'") from None
