@@ -41,7 +41,7 @@ def run(args: list[str]) -> tuple[float, int, str]:
 def main(sizes: list[int]) -> None:
     rows = ["| polygon | vertices | command | exit | wall s | last line |", "|---|---:|---|---:|---:|---|"]
     with tempfile.TemporaryDirectory() as tmp:
-        for name, make in (("convex", convex), ("comb", comb)):
+        for name, make in (("convex", convex), ("comb", comb)):  # comb: reflex-rich, refused above the documented limit
             for n in sizes:
                 doc = make(n)
                 path = Path(tmp) / f"{name}{n}.json"
