@@ -202,9 +202,9 @@ def check(name: str) -> str:
     ev = compute_events(system)
     target = TARGETS[name][0]
     for r in system.robots:
-        from lts2smv.abstraction.events import boundary_pos
+        from lts2smv.geometry.boundary import locate
 
-        if ev.interval_of(boundary_pos(r, system.vertices)) is None:
+        if ev.interval_of(locate(r, system.vertices)) is None:
             raise SystemExit(f"{path}: robot {r} stands on an event point")
     status = "ok" if len(ev.events) == target else f"MISMATCH (want {target})"
     return f"{path.relative_to(ROOT)}: n={system.n} reflex={len(reflex_vertices(system.vertices))} |I|={len(ev.events)} {status}"
