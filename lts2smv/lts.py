@@ -279,7 +279,7 @@ def read_lts(path: Path | str) -> LTS:
                     if key not in data.files:
                         raise LtsFileError(f"the array {key!r} is missing")
                 head = _decode(bytes(data["header"]), source)
-                check_header(head, source)
+                check_header(head, source, SCHEMA)
                 arrays = {k: data[k] for k in ("labels", "robot_edges", "robot_intervals", "transitions")}
             for key in ("sequences", "witnesses"):
                 if not isinstance(head.get(key), list):
@@ -288,7 +288,7 @@ def read_lts(path: Path | str) -> LTS:
             witnesses = head["witnesses"]
         else:
             head = _decode(path.read_bytes(), source)
-            check_header(head, source)
+            check_header(head, source, SCHEMA)
             states = head.get("states")
             raw_trans = head.get("transitions")
             if not isinstance(states, list) or not isinstance(raw_trans, list):

@@ -32,9 +32,9 @@ def _names(value: object, what: str) -> tuple[str, ...]:
     return tuple(value)
 
 
-def check_header(head: object, source: str) -> None:
-    """Schema, system block, actions and propositions of a decoded LTS header."""
-    from lts2smv.lts import SCHEMA
+def check_header(head: object, source: str, schema: str) -> None:
+    """Schema (the version ``schema``), system block, actions and propositions of a decoded LTS header."""
+    SCHEMA = schema
     from lts2smv.system import check_names, parse_system
 
     _need(isinstance(head, dict), "the file must hold a JSON object")
