@@ -6,6 +6,7 @@ import os
 import time
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Optional
 
 import typer
 from rich.console import Console
@@ -62,11 +63,25 @@ def build(
     policy: str = typer.Option("free", help="free, cw, ccw or package.module:function"),
     nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval"),
     max_states: int = typer.Option(DEFAULT_MAX_STATES, "--max-states", help="refuse to build when the free system (lts2smv count) has more states; 0: no limit"),
+    algorithm: Optional[Path] = typer.Option(None, "--algorithm", help="algorithm file (docs/algorithms.md): build the product with the robots' controllers"),
+    cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="free-LTS cache folder (default $LTS2SMV_CACHE or ~/.cache/lts2smv/lts)"),
+    no_cache: bool = typer.Option(False, "--no-cache", help="do not read or write the free-LTS cache"),
 ) -> None:
     """Build the LTS reachable from the system's robots and write it."""
     if output.suffix not in (".json", ".npz"):
         raise InputError(f"-o {output}: unknown output type; name the file *.json or *.npz")
     check_writable([output])
+    if algorithm is not None:
+        from lts2smv.algorithms.load import load_product
+
+        if policy != "free":
+            raise InputError(f"--policy {policy} and --algorithm exclude each other; the algorithm decides the moves")
+        loaded = load_product(system_file, algorithm, nudge=nudge, cache_dir=cache_dir, use_cache=not no_cache, warn=warn)
+        (write_npz if output.suffix == ".npz" else write_json)(loaded.lts, output)
+        p = loaded.product
+        typer.echo(f"{output}: {p.num_states} product states, {len(p.act_src)} choices, {len(loaded.lts.transitions)} transitions "
+                   f"({'DTMC' if p.is_dtmc else 'MDP'}; algorithm {p.algorithm.name}, {p.free.num_states} free states)")
+        return
     system = load_system(system_file)
     check_event_work(system)
     ev = compute_events(system)
