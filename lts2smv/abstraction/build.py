@@ -6,7 +6,7 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 from fractions import Fraction
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable
 
 import numpy as np
 
@@ -17,21 +17,12 @@ from lts2smv.abstraction.certificates import Recorder, for_rows as certificates_
 from lts2smv.geometry.exact import format_number
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, TextRows, read_lts
-from lts2smv.abstraction.policy import StateView, resolve_policy
+from lts2smv.abstraction.policy import StateView, enabled_moves, resolve_policy
 from lts2smv.abstraction.reach import reachable
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.statespace import Space, Walker
+from lts2smv.naming import actions, propositions  # noqa: F401  (re-exported: build.propositions)
 from lts2smv.system import RobotSystem, fmt_point, parse_system, read_json
-
-
-def propositions(names: Sequence[str]) -> tuple[str, ...]:
-    k = len(names)
-    see = [f"see_{names[i]}_{names[j]}" for i in range(k) for j in range(i + 1, k)]
-    return ("connectivity", "covering", *see, "deadlock")
-
-
-def actions(names: Sequence[str]) -> tuple[str, ...]:
-    return tuple(f"{r}_{d}" for r in names for d in ("cw", "ccw"))
 
 
 def _coincidence(ev: Events, names, intervals, params, i: int, j: int) -> str | None:
@@ -233,10 +224,7 @@ def build_lts(
 
         def allowed(s: int, mine: np.ndarray) -> np.ndarray:
             key = space.keys[s]
-            enabled = decide(_view(names, key[:k], space.witness[s], ev, labels_of(s)))
-            unknown = sorted(set(enabled) - set(acts))
-            if unknown:
-                raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")
+            enabled = enabled_moves(decide, policy, _view(names, key[:k], space.witness[s], ev, labels_of(s)), acts)
             chosen = np.zeros(len(acts), dtype=bool)
             chosen[[act_index[a] for a in enabled]] = True
             return mine[chosen[mine[:, 1]]]

@@ -139,8 +139,10 @@ def compute_events(system: RobotSystem) -> Events:
     labels: dict[Pos, list[str]] = {}
     points: dict[Pos, Point] = {}
 
+    vertex_pos = {v: (i, Fraction(0)) for i, v in enumerate(vertices)}
+
     def add(p: Point, label: str) -> Pos:
-        pos = locate(p, vertices)
+        pos = vertex_pos.get(p) or locate(p, vertices)  # vertices by lookup: O(1), not a scan
         labels.setdefault(pos, []).append(label)
         points[pos] = p
         return pos

@@ -20,6 +20,9 @@ from lts2smv.abstraction.labels import configuration_labels
 from lts2smv.lts import write_json, write_npz
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.system import load_system
+from lts2smv.outputs import check_writable
+from lts2smv.abstraction.limits import check_event_work
+from lts2smv.abstraction.budget import DEFAULT_MAX_STATES, check_state_budget
 
 _stderr = Console(stderr=True)
 
@@ -37,6 +40,7 @@ def progress_bar(label: str, total: int):
 def info(system_file: Path = typer.Argument(..., help="robot system JSON"), nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval")) -> None:
     """Vertices, reflex vertices, |I|, the initial state and its labels."""
     system = load_system(system_file)
+    check_event_work(system)
     ev = compute_events(system)
     intervals, params = initial_configuration(system, ev, nudge, warn)
     labels = configuration_labels(ev, intervals, params)
@@ -58,6 +62,7 @@ def build(
     output: Path = typer.Option(..., "-o", "--output", help="LTS file to write (.json, or .npz for the compact binary form)"),
     policy: str = typer.Option("free", help="free, cw, ccw or package.module:function"),
     nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval"),
+    max_states: int = typer.Option(DEFAULT_MAX_STATES, "--max-states", help="refuse to build when the free system (lts2smv count) has more states; 0: no limit"),
     algorithm: Optional[Path] = typer.Option(None, "--algorithm", help="algorithm file (docs/algorithms.md): build the product with the robots' controllers"),
     cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="free-LTS cache folder (default $LTS2SMV_CACHE or ~/.cache/lts2smv/lts)"),
     no_cache: bool = typer.Option(False, "--no-cache", help="do not read or write the free-LTS cache"),
@@ -66,6 +71,7 @@ def build(
     """Build the LTS reachable from the system's robots and write it."""
     if output.suffix not in (".json", ".npz"):
         raise InputError(f"-o {output}: unknown output type; name the file *.json or *.npz")
+    check_writable([output])
     if algorithm is not None:
         from lts2smv.algorithms.load import load_product
 
@@ -80,7 +86,9 @@ def build(
                    f"({'DTMC' if p.is_dtmc else 'MDP'}; algorithm {p.algorithm.name}, {p.free.num_states} free states)")
         return
     system = load_system(system_file)
+    check_event_work(system)
     ev = compute_events(system)
+    check_state_budget(ev, len(system.robots), max_states, str(system_file))
     with progress_bar("building", progress_steps(ev, len(system.robots))) as advance:
         lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev, certify=witnesses)
     (write_npz if output.suffix == ".npz" else write_json)(lts, output)
@@ -97,9 +105,12 @@ def count(
     """Number of states of the free system with K labelled robots."""
     from lts2smv.abstraction.count import count_states, progress_total
 
+    from lts2smv.abstraction.count import MAX_COUNT_ROBOTS
+
+    if not 1 <= k <= MAX_COUNT_ROBOTS:
+        raise InputError(f"-k {k}: exact counting is implemented for 1 to {MAX_COUNT_ROBOTS} robots; give -k between 1 and {MAX_COUNT_ROBOTS}")
     system = load_system(system_file, require_robots=False)
-    if k < 1:
-        raise InputError(f"-k {k}: the number of robots must be at least 1")
+    check_event_work(system)
     start = time.perf_counter()
     ev = compute_events(system)
     workers = 1 if k == 1 else min(2, os.cpu_count() or 1)

@@ -8,6 +8,7 @@ import typer
 
 from lts2smv.cli.app import app, user_errors
 from lts2smv.errors import CheckerError, InputError, PropertyError
+from lts2smv.outputs import check_writable
 
 
 def _load(path: Path, policy: str):
@@ -147,6 +148,8 @@ def check_cmd(
     else:
         raise CheckerError(f"--backend {backend!r} is unknown; use one of {', '.join(BACKENDS)} or all")
     encoding = _encoding(encoding)
+    if trace_out is not None:
+        check_writable([trace_out], "--trace-out")
     if query and algorithm is None:
         raise PropertyError("--query needs --algorithm (quantitative queries are about an algorithm's product MDP)")
     lts, product = _load_any(source, policy, algorithm, cache_dir, no_cache)

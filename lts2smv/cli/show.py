@@ -9,6 +9,7 @@ import typer
 
 from lts2smv.cli.app import app, user_errors
 from lts2smv.errors import InputError
+from lts2smv.outputs import check_writable
 
 _SIZE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
 
@@ -16,7 +17,7 @@ _SIZE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
 def parse_size(text: str | None) -> tuple[int, int] | None:
     if text is None:
         return None
-    m = _SIZE.match(text)
+    m = _SIZE.fullmatch(text)
     if not m:
         raise InputError(f"--size {text!r}: give the picture size in pixels as WIDTHxHEIGHT, e.g. 800x800")
     return int(m.group(1)), int(m.group(2))
@@ -46,6 +47,7 @@ def show(
     if columns < 1:
         raise InputError(f"--columns {columns}: give at least 1")
     draw.output_format(output, ("gif",) if gif else draw.FORMATS)
+    check_writable([output])
     system = load_system(system_path)
     if trace_path is not None:
         trace = picture.load_trace(trace_path, system, index)
