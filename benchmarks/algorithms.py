@@ -146,6 +146,9 @@ def main() -> None:
                   f"{os.cpu_count()} cores, nice 10.", "",
                   "Example files load in: " + ", ".join(loads) + " (target: each <= 100 ms).", "",
                   HEADER, "|" + "---|" * 11]
+    mode = "a" if args.append else "w"
+    with open(args.out, mode) as handle:  # rows are appended as they are measured
+        handle.write("\n".join(lines) + ("\n" if lines else ""))
     for spec in args.systems.split(","):
         path = system_file(spec, folder)
         table, free_s = timed(lambda: free_observations(path, nudge=True, cache_dir=cache))
@@ -157,10 +160,8 @@ def main() -> None:
                 row = [spec, alg.stem, "-", "-", "-", f"error: {str(err).splitlines()[0][:120]}", "", "", "", "", ""]
             row[0] = f"{spec} ({table.size:,} free, {free_s:.1f} s)"
             print(" | ".join(row), flush=True)
-            lines.append("| " + " | ".join(row) + " |")
-    mode = "a" if args.append else "w"
-    with open(args.out, mode) as handle:
-        handle.write("\n".join(lines) + "\n")
+            with open(args.out, "a") as handle:
+                handle.write("| " + " | ".join(row) + " |\n")
 
 
 if __name__ == "__main__":
