@@ -13,7 +13,7 @@ from lts2smv.abstraction.count import count_states as _count_with_events
 from lts2smv.abstraction.events import compute_events
 from lts2smv.checking.checkers import Result
 from lts2smv.checking.checkers import check as _check
-from lts2smv.exporting.formats import DEFAULT_ENCODING, DOT_MAX_STATES
+from lts2smv.choices import DEFAULT_ENCODING, DOT_MAX_STATES
 from lts2smv.exporting.formats import export as _export
 from lts2smv.lts import LTS
 from lts2smv.properties import Property, parse_property

@@ -103,7 +103,8 @@ def golden_properties(name: str, lts: LTS):
 
 def write_all(folder: Path) -> list[Path]:
     """Export every sample system in every format into ``folder``; return the files written."""
-    from lts2smv.exporting.formats import FORMATS, export
+    from lts2smv.choices import FORMATS
+    from lts2smv.exporting.formats import export
 
     folder.mkdir(parents=True, exist_ok=True)
     written = []

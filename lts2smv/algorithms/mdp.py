@@ -14,7 +14,9 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from lts2smv.errors import ExportError
-from lts2smv.exporting.formats import _comment, names_for, output_paths, prism_props
+from lts2smv.exporting.common import comment, names_for
+from lts2smv.exporting.formats import output_paths
+from lts2smv.exporting.prism import prism_props
 from lts2smv.exporting.identifiers import identifier_map
 from lts2smv.lts import LTS
 from lts2smv.exporting.render import generate
@@ -171,7 +173,7 @@ def _commands(product: Product, r: Rows) -> Iterator[str]:
 
 def export_prism_lang(product: Product, out: Path, properties: Sequence = ()) -> dict[Path, int]:
     """One PRISM-language module (mdp, or dtmc when every state has one action), labels and rewards."""
-    from lts2smv.exporting.formats import _prism_set
+    from lts2smv.exporting.prism import prism_set
 
     lts = product_lts(product)
     r = rows(product)
@@ -185,12 +187,12 @@ def export_prism_lang(product: Product, out: Path, properties: Sequence = ()) ->
             seen.add((int(r.src[i]), act))
             moves.append((act, int(r.src[i]), prob_text(int(r.moves[i]), r.denominator)))
     ctx = {
-        "header": _comment(f"lts2smv: {n} states, {len(r.src)} choices, robots {', '.join(lts.names)}, algorithm "
+        "header": comment(f"lts2smv: {n} states, {len(r.src)} choices, robots {', '.join(lts.names)}, algorithm "
                            f"{product.algorithm.name}; {mode_legend(product)}"),
         "kind": "dtmc" if product.is_dtmc else "mdp",
         "max_state": n - 1,
         "commands": _commands(product, r),
-        "labels": [{"name": names.props[p], "lines": _prism_set(lts.labels[:, p], n)} for p in range(len(lts.propositions))],
+        "labels": [{"name": names.props[p], "lines": prism_set(lts.labels[:, p], n)} for p in range(len(lts.propositions))],
         "moves": moves,
         "properties": prism_props(properties, names),
     }

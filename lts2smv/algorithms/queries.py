@@ -15,7 +15,7 @@ from fractions import Fraction
 import numpy as np
 
 from lts2smv.errors import CheckerError, PropertyError
-from lts2smv.exporting.formats import names_for
+from lts2smv.exporting.common import names_for
 from lts2smv.properties import _pl, parse_property
 from lts2smv.algorithms.mdp import rows
 from lts2smv.algorithms.product import Product

@@ -17,11 +17,14 @@ from typing import Callable, Sequence
 import numpy as np
 
 from lts2smv.errors import CheckerError
-from lts2smv.exporting.formats import DEFAULT_ENCODING, export, factoring, names_for, nusmv_specs, resolve_encoding
+from lts2smv.choices import DEFAULT_ENCODING, Backend, choose
+from lts2smv.exporting.common import names_for
+from lts2smv.exporting.formats import export
+from lts2smv.exporting.nusmv import nusmv_specs
+from lts2smv.exporting.nusmv_factored import factoring, resolve_encoding
 from lts2smv.lts import LTS, _atomic_write
 from lts2smv.properties import Property, _ltl_as_ctl, display, to_storm
 
-BACKENDS = ("nusmv", "storm", "prism")
 TRACE_SCHEMA = "lts2smv-trace/1"
 _RESULT = re.compile(r"^-- (?:specification|invariant) (.*) is (true|false)\s*$")
 _WORD = re.compile(r"^0[us]?[dD](\d+)_(\d+)$")
@@ -329,7 +332,7 @@ def check(lts: LTS, properties: Sequence[Property], backends: Sequence[str], *, 
                 raise CheckerError("--fair is only supported by the NuSMV backend (JUSTICE constraints)")
             results += run_prism(lts, properties, timeout=timeout)
         else:
-            raise CheckerError(f"unknown backend {backend!r}; use one of {', '.join(BACKENDS)} or all")
+            choose(Backend, backend, "backend", CheckerError, " or all")
     return results
 
 

@@ -57,13 +57,9 @@ _ENCODING = typer.Option(None, "--encoding", help="NuSMV state encoding: auto (d
 
 
 def _encoding(encoding):
-    from lts2smv.exporting.formats import DEFAULT_ENCODING, ENCODINGS
+    from lts2smv.choices import DEFAULT_ENCODING, Encoding, choose
 
-    if encoding is None:
-        return DEFAULT_ENCODING
-    if encoding not in ENCODINGS:
-        raise InputError(f"--encoding {encoding!r} is unknown; use one of {', '.join(ENCODINGS)}")
-    return encoding
+    return DEFAULT_ENCODING if encoding is None else choose(Encoding, encoding, "--encoding")
 
 
 @app.command("export")
@@ -87,10 +83,10 @@ def export_cmd(
     open_world: bool = typer.Option(False, "--open", help="nusmv/prism-lang: the geometry as a module 'world' driven by a move input, for your own controller."),
 ) -> None:
     """Write the LTS as a NuSMV / PRISM / Aldebaran / dot model."""
-    from lts2smv.exporting.formats import FORMATS, export
+    from lts2smv.choices import Format, choose
+    from lts2smv.exporting.formats import export
 
-    if fmt not in FORMATS:
-        raise InputError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
+    choose(Format, fmt, "--format")
     if open_world:
         from lts2smv.cli.open import export_open_cmd
 
@@ -136,17 +132,16 @@ def check_cmd(
     """Model-check properties; exit 0 when all hold, 1 when some fail, 2 on error."""
     import json
 
-    from lts2smv.checking.checkers import BACKENDS, available_backends, check, trace_records, write_traces
+    from lts2smv.checking.checkers import available_backends, check, trace_records, write_traces
+    from lts2smv.choices import Backend, choose
     from lts2smv.properties import display
 
     if backend == "all":
         backends = available_backends()
         if not backends:
             raise CheckerError("no model checker found: install NuSMV (scripts/install-nusmv.sh) or stormpy")
-    elif backend in BACKENDS:
-        backends = [backend]
     else:
-        raise CheckerError(f"--backend {backend!r} is unknown; use one of {', '.join(BACKENDS)} or all")
+        backends = [choose(Backend, backend, "--backend", CheckerError, " or all")]
     encoding = _encoding(encoding)
     if trace_out is not None:
         check_writable([trace_out], "--trace-out")

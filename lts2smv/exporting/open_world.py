@@ -11,7 +11,9 @@ import numpy as np
 
 from lts2smv.algorithms.observations import PROJECTION, VERTEX, ObservationTable
 from lts2smv.errors import ExportError
-from lts2smv.exporting.formats import _comment, _prism_set, _require_total, _wrap, balanced_parens, runs
+from lts2smv.exporting.common import comment, require_total, wrap_terms, runs
+from lts2smv.exporting.nusmv import balanced_parens
+from lts2smv.exporting.prism import prism_set
 from lts2smv.exporting.identifiers import identifier_map
 from lts2smv.lts import LTS
 from lts2smv.exporting.render import generate
@@ -87,7 +89,7 @@ def _smv_set(mask: np.ndarray, n: int) -> list[str]:
         return ["FALSE"]
     if rs == [(0, n - 1)]:
         return ["TRUE"]
-    return _wrap([f"state = {a}" if a == b else f"(state >= {a} & state <= {b})" for a, b in rs], " | ")
+    return wrap_terms([f"state = {a}" if a == b else f"(state >= {a} & state <= {b})" for a, b in rs], " | ")
 
 
 def _branches(values: np.ndarray, n: int, as_set) -> list[tuple[list[str], int]]:
@@ -119,12 +121,12 @@ def _smv_rows(lts: LTS, names: OpenNames) -> Iterator[str]:
 
 
 def _header(lts: LTS) -> str:
-    return _comment(f"lts2smv open world: {lts.num_states} states, {len(lts.transitions)} transitions, robots {', '.join(lts.names)}, policy {lts.policy}")
+    return comment(f"lts2smv open world: {lts.num_states} states, {len(lts.transitions)} transitions, robots {', '.join(lts.names)}, policy {lts.policy}")
 
 
 def nusmv_open_context(lts: LTS) -> dict:
     """Context of ``nusmv_open.smv.j2``: ``MODULE world(move)`` with one state variable."""
-    _require_total(lts, "NuSMV")
+    require_total(lts, "NuSMV")
     obs = observables(lts)
     names = _names(lts, obs, "nusmv")
     n = lts.num_states
@@ -135,18 +137,18 @@ def nusmv_open_context(lts: LTS) -> dict:
         "initial": lts.initial,
         "rows": _smv_rows(lts, names),
         "stay": names.stay,
-        "booleans": [{"name": names.observables[i], "meaning": _comment(o.meaning), "lines": _smv_set(o.values, n)}
+        "booleans": [{"name": names.observables[i], "meaning": comment(o.meaning), "lines": _smv_set(o.values, n)}
                      for i, o in enumerate(obs) if o.boolean]
                     + [{"name": p, "meaning": f"move {m} has a successor here", "lines": _smv_set(mask, n)}
                        for p, m, mask in zip(names.possible, names.moves, _possible(lts))],
-        "integers": [{"name": names.observables[i], "meaning": _comment(o.meaning), "branches": _branches(o.values, n, _smv_set)}
+        "integers": [{"name": names.observables[i], "meaning": comment(o.meaning), "branches": _branches(o.values, n, _smv_set)}
                      for i, o in enumerate(obs) if not o.boolean],
     }
 
 
 def prism_open_context(lts: LTS) -> dict:
     """Context of ``prism_open.prism.j2``: ``module world`` with variable ``s``, one command per transition."""
-    _require_total(lts, "PRISM")
+    require_total(lts, "PRISM")
     obs = observables(lts)
     names = _names(lts, obs, "prism")
     n = lts.num_states
@@ -158,11 +160,11 @@ def prism_open_context(lts: LTS) -> dict:
         "initial": lts.initial,
         "stay": names.stay,
         "commands": ((names.moves[a], s, d) for s, a, d in lts.transitions.tolist()),
-        "booleans": [{"name": names.observables[i], "meaning": _comment(o.meaning), "lines": _prism_set(o.values, n)}
+        "booleans": [{"name": names.observables[i], "meaning": comment(o.meaning), "lines": prism_set(o.values, n)}
                      for i, o in enumerate(obs) if o.boolean]
-                    + [{"name": p, "meaning": f"move {m} has a successor here", "lines": _prism_set(mask, n)}
+                    + [{"name": p, "meaning": f"move {m} has a successor here", "lines": prism_set(mask, n)}
                        for p, m, mask in zip(names.possible, names.moves, _possible(lts))],
-        "integers": [{"name": names.observables[i], "meaning": _comment(o.meaning), "branches": _branches(o.values, n, _prism_set)}
+        "integers": [{"name": names.observables[i], "meaning": comment(o.meaning), "branches": _branches(o.values, n, prism_set)}
                      for i, o in enumerate(obs) if not o.boolean],
         "labels": [names.observables[i] for i, o in enumerate(obs) if o.name in props],
     }

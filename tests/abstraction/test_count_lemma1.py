@@ -4,13 +4,9 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from lts2smv.abstraction.build import build_lts
-from lts2smv.cli import app
 from lts2smv.abstraction.count import ClusterCounter, arrangements, count_states, set_partitions
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.labels import StateLabeler

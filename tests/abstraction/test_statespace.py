@@ -32,7 +32,6 @@ import random
 from collections import Counter, deque
 from fractions import Fraction as F
 from math import prod
-from pathlib import Path
 
 import numpy as np
 import pytest

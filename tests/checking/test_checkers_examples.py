@@ -1,11 +1,11 @@
 """The shipped examples built by the real builder: export, check, agree across checkers."""
-from pathlib import Path
 
 import pytest
 
 import mini_checker as mc
 from lts2smv.checking.checkers import run_nusmv, run_storm
-from lts2smv.exporting.formats import FORMATS, export
+from lts2smv.choices import FORMATS
+from lts2smv.exporting.formats import export
 from lts2smv.properties import parse_property
 
 from checker_tools import need_nusmv, need_storm

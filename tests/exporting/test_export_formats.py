@@ -3,16 +3,18 @@ import re
 import subprocess
 import sys
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from lts2smv.errors import ExportError
-from lts2smv.exporting.formats import FORMATS, export, resolve_encoding, runs
+from lts2smv.choices import FORMATS
+from lts2smv.exporting.common import runs
+from lts2smv.exporting.formats import export
+from lts2smv.exporting.nusmv_factored import resolve_encoding
 from lts2smv.lts import LTS
 
-from regen_golden import GOLDEN, SYSTEMS, golden_properties, random_lts, square_one_robot, two_robots_deadlock, write_all
+from regen_golden import GOLDEN, random_lts, square_one_robot, two_robots_deadlock, write_all
 from repo_paths import ROOT as REPO_ROOT
 
 ROOT = REPO_ROOT
@@ -47,12 +49,13 @@ def test_auto_encoding_is_factored_for_robot_systems_and_flat_for_random_ones():
     assert resolve_encoding(two_robots_deadlock(), "auto") == "factored"
     assert resolve_encoding(random_lts(2000, seed=1, degree=2), "auto") == "flat"
     assert resolve_encoding(random_lts(2000, seed=1, degree=2), "factored") == "factored"
-    with pytest.raises(ExportError, match="unknown NuSMV encoding 'bdd'"):
+    with pytest.raises(ExportError, match="NuSMV encoding 'bdd' is unknown"):
         resolve_encoding(two_robots_deadlock(), "bdd")
 
 
 def test_factored_states_are_intervals_plus_residual():
-    from lts2smv.exporting.formats import factoring, names_for
+    from lts2smv.exporting.common import names_for
+    from lts2smv.exporting.nusmv_factored import factoring
 
     lts = random_lts(200, seed=5, degree=2)
     fact = factoring(lts, names_for(lts, "nusmv"))

@@ -13,7 +13,6 @@ from decimal import Decimal, getcontext
 from fractions import Fraction as F
 
 import pytest
-import shapely
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Point as SPoint

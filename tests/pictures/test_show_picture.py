@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 import json
 from fractions import Fraction as F
-from pathlib import Path
 
 import pytest
 
@@ -21,7 +20,6 @@ from lts2smv.geometry.boundary import position as boundary_position
 from lts2smv.lts import LTS
 from lts2smv.pictures.picture import (
     CCW,
-    CW,
     Motion,
     Tick,
     grid_shape,

@@ -4,7 +4,6 @@ on their own play graph by a cycle test that shares no code with the solver."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 

@@ -1,0 +1,90 @@
+"""PRISM: the explicit files (.tra, .sta, .lab, .props) and the PRISM language."""
+from __future__ import annotations
+
+from typing import Iterator, Sequence
+
+import numpy as np
+
+from lts2smv.lts import LTS
+from lts2smv.properties import Property, display, to_prism, to_storm
+from lts2smv.exporting.common import Names, comment, require_total, state_slices, wrap_terms, names_for, runs
+
+
+def _prism_rows(lts: LTS, names: Names) -> Iterator[tuple[int, int, int, str]]:
+    starts = state_slices(lts)
+    trans = lts.transitions
+    choice = np.arange(len(trans)) - starts[trans[:, 0]]
+    for (s, a, d), c in zip(trans.tolist(), choice.tolist()):
+        yield s, c, d, names.actions[a]
+
+
+def _sta_rows(lts: LTS) -> Iterator[tuple[int, str]]:
+    cols = np.empty((lts.num_states, 2 * len(lts.names)), dtype=np.int64)
+    cols[:, 0::2] = lts.robot_edges
+    cols[:, 1::2] = lts.robot_intervals
+    for s, row in enumerate(cols.tolist()):
+        yield s, ",".join(str(v) for v in [s, *row])
+
+
+def _lab_rows(lts: LTS, initial_id: int = 0) -> Iterator[tuple[int, str]]:
+    for s in range(lts.num_states):
+        ids = ([initial_id] if s == lts.initial else []) + [p + 1 for p in np.flatnonzero(lts.labels[s]).tolist()]
+        if ids:
+            yield s, " ".join(str(i) for i in ids)
+
+
+def prism_props(properties: Sequence[Property], names: Names) -> list[dict]:
+    return [{"comment": comment(f"{p.kind}: {display(p.formula)}"), "prism": to_prism(p, names.ids), "storm": to_storm(p, names.ids)} for p in properties]
+
+
+def prism_context(lts: LTS, properties: Sequence[Property] = ()) -> dict:
+    """Context of the four PRISM explicit templates (.tra, .sta, .lab, .props)."""
+    require_total(lts, "PRISM")
+    names = names_for(lts, "prism")
+    variables = ["s"]
+    for e, i in zip(names.edges, names.intervals):
+        variables += [e, i]
+    return {
+        "num_states": lts.num_states,
+        "num_choices": len(lts.transitions),
+        "num_transitions": len(lts.transitions),
+        "transitions": _prism_rows(lts, names),
+        "variables": ",".join(variables),
+        "states": _sta_rows(lts),
+        "label_names": [(0, "init")] + [(p + 1, names.props[p]) for p in range(len(lts.propositions))],
+        "label_rows": _lab_rows(lts),
+        "properties": prism_props(properties, names),
+    }
+
+
+def prism_set(mask: np.ndarray, n: int) -> list[str]:
+    rs = runs(mask)
+    if not rs:
+        return ["false"]
+    if rs == [(0, n - 1)]:
+        return ["true"]
+    return wrap_terms([f"s={a}" if a == b else f"(s>={a} & s<={b})" for a, b in rs], " | ")
+
+
+def _prism_commands(lts: LTS, names: Names) -> Iterator[tuple[str, int, int]]:
+    for s, a, d in lts.transitions.tolist():
+        yield names.actions[a], s, d
+
+
+def prism_lang_context(lts: LTS, properties: Sequence[Property] = ()) -> dict:
+    """Context of ``prism_lang.prism.j2``: one module, variable ``s``, a command per transition."""
+    require_total(lts, "PRISM")
+    names = names_for(lts, "prism")
+    n = lts.num_states
+    return {
+        "header": comment(f"lts2smv: {n} states, {len(lts.transitions)} transitions, robots {', '.join(lts.names)}, policy {lts.policy}"),
+        "max_state": n - 1,
+        "initial": lts.initial,
+        "commands": _prism_commands(lts, names),
+        "labels": [{"name": names.props[p], "lines": prism_set(lts.labels[:, p], n)} for p in range(len(lts.propositions))],
+        "formulas": [
+            {"name": names.edges[r], "branches": [(prism_set(lts.robot_edges[:, r] == v, n), int(v)) for v in np.unique(lts.robot_edges[:, r]).tolist()]}
+            for r in range(len(lts.names))
+        ],
+        "properties": prism_props(properties, names),
+    }
