@@ -172,6 +172,8 @@ def test_bad_npz(tmp_path, lts_file):
     (["count", str(POLYGONS / "fig1a.json"), "-k", "abc"], ["count: Invalid value for '-k'", "--help"]),
     (["bogus-command"], ["No such command"]),
     (["build", str(POLYGONS / "fig1a.json"), "-o", "never.json", "--max-states", "1000"], ["18524 states", "--max-states 18524"]),
+    (["build", str(POLYGONS / "fig1a.json"), "-o", "never.json", "--max-states", "1000", "--algorithm",
+      str(EXAMPLES / "algorithms/sweep_cw.toml"), "--no-cache"], ["18524 states", "--max-states 18524"]),
 ])
 def test_cheap_refusals(args, needles):
     start = time.perf_counter()

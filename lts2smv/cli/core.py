@@ -62,7 +62,7 @@ def build(
     output: Path = typer.Option(..., "-o", "--output", help="LTS file to write (.json, or .npz for the compact binary form)"),
     policy: str = typer.Option("free", help="free, cw, ccw or package.module:function"),
     nudge: bool = typer.Option(False, help="move robots standing on event points into the next open interval"),
-    max_states: int = typer.Option(DEFAULT_MAX_STATES, "--max-states", help="refuse to build when the free system (lts2smv count) has more states; 0: no limit"),
+    max_states: int = typer.Option(DEFAULT_MAX_STATES, "--max-states", help="refuse to build when the free system (lts2smv count) has more states, with or without --algorithm; 0: no limit"),
     algorithm: Optional[Path] = typer.Option(None, "--algorithm", help="algorithm file (docs/algorithms.md): build the product with the robots' controllers"),
     cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="free-LTS cache folder (default $LTS2SMV_CACHE or ~/.cache/lts2smv/lts)"),
     no_cache: bool = typer.Option(False, "--no-cache", help="do not read or write the free-LTS cache"),
@@ -72,6 +72,10 @@ def build(
     if output.suffix not in (".json", ".npz"):
         raise InputError(f"-o {output}: unknown output type; name the file *.json or *.npz")
     check_writable([output])
+    system = load_system(system_file)
+    check_event_work(system)
+    ev = compute_events(system)
+    check_state_budget(ev, len(system.robots), max_states, str(system_file))  # the free LTS, also under an algorithm
     if algorithm is not None:
         from lts2smv.algorithms.load import load_product
 
@@ -85,10 +89,6 @@ def build(
         typer.echo(f"{output}: {p.num_states} product states, {len(p.act_src)} choices, {len(loaded.lts.transitions)} transitions "
                    f"({'DTMC' if p.is_dtmc else 'MDP'}; algorithm {p.algorithm.name}, {p.free.num_states} free states)")
         return
-    system = load_system(system_file)
-    check_event_work(system)
-    ev = compute_events(system)
-    check_state_budget(ev, len(system.robots), max_states, str(system_file))
     with progress_bar("building", progress_steps(ev, len(system.robots))) as advance:
         lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev, certify=witnesses)
     (write_npz if output.suffix == ".npz" else write_json)(lts, output)
