@@ -13,6 +13,8 @@ from lts2smv.geometry.predicates import Point, dot, on_segment, orient, segment_
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 KEYS = ("polygon", "robots", "names")
+# The most robots the exact enumeration (build, count, replay) handles; one source for every check.
+MAX_ROBOTS = 4
 
 
 @dataclass(frozen=True, slots=True)

@@ -17,7 +17,8 @@ from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.abstraction.refined import RefineRecorder, permuted
 from lts2smv.abstraction.sequence import configuration_sequence
-from lts2smv.abstraction.statespace import Walker, _unique_rows
+from lts2smv.abstraction.space import unique_rows as _unique_rows
+from lts2smv.abstraction.statespace import Walker
 from lts2smv.errors import InputError
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS

@@ -1,0 +1,237 @@
+"""Walking one robot once round the boundary with the others fixed: its arcs and its moves.
+
+Along the walk the robot's state changes where one of its movers passes one of a fixed robot's
+movers (a threshold) or where it crosses into the next interval; consecutive arcs are moves.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Sequence
+
+from lts2smv.abstraction.arrangement import Geometry
+from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.space import Key, Space, pair_slots
+from lts2smv.system import MAX_ROBOTS
+
+Fixed = dict[int, tuple[int, Fraction]]
+
+
+@dataclass
+class _Frame:
+    """One walk's scratch: robot m walking, the full configuration it is part of, the fixed bits."""
+
+    m: int
+    intervals: list[int]
+    params: list[Fraction]
+    base: list[int]
+
+
+class RobotWalk:
+    """Pair bits of configurations and the walks of one robot, recorded into ``space``."""
+
+    def __init__(self, events: Events, k: int, geometry: Geometry | None = None):
+        if not 1 <= k <= MAX_ROBOTS:
+            raise ValueError(f"exact enumeration is implemented for 1 to {MAX_ROBOTS} robots")
+        self.geo = geometry if geometry is not None else Geometry(events)
+        self.ev = events
+        self.k = k
+        self.slots = pair_slots(k)
+        self.slot_index = {s: n for n, s in enumerate(self.slots)}
+        self.space = Space(events, k)
+        self._thresholds: dict = {}
+        self._walked: set = set()
+        self.recorder = None  # a certificates.Recorder when transitions are to be certified
+
+    # -- pair bits -------------------------------------------------------------------------
+    def pair_bits(self, a: int, b: int, t: Fraction, s: Fraction) -> int:
+        """Bit c set iff mover ``first`` (robot in a at t) lies after mover ``second`` (in b at s)."""
+        bits = 0
+        mv_a, mv_b = self.ev.movers[a], self.ev.movers[b]
+        for c, comp in enumerate(self.geo.comps(a, b)):
+            if mv_a[comp.first].map(t) > mv_b[comp.second].map(s):
+                bits |= 1 << c
+        return bits
+
+    def key_of(self, intervals: Sequence[int], params: Sequence[Fraction]) -> Key:
+        bits = tuple(self.pair_bits(intervals[i], intervals[j], params[i], params[j]) for i, j in self.slots)
+        return (*intervals, *bits)
+
+    def fixed_bits(self, m: int, fixed: Fixed) -> list[int]:
+        """Pair bits among the fixed robots (zero for the pairs involving m)."""
+        base = [0] * len(self.slots)
+        for n, (i, j) in enumerate(self.slots):
+            if m not in (i, j):
+                (bi, si), (bj, sj) = fixed[i], fixed[j]
+                base[n] = self.pair_bits(bi, bj, si, sj)
+        return base
+
+    # -- thresholds and arcs -----------------------------------------------------------------
+    def thresholds(self, a: int, b: int, s_o, first: bool) -> tuple[int, list[tuple[object, int]]]:
+        """Robot in a against a fixed robot in b at s_o: initial bits just above a's start, cuts.
+
+        ``first`` tells whether the moving robot comes first in the pair (its movers are the
+        comparisons' ``first``). Cuts are (parameter, bit) where that comparison flips.
+        """
+        key = (a, b, s_o, first)
+        hit = self._thresholds.get(key)
+        if hit is not None:
+            return hit
+        ev = self.ev
+        comps = self.geo.comps(a, b) if first else self.geo.comps(b, a)
+        mv_a, mv_b = ev.movers[a], ev.movers[b]
+        bits = 0
+        cuts = []
+        for c, comp in enumerate(comps):
+            mine = mv_a[comp.first if first else comp.second]
+            other = mv_b[comp.second if first else comp.first]
+            h = other.map(s_o)
+            if h <= mine.lo:
+                after = True
+            elif h >= mine.hi:
+                after = False
+            else:
+                after = mine.map.slope_sign < 0  # mine lies after other just above a's start
+                f = mine.map
+                cuts.append(((f.a0 - f.b0 * h) / (f.b1 * h - f.a1), 1 << c))
+            if after == first:
+                bits |= 1 << c
+        hit = (bits, cuts)
+        if len(self._thresholds) > 1_000_000:
+            self._thresholds.clear()
+        self._thresholds[key] = hit
+        return hit
+
+    def interval_arcs(self, m: int, a: int, fixed: Fixed, base: list[int]) -> list[tuple[Fraction, list[int]]]:
+        """Robot m inside interval a, others fixed: (sample parameter, pair bits) per arc, in order."""
+        iv = self.ev.intervals[a]
+        bits_now = list(base)
+        cuts: list[tuple[Fraction, int, int]] = []
+        partners = self.geo.partner_sets[a]
+        for o, (b, s_o) in fixed.items():
+            if b not in partners:
+                continue
+            first = m < o
+            slot = self.slot_index[(m, o) if first else (o, m)]
+            bits, mine = self.thresholds(a, b, s_o, first)
+            bits_now[slot] |= bits
+            cuts.extend((tau, slot, bit) for tau, bit in mine)
+        if not cuts:
+            return [((iv.lo + iv.hi) / 2, bits_now)]
+        cuts.sort()
+        arcs = [((iv.lo + cuts[0][0]) / 2, list(bits_now))]
+        i = 0
+        while i < len(cuts):
+            tau = cuts[i][0]
+            while i < len(cuts) and cuts[i][0] == tau:
+                bits_now[cuts[i][1]] ^= cuts[i][2]
+                i += 1
+            nxt = cuts[i][0] if i < len(cuts) else iv.hi
+            arcs.append(((tau + nxt) / 2, list(bits_now)))
+        return arcs
+
+    def cut_points(self, m: int, a: int, fixed: Fixed) -> list[Fraction]:
+        """Sorted distinct parameters in interval a where robot m's sequence changes, others fixed."""
+        partners = self.geo.partner_sets[a]
+        cuts = set()
+        for o, (b, s_o) in fixed.items():
+            if b in partners:
+                cuts.update(tau for tau, _ in self.thresholds(a, b, s_o, m < o)[1])
+        return sorted(cuts)
+
+    # -- one walk ----------------------------------------------------------------------------
+    def walk(self, m: int, fixed: Fixed) -> None:
+        """Move robot m once round the boundary with the others fixed; record arcs and moves.
+
+        Intervals where m meets none of the others give one arc each and the same states for
+        every sample of the others' state, so they are recorded once per such state.
+        """
+        intervals = [0] * self.k
+        params = [Fraction(0)] * self.k
+        for o, (b, s_o) in fixed.items():
+            intervals[o], params[o] = b, s_o
+        frame = _Frame(m, intervals, params, self.fixed_bits(m, fixed))
+        active = set()
+        for b, _ in fixed.values():
+            active.update(self.geo.partners[b])
+        fixed_key = (m, *(intervals[o] for o in sorted(fixed)), *frame.base)
+        if fixed_key not in self._walked:
+            self._walked.add(fixed_key)
+            self._walk_quiet(frame, active)
+        arcs_of, samples_of = self._walk_active(frame, active, fixed)
+        self._join(frame, arcs_of, samples_of)
+
+    def _link(self, frame: _Frame, x: int, y: int, before=None, after=None, crossing=None) -> None:
+        """Record the clockwise move x -> y of robot m and its counter-clockwise reverse."""
+        space, m = self.space, frame.m
+        space.src.append(x); space.act.append(2 * m); space.dst.append(y)
+        space.src.append(y); space.act.append(2 * m + 1); space.dst.append(x)
+        if self.recorder is not None:
+            self.recorder.link(m, frame.intervals, frame.params, x, y, before, after, crossing)
+
+    def _quiet_id(self, frame: _Frame, a: int) -> int:
+        """The state with robot m at the middle of interval a, where it meets none of the others."""
+        frame.intervals[frame.m] = a
+        iv = self.ev.intervals[a]
+        frame.params[frame.m] = (iv.lo + iv.hi) / 2
+        return self.space.add((*frame.intervals, *frame.base), tuple(frame.params))
+
+    def _mid(self, a: int) -> tuple[int, Fraction]:
+        iv = self.ev.intervals[a]
+        return (a, (iv.lo + iv.hi) / 2)
+
+    def _end(self, a: int) -> tuple[int, Fraction]:
+        iv = self.ev.intervals[a]
+        return (iv.edge, iv.hi)
+
+    def _walk_quiet(self, frame: _Frame, active: set) -> None:
+        """States and moves between consecutive intervals where m meets none of the others."""
+        count = len(self.ev.intervals)
+        ids = {}
+        for a in range(count):
+            if a not in active:
+                ids[a] = self._quiet_id(frame, a)
+        for a in range(count):
+            nxt = (a + 1) % count
+            if a in ids and nxt in ids and (a != nxt):
+                self._link(frame, ids[a], ids[nxt], self._mid(a), self._mid(nxt), self._end(a))
+
+    def _walk_active(self, frame: _Frame, active: set, fixed: Fixed) -> tuple[dict, dict]:
+        """Arcs and moves inside the intervals where m meets a fixed robot: ids and samples per interval."""
+        space, ev, m = self.space, self.ev, frame.m
+        arcs_of: dict[int, list[int]] = {}
+        samples_of: dict[int, list[Fraction]] = {}
+        for a in sorted(active):
+            frame.intervals[m] = a
+            ids = []
+            ts = []
+            for t, bits in self.interval_arcs(m, a, fixed, frame.base):
+                frame.params[m] = t
+                ids.append(space.add((*frame.intervals, *bits), tuple(frame.params)))
+                ts.append(t)
+            if self.recorder is not None:
+                edge = ev.intervals[a].edge
+                cuts = self.cut_points(m, a, fixed)
+                for n, (x, y) in enumerate(zip(ids, ids[1:])):
+                    self._link(frame, x, y, (a, ts[n]), (a, ts[n + 1]), (edge, cuts[n]))
+            else:
+                for x, y in zip(ids, ids[1:]):
+                    self._link(frame, x, y)
+            arcs_of[a] = ids
+            samples_of[a] = ts
+        return arcs_of, samples_of
+
+    def _join(self, frame: _Frame, arcs_of: dict, samples_of: dict) -> None:
+        """Moves across the ends of the active intervals, to the next arc or quiet interval."""
+        count = len(self.ev.intervals)
+        for a, ids in arcs_of.items():
+            nxt = (a + 1) % count
+            following = arcs_of.get(nxt)
+            last = (a, samples_of[a][-1])
+            if following is not None:
+                self._link(frame, ids[-1], following[0], last, (nxt, samples_of[nxt][0]), self._end(a))
+            else:
+                self._link(frame, ids[-1], self._quiet_id(frame, nxt), last, self._mid(nxt), self._end(a))
+            prev = (a - 1) % count
+            if prev not in arcs_of:
+                self._link(frame, self._quiet_id(frame, prev), ids[0], self._mid(prev), (a, samples_of[a][0]), self._end(prev))
