@@ -12,7 +12,7 @@ from repo_paths import ROOT
 PACKAGE = ROOT / "lts2smv"
 
 # Pipeline order: a module may import from its own stage and from stages listed before it.
-STAGES = ["errors", "geometry", "system", "lts", "abstraction", "properties", "exporting", "algorithms", "checking",
+STAGES = ["errors", "workers", "geometry", "system", "lts", "abstraction", "properties", "exporting", "algorithms", "checking",
           "validating", "pictures", "api", "cli", "__main__"]
 # Named exceptions to the order, each with its reason.
 ALLOWED_UPWARD = {

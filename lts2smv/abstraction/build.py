@@ -1,9 +1,7 @@
 """From a robot system to its LTS: initial state, free state space, policy, reachable part."""
 from __future__ import annotations
 
-import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor
 from fractions import Fraction
 from pathlib import Path
 from typing import Callable, Sequence
@@ -20,8 +18,10 @@ from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, resolve_policy
 from lts2smv.abstraction.reach import reachable
 from lts2smv.abstraction.statetext import StateText
-from lts2smv.abstraction.statespace import Space, Walker
-from lts2smv.system import RobotSystem, fmt_point, parse_system, read_json
+from lts2smv.abstraction.space import Space, pair_slots
+from lts2smv.abstraction.statespace import Walker
+from lts2smv.system import MAX_ROBOTS, RobotSystem, fmt_point, parse_system, read_json
+from lts2smv.workers import run_chunks
 
 
 def propositions(names: Sequence[str]) -> tuple[str, ...]:
@@ -118,15 +118,12 @@ def _view(names, intervals, params, ev: Events, labels_now) -> StateView:
     )
 
 
-_shared: dict = {}
-
-
-def _label_rows(task: tuple[int, int]) -> tuple[np.ndarray, list]:
-    """Label rows for states order[lo:hi] (run in a forked worker sharing ``_shared``)."""
+def _label_rows(shared: tuple, task: tuple[int, int]) -> tuple[np.ndarray, list]:
+    """Label rows for states order[lo:hi] (run in a worker sharing the space)."""
     lo, hi = task
-    space, ev, k, order = _shared["space"], _shared["ev"], _shared["k"], _shared["order"]
+    space, ev, k, order = shared
     labeler = StateLabeler(ev, k)
-    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    slots = pair_slots(k)
     rows = np.zeros((hi - lo, 3 + len(slots)), dtype=bool)
     unsure = []
     for i in range(lo, hi):
@@ -149,16 +146,11 @@ def state_labels(space: Space, ev: Events, k: int, order: np.ndarray) -> tuple[n
     """
     n = len(order)
     workers = min(2, os.cpu_count() or 1)
-    _shared.update(space=space, ev=ev, k=k, order=order)
-    try:
-        if n < 200_000 or workers < 2:
-            results = [_label_rows((0, n))]
-        else:
-            chunks = [(lo, min(n, lo + 100_000)) for lo in range(0, n, 100_000)]
-            with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
-                results = list(pool.map(_label_rows, chunks))
-    finally:
-        _shared.clear()
+    if n < 200_000 or workers < 2:
+        chunks = [(0, n)]
+    else:
+        chunks = [(lo, min(n, lo + 100_000)) for lo in range(0, n, 100_000)]
+    results = run_chunks(_label_rows, chunks, (space, ev, k, order), workers)
     rows = np.concatenate([r for r, _ in results])
     unsure = [u for _, us in results for u in us]
     return rows, unsure
@@ -200,22 +192,67 @@ def build_lts(
     """
     ev = events or compute_events(system)
     k = len(system.robots)
-    if not 1 <= k <= 4:
-        raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to 4 robots (use 'lts2smv count' for more)")
+    if not 1 <= k <= MAX_ROBOTS:
+        raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to {MAX_ROBOTS} robots (use 'lts2smv count' for more)")
     decide = resolve_policy(policy)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
+    walker, start = _walked_space(ev, k, intervals0, params0, certify, progress)
+    space = walker.space
+    acts = actions(system.names)
+    order, parts, dead = _reach(space, start, system.names, ev, k, policy, decide, acts)
+    idle = len(acts)
+    dead_ids = np.flatnonzero(dead)
+    if len(dead_ids):
+        parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
+        if warn:
+            warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
+    trans = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
+    labels, unsure = state_labels(space, ev, k, order)
+    labels[:, -1] = dead
+    if unsure and k == 3:
+        from lts2smv.abstraction.refined_build import build_refined
+
+        return build_refined(system, ev, policy, tuple(zip(intervals0, params0)), certify, warn, progress)
+    if unsure:
+        raise _undetermined(system, unsure, len(order))
+    certificates = certificates_for_rows(ev, walker.recorder, trans, order.tolist(), idle) if certify else None
+    acts_out = acts + (("idle",) if len(dead_ids) else ())
+    return _assemble(system, ev, space, order, policy, acts_out, labels, trans, certificates)
+
+
+def _walked_space(ev: Events, k: int, intervals0, params0, certify: bool, progress) -> tuple[Walker, int]:
+    """The free state space walked (with a certificate recorder if asked) and the initial state's id."""
     walker = Walker(ev, k)
     if certify:
         walker.recorder = Recorder()
     space = walker.run(progress=progress)
     start = space.index[walker.key_of(intervals0, params0)]
     space.witness[start] = tuple(params0)
+    return walker, start
+
+
+def _reach(space: Space, start: int, names, ev: Events, k: int, policy: str, decide, acts) -> tuple[np.ndarray, list, np.ndarray]:
+    """States reachable under ``policy`` in BFS order, their kept transitions (new ids), the dead ones."""
     rows = space.transitions()
+    if policy in BUILTIN_MOVES:
+        ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
+        order, trans, dead = reachable(start, rows, len(space.keys), ok)
+        return order, [trans], dead
     offsets = np.searchsorted(rows[:, 0], np.arange(len(space.keys) + 1))
-    names = system.names
-    acts = actions(names)
+    allowed = _policy_filter(space, names, ev, k, policy, decide, acts)
+    order, kept = _bfs(start, rows, offsets, allowed)
+    new_id = np.full(len(space.keys), -1, dtype=np.int64)
+    new_id[order] = np.arange(len(order))
+    dead = np.array([len(m) == 0 for m in kept], dtype=bool)
+    parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
+    return order, parts, dead
+
+
+def _policy_filter(space: Space, names, ev: Events, k: int, policy: str, decide, acts) -> Callable[[int, np.ndarray], np.ndarray]:
+    """allowed(state, its rows): the rows of the moves a user policy enables in that state."""
     labeler = StateLabeler(ev, k)
     label_cache: dict[int, object] = {}
+    act_index = {a: i for i, a in enumerate(acts)}
 
     def labels_of(s: int):
         hit = label_cache.get(s)
@@ -225,56 +262,37 @@ def build_lts(
             label_cache[s] = hit
         return hit
 
-    if policy in BUILTIN_MOVES:
-        ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
-        allowed = lambda s, mine: mine[ok[mine[:, 1]]]
-    else:
-        act_index = {a: i for i, a in enumerate(acts)}
+    def allowed(s: int, mine: np.ndarray) -> np.ndarray:
+        key = space.keys[s]
+        enabled = decide(_view(names, key[:k], space.witness[s], ev, labels_of(s)))
+        unknown = sorted(set(enabled) - set(acts))
+        if unknown:
+            raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")
+        chosen = np.zeros(len(acts), dtype=bool)
+        chosen[[act_index[a] for a in enabled]] = True
+        return mine[chosen[mine[:, 1]]]
 
-        def allowed(s: int, mine: np.ndarray) -> np.ndarray:
-            key = space.keys[s]
-            enabled = decide(_view(names, key[:k], space.witness[s], ev, labels_of(s)))
-            unknown = sorted(set(enabled) - set(acts))
-            if unknown:
-                raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")
-            chosen = np.zeros(len(acts), dtype=bool)
-            chosen[[act_index[a] for a in enabled]] = True
-            return mine[chosen[mine[:, 1]]]
+    return allowed
 
-    if policy in BUILTIN_MOVES:
-        order, trans, dead = reachable(start, rows, len(space.keys), ok)
-        n = len(order)
-        parts = [trans]
-    else:
-        order, kept = _bfs(start, rows, offsets, allowed)
-        n = len(order)
-        new_id = np.full(len(space.keys), -1, dtype=np.int64)
-        new_id[order] = np.arange(n)
-        dead = np.array([len(m) == 0 for m in kept], dtype=bool)
-        parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
-    idle = len(acts)
-    dead_ids = np.flatnonzero(dead)
-    if len(dead_ids):
-        parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
-        if warn:
-            warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
-    trans = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
-    props = propositions(names)
-    labels, unsure = state_labels(space, ev, k, order)
-    labels[:, -1] = dead
-    if unsure and k == 3:
-        from lts2smv.abstraction.refined_build import build_refined
 
-        return build_refined(system, ev, policy, tuple(zip(intervals0, params0)), certify, warn, progress)
-    if unsure:
-        state, trio = unsure[0]
-        windows = ", ".join(f"{names[r]}>p{pivot + 1}" for r, pivot in trio)
-        raise CoveringUndeterminedError(
-            f"{system.source}: covering is not decided by the boundary sequence in {len(unsure)} of {n} reachable states "
-            f"(e.g. state {state}: the windows {windows} can meet in one point while the sequence stays the same, "
-            f"so Lemma 1 fails here); lts2smv does not split such states yet and will not export a possibly wrong "
-            f"label: use fewer robots or change the polygon"
-        )
+def _undetermined(system: RobotSystem, unsure: list, n: int) -> CoveringUndeterminedError:
+    """The error for reachable states whose covering label the boundary sequence does not decide."""
+    names = system.names
+    state, trio = unsure[0]
+    windows = ", ".join(f"{names[r]}>p{pivot + 1}" for r, pivot in trio)
+    return CoveringUndeterminedError(
+        f"{system.source}: covering is not decided by the boundary sequence in {len(unsure)} of {n} reachable states "
+        f"(e.g. state {state}: the windows {windows} can meet in one point while the sequence stays the same, "
+        f"so Lemma 1 fails here); lts2smv does not split such states yet and will not export a possibly wrong "
+        f"label: use fewer robots or change the polygon"
+    )
+
+
+def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, policy: str, acts, labels: np.ndarray,
+              trans: np.ndarray, certificates) -> LTS:
+    """The LTS of the reachable states: sequences and witnesses as lazily formatted text rows."""
+    names = system.names
+    k, n = len(names), len(order)
     key_rows = np.array([space.keys[old][:k] for old in order.tolist()], dtype=np.int32).reshape(n, k)
     edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     old_of = order.tolist()
@@ -300,8 +318,8 @@ def build_lts(
         robots=witness(0),
         names=tuple(names),
         policy=policy,
-        actions=acts + (("idle",) if len(dead_ids) else ()),
-        propositions=props,
+        actions=acts,
+        propositions=propositions(names),
         sequences=TextRows(n, sequence, sequence_json),
         labels=labels,
         robot_edges=edge_of[key_rows],
@@ -309,7 +327,7 @@ def build_lts(
         witnesses=TextRows(n, witness, witness_json),
         initial=0,
         transitions=trans,
-        certificates=certificates_for_rows(ev, walker.recorder, trans, old_of, idle) if certify else None,
+        certificates=certificates,
     )
 
 

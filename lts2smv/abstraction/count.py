@@ -8,11 +8,12 @@ cumulants of connected j-tuples. Only connected tuples are ever sampled.
 """
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
 from math import factorial
 from typing import Callable, Iterable, Sequence
 
 from lts2smv.errors import InputError
+from lts2smv.system import MAX_ROBOTS
+from lts2smv.workers import run_chunks
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.statespace import Geometry, Walker
 
@@ -46,7 +47,7 @@ class ClusterCounter:
         self.ev = events
         self.geo = Geometry(events)
         self.partners = self.geo.partner_sets
-        self._walkers = {k: Walker(events, k) for k in (2, 3, 4)}
+        self._walkers = {k: Walker(events, k) for k in range(2, MAX_ROBOTS + 1)}
         self._connected: dict[Tuple, int] = {}
 
     def components(self, t: Tuple) -> list[Tuple]:
@@ -119,17 +120,9 @@ class ClusterCounter:
         return sorted(level)
 
 
-_counter: ClusterCounter | None = None
-
-
-def _init(ev: Events) -> None:
-    global _counter
-    _counter = ClusterCounter(ev)
-
-
-def _kappa_sum(chunk: list[Tuple]) -> int:
-    assert _counter is not None
-    return sum(arrangements(t) * _counter.cumulant(t) for t in chunk)
+def _kappa_sum(counter: ClusterCounter, chunk: list[Tuple]) -> int:
+    """Sum of the arranged cumulants of a chunk of connected tuples."""
+    return sum(arrangements(t) * counter.cumulant(t) for t in chunk)
 
 
 def count_states(ev: Events, k: int, workers: int = 1, progress: Callable[[int], None] | None = None) -> int:
@@ -137,26 +130,15 @@ def count_states(ev: Events, k: int, workers: int = 1, progress: Callable[[int],
     m = len(ev.events)
     if k == 1:
         return m
-    if not 1 <= k <= 4:
-        raise InputError(f"-k {k}: exact counting is implemented for 1 to 4 robots")
+    if not 1 <= k <= MAX_ROBOTS:
+        raise InputError(f"-k {k}: exact counting is implemented for 1 to {MAX_ROBOTS} robots")
     counter = ClusterCounter(ev)
     sums = {1: m}
     for j in range(2, k + 1):
         tuples = counter.connected_tuples(j)
         chunks = [tuples[i:i + 64] for i in range(0, len(tuples), 64)]
-        total = 0
-        if workers <= 1 or j < 4:
-            for chunk in chunks:
-                total += sum(arrangements(t) * counter.cumulant(t) for t in chunk)
-                if progress and j == k:
-                    progress(len(chunk))
-        else:
-            with ProcessPoolExecutor(max_workers=workers, initializer=_init, initargs=(ev,)) as pool:
-                for chunk, part in zip(chunks, pool.map(_kappa_sum, chunks)):
-                    total += part
-                    if progress:
-                        progress(len(chunk))
-        sums[j] = total
+        report = (lambda done, chunk: progress(len(chunk))) if progress and j == k else None
+        sums[j] = sum(run_chunks(_kappa_sum, chunks, counter, 1 if j < 4 else workers, report))
     result = 0
     for part in set_partitions(list(range(k))):
         prod = 1

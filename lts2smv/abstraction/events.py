@@ -134,8 +134,27 @@ def _projection_map(vertices: Sequence[Point], edge: int, pivot: int, target: in
 def compute_events(system: RobotSystem) -> Events:
     """Exact I, its intervals and each interval's movers for the system's polygon."""
     vertices = system.vertices
-    n = len(vertices)
     reflex = reflex_vertices(vertices)
+    fixed, events, event_set = _event_points(vertices, reflex)
+    fixed_pos = [f.pos for f in fixed]
+    intervals = []
+    movers = []
+    pockets = []
+    m = len(events)
+    for idx in range(m):
+        e, lo = events[idx]
+        ne, nt = events[(idx + 1) % m]
+        hi = nt if ne == e else Fraction(1)
+        gap = _gap_of(fixed_pos, (e, (lo + hi) / 2))
+        intervals.append(Interval(idx, e, mpq(lo), mpq(hi), gap))
+        here, mine = _interval_movers(vertices, reflex, fixed_pos, event_set, e, lo, hi, gap)
+        movers.append(here)
+        pockets.append(mine)
+    return Events(tuple(vertices), reflex, fixed, events, tuple(intervals), tuple(movers), tuple(pockets))
+
+
+def _event_points(vertices: Sequence[Point], reflex) -> tuple[tuple[FixedPoint, ...], tuple[Pos, ...], set[Pos]]:
+    """The fixed points (vertices and their projections, with their tokens) and the sorted event points I."""
     labels: dict[Pos, list[str]] = {}
     points: dict[Pos, Point] = {}
 
@@ -153,52 +172,46 @@ def compute_events(system: RobotSystem) -> Events:
             add(w.end, f"p{i + 1}>p{w.pivot + 1}")
             vertex_projections.append(w.end)
     fixed = tuple(sorted(FixedPoint(pos, points[pos], _token(lbl)) for pos, lbl in labels.items()))
-    fixed_pos = [f.pos for f in fixed]
-    event_set = set(fixed_pos)
+    event_set = {f.pos for f in fixed}
     for x in vertex_projections:
         if x in vertices:
             continue
         for w in windows(x, vertices, reflex):
             event_set.add(locate(w.end, vertices))
-    events = tuple(sorted(event_set))
+    return fixed, tuple(sorted(event_set)), event_set
 
-    def gap_of(pos: Pos) -> int:
-        i = bisect_right(fixed_pos, pos)
-        if fixed_pos[i - 1] == pos:
-            raise AssertionError(f"{pos} is a fixed point, expected a gap")
-        return i - 1
 
-    intervals = []
-    movers = []
-    pockets = []
-    m = len(events)
-    for idx in range(m):
-        e, lo = events[idx]
-        ne, nt = events[(idx + 1) % m]
-        hi = nt if ne == e else Fraction(1)
-        mid = (lo + hi) / 2
-        gap = gap_of((e, mid))
-        intervals.append(Interval(idx, e, mpq(lo), mpq(hi), gap))
-        here = [Mover("", -1, gap, e, Mobius(*map(mpq, IDENTITY)), mpq(lo), mpq(hi))]
-        r = lerp(vertices[e], vertices[(e + 1) % n], mid)
-        a, b = vertices[e], vertices[(e + 1) % n]
-        mine = []
-        for w in windows(r, vertices, reflex):
-            end_pos = locate(w.end, vertices)
-            if orient(a, b, vertices[w.pivot]) == 0:
-                if end_pos not in event_set:
-                    raise AssertionError(f"structural projection {end_pos} is not a fixed point")
-                shadow = ray_shadow_end(r, vertices[w.pivot], vertices)
-                mine.append(Pocket(w.pivot, -1, locate(shadow, vertices)))
-                continue
-            mine.append(Pocket(w.pivot, len(here), None))
-            target = end_pos[0]
-            f = _projection_map(vertices, e, w.pivot, target)
-            assert f(mid) == end_pos[1]
-            u_lo, u_hi = f(lo), f(hi)
-            if u_lo > u_hi:
-                u_lo, u_hi = u_hi, u_lo
-            here.append(Mover(f">p{w.pivot + 1}", w.pivot, gap_of(end_pos), target, Mobius(*map(mpq, f)), mpq(u_lo), mpq(u_hi)))
-        movers.append(tuple(here))
-        pockets.append(tuple(mine))
-    return Events(tuple(vertices), reflex, fixed, events, tuple(intervals), tuple(movers), tuple(pockets))
+def _gap_of(fixed_pos: Sequence[Pos], pos: Pos) -> int:
+    """Index of the gap between fixed points that contains the non-fixed position ``pos``."""
+    i = bisect_right(fixed_pos, pos)
+    if fixed_pos[i - 1] == pos:
+        raise AssertionError(f"{pos} is a fixed point, expected a gap")
+    return i - 1
+
+
+def _interval_movers(vertices: Sequence[Point], reflex, fixed_pos, event_set: set[Pos], e: int, lo: Fraction, hi: Fraction,
+                     gap: int) -> tuple[tuple[Mover, ...], tuple[Pocket, ...]]:
+    """The movers (the robot, its projections) and pockets of a robot in the interval (lo, hi) of edge e."""
+    n = len(vertices)
+    mid = (lo + hi) / 2
+    here = [Mover("", -1, gap, e, Mobius(*map(mpq, IDENTITY)), mpq(lo), mpq(hi))]
+    r = lerp(vertices[e], vertices[(e + 1) % n], mid)
+    a, b = vertices[e], vertices[(e + 1) % n]
+    mine = []
+    for w in windows(r, vertices, reflex):
+        end_pos = locate(w.end, vertices)
+        if orient(a, b, vertices[w.pivot]) == 0:
+            if end_pos not in event_set:
+                raise AssertionError(f"structural projection {end_pos} is not a fixed point")
+            shadow = ray_shadow_end(r, vertices[w.pivot], vertices)
+            mine.append(Pocket(w.pivot, -1, locate(shadow, vertices)))
+            continue
+        mine.append(Pocket(w.pivot, len(here), None))
+        target = end_pos[0]
+        f = _projection_map(vertices, e, w.pivot, target)
+        assert f(mid) == end_pos[1]
+        u_lo, u_hi = f(lo), f(hi)
+        if u_lo > u_hi:
+            u_lo, u_hi = u_hi, u_lo
+        here.append(Mover(f">p{w.pivot + 1}", w.pivot, _gap_of(fixed_pos, end_pos), target, Mobius(*map(mpq, f)), mpq(u_lo), mpq(u_hi)))
+    return tuple(here), tuple(mine)
