@@ -71,6 +71,8 @@ def build(
 
         if policy != "free":
             raise InputError(f"--policy {policy} and --algorithm exclude each other; the algorithm decides the moves")
+        if witnesses:
+            raise InputError("--witnesses is not available with --algorithm yet; build the free LTS with --witnesses instead")
         loaded = load_product(system_file, algorithm, nudge=nudge, cache_dir=cache_dir, use_cache=not no_cache, warn=warn)
         (write_npz if output.suffix == ".npz" else write_json)(loaded.lts, output)
         p = loaded.product
