@@ -1,0 +1,67 @@
+"""The process-pool helper: chunk order, the shared context, and serial and forked runs agreeing."""
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from lts2smv.workers import run_chunks
+
+
+def _scaled_sum(context: dict, chunk: tuple[int, int]) -> tuple[int, int]:
+    lo, hi = chunk
+    return lo, context["factor"] * sum(range(lo, hi)) + (os.getpid() != context["parent"])
+
+
+def _fails(context, chunk):
+    raise ValueError(f"chunk {chunk}")
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_results_come_back_in_chunk_order_with_the_context(workers):
+    chunks = [(lo, lo + 7) for lo in range(0, 70, 7)]
+    seen = []
+    results = run_chunks(_scaled_sum, chunks, {"factor": 3, "parent": os.getpid()}, workers,
+                         progress=lambda done, chunk: seen.append((done, chunk)))
+    assert [lo for lo, _ in results] == [lo for lo, _ in chunks]
+    # 3 * (lo + ... + lo+6) = 21 lo + 63, plus 1 iff the chunk ran in another process
+    ran_elsewhere = [value - (21 * lo + 63) for lo, value in results]
+    assert set(ran_elsewhere) == ({0} if workers == 1 else {1})
+    assert [done for done, _ in seen] == list(range(1, len(chunks) + 1))
+    assert sorted(chunk for _, chunk in seen) == chunks
+
+
+def test_a_worker_error_reaches_the_caller():
+    with pytest.raises(ValueError, match="chunk"):
+        run_chunks(_fails, [1, 2, 3], None, 2)
+
+
+def test_count_with_two_workers_equals_one(tmp_path):
+    """Four robots is where count_states uses the pool: the forked sum must equal the serial one."""
+    from lts2smv.abstraction.count import count_states
+    from lts2smv.abstraction.events import compute_events
+    from lts2smv.system import parse_system
+
+    system = parse_system({"polygon": [[0, 0], [0, 2], [1, 2], [1, 1], [2, 1], [2, 0]]}, "lshape", require_robots=False)
+    ev = compute_events(system)
+    assert count_states(ev, 4, workers=2) == count_states(ev, 4, workers=1)
+
+
+def test_labels_in_chunks_equal_labels_in_one_piece(monkeypatch):
+    """state_labels' pooled path (forced with a tiny threshold) gives the same matrix as one chunk."""
+    import numpy as np
+
+    from lts2smv.abstraction import build
+    from lts2smv.abstraction.events import compute_events
+    from lts2smv.abstraction.statespace import Walker
+    from lts2smv.system import parse_system
+
+    system = parse_system({"polygon": [[0, 0], [0, 2], [1, 2], [1, 1], [2, 1], [2, 0]]}, "lshape", require_robots=False)
+    ev = compute_events(system)
+    space = Walker(ev, 2).run()
+    order = np.arange(len(space.keys), dtype=np.int64)
+    whole, unsure = build._label_rows((space, ev, 2, order), (0, len(order)))
+    pieces = build.run_chunks(build._label_rows, [(lo, min(len(order), lo + 5)) for lo in range(0, len(order), 5)],
+                              (space, ev, 2, order), 2)
+    assert np.array_equal(np.concatenate([r for r, _ in pieces]), whole)
+    assert [u for _, us in pieces for u in us] == unsure
