@@ -196,19 +196,22 @@ def _state_lines(lts: LTS) -> Iterator[str]:
         yield f'{{"id":{s},"sequence":{seq},"labels":{lab},"edges":{et},"intervals":{it},"witness":{wit}}}'
 
 
+def _head(lts: LTS) -> dict:
+    """The fields every LTS file starts with, in their order."""
+    return {
+        "schema": SCHEMA,
+        "system": lts.system_dict(),
+        "actions": list(lts.actions),
+        "propositions": list(lts.propositions),
+        "initial": lts.initial,
+    }
+
+
 def write_json(lts: LTS, path: Path) -> None:
     """Write the LTS in the documented JSON schema, one state or transition per line."""
 
     def write(handle: io.BufferedWriter) -> None:
-        head = {
-            "schema": SCHEMA,
-            "system": lts.system_dict(),
-            "actions": list(lts.actions),
-            "propositions": list(lts.propositions),
-            "initial": lts.initial,
-            "num_states": lts.num_states,
-            "num_transitions": int(len(lts.transitions)),
-        }
+        head = {**_head(lts), "num_states": lts.num_states, "num_transitions": int(len(lts.transitions))}
         handle.write(_dump(head)[:-1].encode() + b',\n"states":[\n')
         n = lts.num_states
         batch: list[str] = []
@@ -236,14 +239,7 @@ def write_json(lts: LTS, path: Path) -> None:
 
 def _header_chunks(lts: LTS) -> Iterator[bytes]:
     """The NPZ header's JSON text in pieces: what ``json.dumps(header)`` gives, never all at once."""
-    head = {
-        "schema": SCHEMA,
-        "system": lts.system_dict(),
-        "actions": list(lts.actions),
-        "propositions": list(lts.propositions),
-        "initial": lts.initial,
-    }
-    yield (_dump(head)[:-1] + ',"sequences":[').encode()
+    yield (_dump(_head(lts))[:-1] + ',"sequences":[').encode()
     for name, texts in (("sequences", _sequence_texts(lts)), ("witnesses", _witness_texts(lts))):
         if name == "witnesses":
             yield b'],"witnesses":['

@@ -201,12 +201,7 @@ def build_lts(
     acts = actions(system.names)
     order, parts, dead = _reach(space, start, system.names, ev, k, policy, decide, acts)
     idle = len(acts)
-    dead_ids = np.flatnonzero(dead)
-    if len(dead_ids):
-        parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
-        if warn:
-            warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
-    trans = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
+    trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
     labels, unsure = state_labels(space, ev, k, order)
     labels[:, -1] = dead
     if unsure and k == 3:
@@ -239,32 +234,56 @@ def _reach(space: Space, start: int, names, ev: Events, k: int, policy: str, dec
         order, trans, dead = reachable(start, rows, len(space.keys), ok)
         return order, [trans], dead
     offsets = np.searchsorted(rows[:, 0], np.arange(len(space.keys) + 1))
-    allowed = _policy_filter(space, names, ev, k, policy, decide, acts)
+    allowed = policy_filter(policy, decide, names, ev, acts, _state_view_of(space, ev, k))
+    return bfs_transitions(start, rows, offsets, allowed, len(space.keys))
+
+
+def bfs_transitions(start: int, rows: np.ndarray, offsets: np.ndarray, allowed, num_states: int) -> tuple[np.ndarray, list, np.ndarray]:
+    """BFS order under ``allowed``, the kept transitions renumbered in that order, and the dead states."""
     order, kept = _bfs(start, rows, offsets, allowed)
-    new_id = np.full(len(space.keys), -1, dtype=np.int64)
+    new_id = np.full(num_states, -1, dtype=np.int64)
     new_id[order] = np.arange(len(order))
     dead = np.array([len(m) == 0 for m in kept], dtype=bool)
     parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
     return order, parts, dead
 
 
-def _policy_filter(space: Space, names, ev: Events, k: int, policy: str, decide, acts) -> Callable[[int, np.ndarray], np.ndarray]:
-    """allowed(state, its rows): the rows of the moves a user policy enables in that state."""
+def with_idle(parts: list, dead: np.ndarray, idle: int, policy: str, warn) -> tuple[np.ndarray, np.ndarray]:
+    """All transitions, with an ``idle`` self-loop on every dead state (warned about), and the dead ids."""
+    dead_ids = np.flatnonzero(dead)
+    if len(dead_ids):
+        parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
+        if warn:
+            warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
+    return (np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)), dead_ids
+
+
+def _state_view_of(space: Space, ev: Events, k: int) -> Callable:
+    """view_of(state): its intervals, witness parameters and labels (labels computed once per state)."""
     labeler = StateLabeler(ev, k)
     label_cache: dict[int, object] = {}
-    act_index = {a: i for i, a in enumerate(acts)}
 
-    def labels_of(s: int):
+    def view_of(s: int):
+        key = space.keys[s]
         hit = label_cache.get(s)
         if hit is None:
-            key = space.keys[s]
             hit = labeler.labels(key[:k], space.witness[s], key[k:])
             label_cache[s] = hit
-        return hit
+        return key[:k], space.witness[s], hit
+
+    return view_of
+
+
+def policy_filter(policy: str, decide, names, ev: Events, acts, view_of) -> Callable[[int, np.ndarray], np.ndarray]:
+    """allowed(state, its rows): the rows of the moves the user policy ``decide`` enables in that state.
+
+    ``view_of(state)`` gives the state's (intervals, parameters, labels); shared with the refined build.
+    """
+    act_index = {a: i for i, a in enumerate(acts)}
 
     def allowed(s: int, mine: np.ndarray) -> np.ndarray:
-        key = space.keys[s]
-        enabled = decide(_view(names, key[:k], space.witness[s], ev, labels_of(s)))
+        intervals, params, lab = view_of(s)
+        enabled = decide(_view(names, intervals, params, ev, lab))
         unknown = sorted(set(enabled) - set(acts))
         if unknown:
             raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")

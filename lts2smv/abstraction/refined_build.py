@@ -10,7 +10,7 @@ from typing import Callable
 
 import numpy as np
 
-from lts2smv.abstraction.build import BUILTIN_MOVES, _bfs, _view, actions, propositions
+from lts2smv.abstraction.build import BUILTIN_MOVES, actions, bfs_transitions, policy_filter, propositions, with_idle
 from lts2smv.abstraction.certificates import Recorder, point_strings
 from lts2smv.abstraction.policy import resolve_policy
 from lts2smv.abstraction.events import Events
@@ -19,7 +19,6 @@ from lts2smv.abstraction.refined import RefineRecorder, permuted
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.abstraction.space import unique_rows as _unique_rows
 from lts2smv.abstraction.statespace import Walker
-from lts2smv.errors import InputError
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS
 
@@ -50,20 +49,7 @@ def _allowed_for(policy: str, names, ev: Events, acts, view_of):
     if policy in BUILTIN_MOVES:
         ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
         return lambda s, mine: mine[ok[mine[:, 1]]]
-    decide = resolve_policy(policy)
-    act_index = {a: i for i, a in enumerate(acts)}
-
-    def allowed(s: int, mine: np.ndarray) -> np.ndarray:
-        intervals, params, lab = view_of(s)
-        enabled = decide(_view(names, intervals, params, ev, lab))
-        unknown = sorted(set(enabled) - set(acts))
-        if unknown:
-            raise InputError(f"--policy {policy}: returned unknown move {unknown[0]!r}; moves are {', '.join(acts)}")
-        chosen = np.zeros(len(acts), dtype=bool)
-        chosen[[act_index[a] for a in enabled]] = True
-        return mine[chosen[mine[:, 1]]]
-
-    return allowed
+    return policy_filter(policy, resolve_policy(policy), names, ev, acts, view_of)
 
 
 def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None) -> LTS:
@@ -107,19 +93,10 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         return [a for a, _ in cfg], [t for _, t in cfg], labels_of(rid)
 
     acts = actions(names)
-    order, kept = _bfs(start, rows, offsets, _allowed_for(policy, names, ev, acts, view_of))
+    order, parts, dead = bfs_transitions(start, rows, offsets, _allowed_for(policy, names, ev, acts, view_of), n_ref)
     n = len(order)
-    new_id = np.full(n_ref, -1, dtype=np.int64)
-    new_id[order] = np.arange(n)
-    dead = np.array([len(m) == 0 for m in kept], dtype=bool)
-    parts = [np.stack([np.full(len(m), i), m[:, 1], new_id[m[:, 2]]], axis=1) for i, m in enumerate(kept) if len(m)]
     idle = len(acts)
-    dead_ids = np.flatnonzero(dead)
-    if len(dead_ids):
-        parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
-        if warn:
-            warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
-    trans = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
+    trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
     props = propositions(names)
     slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
     labels = np.zeros((n, len(props)), dtype=bool)
