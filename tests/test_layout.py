@@ -13,10 +13,11 @@ PACKAGE = ROOT / "lts2smv"
 
 # Pipeline order: a module may import from its own stage and from stages listed before it.
 STAGES = ["errors", "workers", "geometry", "system", "lts", "abstraction", "properties", "exporting", "algorithms", "checking",
-          "validating", "pictures", "api", "cli", "__main__"]
+          "synthesis", "validating", "pictures", "api", "cli", "__main__"]
 # Named exceptions to the order, each with its reason.
 ALLOWED_UPWARD = {
     ("properties", "exporting.identifiers"),  # formulas are written with the exporters' identifier mapping
+    ("exporting", "algorithms.observations"),  # export --open outputs exactly the guard atoms' observation table
 }
 # The independent validator must not reuse the builder's event logic.
 FORBIDDEN = {("validating", "abstraction")}

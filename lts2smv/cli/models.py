@@ -83,12 +83,17 @@ def export_cmd(
     algorithm: Optional[Path] = _ALGORITHM,
     cache_dir: Optional[Path] = _CACHE,
     no_cache: bool = _NO_CACHE,
+    open_world: bool = typer.Option(False, "--open", help="nusmv/prism-lang: the geometry as a module 'world' driven by a move input, for your own controller."),
 ) -> None:
     """Write the LTS as a NuSMV / PRISM / Aldebaran / dot model."""
     from lts2smv.exporting.formats import FORMATS, export
 
     if fmt not in FORMATS:
         raise InputError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
+    if open_world:
+        from lts2smv.cli.open import export_open_cmd
+
+        return export_open_cmd(source, fmt, out, policy, bool(ltl or ctl or invar or spec_file), fair, encoding, algorithm)
     encoding = _encoding(encoding)
     lts, product = _load_any(source, policy, algorithm, cache_dir, no_cache)
     props = _properties(lts, ltl, ctl, invar, spec_file)
