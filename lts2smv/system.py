@@ -17,6 +17,8 @@ from lts2smv.naming import derived_names
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 KEYS = ("polygon", "robots", "names")
 MAX_POLYGON = 5000  # vertices; see lts2smv.abstraction.limits for the event computation's limit
+# The most robots the exact enumeration (build, count, replay) handles; one source for every check.
+MAX_ROBOTS = 4
 
 
 @dataclass(frozen=True, slots=True)

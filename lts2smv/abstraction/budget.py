@@ -7,7 +7,8 @@ up front with the number and the way to raise the limit.
 from __future__ import annotations
 
 from lts2smv.errors import InputError
-from lts2smv.abstraction.count import MAX_COUNT_ROBOTS, count_states
+from lts2smv.abstraction.count import count_states
+from lts2smv.system import MAX_ROBOTS
 from lts2smv.abstraction.events import Events
 
 DEFAULT_MAX_STATES = 5_000_000
@@ -16,7 +17,7 @@ BYTES_PER_STATE = 1_200  # peak RSS of build per state: 2966 MiB for 2.7 M state
 
 def check_state_budget(ev: Events, k: int, max_states: int, source: str) -> int | None:
     """The free system's state count, or None when not checked; InputError when over the budget."""
-    if max_states <= 0 or not 1 <= k <= MAX_COUNT_ROBOTS:
+    if max_states <= 0 or not 1 <= k <= MAX_ROBOTS:
         return None
     states = count_states(ev, k)
     if states > max_states:

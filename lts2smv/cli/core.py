@@ -105,10 +105,10 @@ def count(
     """Number of states of the free system with K labelled robots."""
     from lts2smv.abstraction.count import count_states, progress_total
 
-    from lts2smv.abstraction.count import MAX_COUNT_ROBOTS
+    from lts2smv.system import MAX_ROBOTS
 
-    if not 1 <= k <= MAX_COUNT_ROBOTS:
-        raise InputError(f"-k {k}: exact counting is implemented for 1 to {MAX_COUNT_ROBOTS} robots; give -k between 1 and {MAX_COUNT_ROBOTS}")
+    if not 1 <= k <= MAX_ROBOTS:
+        raise InputError(f"-k {k}: exact counting is implemented for 1 to {MAX_ROBOTS} robots; give -k between 1 and {MAX_ROBOTS}")
     system = load_system(system_file, require_robots=False)
     check_event_work(system)
     start = time.perf_counter()
