@@ -6,6 +6,7 @@ of receiving a pickled copy; elsewhere the context is pickled once per worker.
 from __future__ import annotations
 
 import multiprocessing
+import signal
 from typing import Callable, Iterable, Sequence, TypeVar
 
 C = TypeVar("C")
@@ -17,6 +18,14 @@ _context: object = None
 def _install(context: object) -> None:
     global _context
     _context = context
+
+
+def _start_worker(context: object, install: bool) -> None:
+    """In a worker: default signal handling (the command's own handlers are the parent's), the context."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the parent, which stops the pool
+    if install:
+        _install(context)
 
 
 def _call(job: tuple[int, Callable, object]) -> tuple[int, object]:
@@ -40,15 +49,17 @@ def run_chunks(fn: Callable[[C, object], R], chunks: Sequence, context: C, worke
         return results
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     # Forked workers inherit the installed context; spawned ones install their pickled copy.
-    init = {} if method == "fork" else {"initializer": _install, "initargs": (context,)}
+    forked = method == "fork"
     _install(context)
     try:
-        with multiprocessing.get_context(method).Pool(workers, **init) as pool:
+        with multiprocessing.get_context(method).Pool(workers, _start_worker, (None if forked else context, not forked)) as pool:
             jobs: Iterable = ((i, fn, chunk) for i, chunk in enumerate(chunks))
             for done, (i, result) in enumerate(pool.imap_unordered(_call, jobs), 1):
                 results[i] = result
                 if progress:
                     progress(done, chunks[i])
+            pool.close()
+            pool.join()
     finally:
         _install(None)
     return results

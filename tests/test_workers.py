@@ -65,3 +65,17 @@ def test_labels_in_chunks_equal_labels_in_one_piece(monkeypatch):
                               (space, ev, 2, order), 2)
     assert np.array_equal(np.concatenate([r for r, _ in pieces]), whole)
     assert [u for _, us in pieces for u in us] == unsure
+
+
+def test_a_command_with_worker_processes_leaves_stderr_clean(tmp_path):
+    """The command's SIGTERM handler is not inherited by the pool's workers: ending the pool
+    prints nothing (a worker once raised the command's Interrupted and printed a traceback)."""
+    import subprocess
+    import sys
+
+    from repo_paths import EXAMPLES
+
+    done = subprocess.run([sys.executable, "-m", "lts2smv", "validate", str(EXAMPLES / "lshape.json"), "--samples", "400",
+                           "--steps", "100", "--workers", "2"], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""

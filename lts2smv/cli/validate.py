@@ -40,7 +40,7 @@ def validate_command(
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     console = Console(stderr=True)
-    with Progress(TextColumn("validate"), BarColumn(), TextColumn("{task.completed}/{task.total} chunks"), TimeElapsedColumn(), console=console, transient=True) as bar:
+    with Progress(TextColumn("validate"), BarColumn(), TextColumn("{task.completed}/{task.total} chunks"), TimeElapsedColumn(), console=console, transient=True, disable=not console.is_terminal) as bar:
         task = bar.add_task("validate", total=None)
 
         def progress(done: int, total: int) -> None:
