@@ -16,7 +16,6 @@ STAGES = ["errors", "choices", "naming", "outputs", "plugins", "geometry", "json
           "exporting", "algorithms", "checking", "synthesis", "validating", "pictures", "api", "cli", "__main__"]
 # Named exceptions to the order, each with its reason.
 ALLOWED_UPWARD = {
-    ("properties", "exporting.identifiers"),  # formulas are written with the exporters' identifier mapping
     ("exporting", "algorithms.observations"),  # export --open outputs exactly the guard atoms' observation table
 }
 # The independent validator must not reuse the builder's event logic.

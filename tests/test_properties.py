@@ -4,8 +4,8 @@ from hypothesis import given, strategies as st
 
 from lts2smv.errors import PropertyError
 from lts2smv.exporting.identifiers import identifier_map
-from lts2smv.properties import (Bin, Const, Ctl, CtlUntil, Not, Prop, Temporal, Until, display, parse_property,
-                                parse_spec_file, to_nusmv, to_prism, to_storm)
+from lts2smv.exporting.formulas import to_nusmv, to_prism, to_storm
+from lts2smv.properties import Bin, Const, Ctl, CtlUntil, Not, Prop, Temporal, Until, display, parse_property, parse_spec_file
 
 PROPS = ("connectivity", "covering", "deadlock", "see_r1_r2", "odd name")
 NUSMV = identifier_map(PROPS, "nusmv")

@@ -16,7 +16,8 @@ import numpy as np
 
 from lts2smv.errors import CheckerError, PropertyError
 from lts2smv.exporting.common import names_for
-from lts2smv.properties import _pl, parse_property
+from lts2smv.exporting.formulas import prism_syntax
+from lts2smv.properties import parse_property
 from lts2smv.algorithms.mdp import rows
 from lts2smv.algorithms.product import Product
 from lts2smv.algorithms.skeleton import product_lts
@@ -107,9 +108,9 @@ def storm_text(q: Query, ids) -> str:
     op, k = q.path[0], q.path[1]
     bound = f"<={k}" if k is not None else ""
     if op == "U":
-        body = f"{_pl(q.path[2], ids, True)} U{bound} {_pl(q.path[3], ids, True)}"
+        body = f"{prism_syntax(q.path[2], ids, True)} U{bound} {prism_syntax(q.path[3], ids, True)}"
     else:
-        body = f"{op}{bound} {_pl(q.path[2], ids, True)}"
+        body = f"{op}{bound} {prism_syntax(q.path[2], ids, True)}"
     return f"{head} [ {body} ]"
 
 

@@ -23,7 +23,8 @@ from lts2smv.exporting.formats import export
 from lts2smv.exporting.nusmv import nusmv_specs
 from lts2smv.exporting.nusmv_factored import factoring, resolve_encoding
 from lts2smv.lts import LTS, _atomic_write
-from lts2smv.properties import Property, _ltl_as_ctl, display, to_storm
+from lts2smv.exporting.formulas import ltl_as_ctl, to_storm
+from lts2smv.properties import Property, display
 
 TRACE_SCHEMA = "lts2smv-trace/1"
 _RESULT = re.compile(r"^-- (?:specification|invariant) (.*) is (true|false)\s*$")
@@ -234,7 +235,7 @@ def storm_formula(prop: Property, ids, translate: bool = True) -> str:
     """Storm syntax; with ``translate``, LTL that has an equivalent CTL form is checked as CTL
     (``G F p`` as ``AG AF p``: graph algorithms instead of Storm's LTL-to-automaton product)."""
     if translate and prop.kind == "ltl":
-        alt = _ltl_as_ctl(prop.formula)
+        alt = ltl_as_ctl(prop.formula)
         if alt is not None:
             prop = dataclasses.replace(prop, kind=alt[0], formula=alt[1])
     return to_storm(prop, ids)

@@ -7,7 +7,8 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from lts2smv.lts import LTS
-from lts2smv.properties import Property, display, to_nusmv
+from lts2smv.exporting.formulas import to_nusmv
+from lts2smv.properties import Property, display
 from lts2smv.exporting.common import Names, comment, require_total, state_slices, wrap_terms, names_for, runs
 
 
