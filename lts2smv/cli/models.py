@@ -108,6 +108,70 @@ def _verdict(holds: bool) -> str:
     return "holds" if holds else "FAILS"
 
 
+def _backends(backend: str) -> list:
+    """The backends named by --backend; ``all`` means every installed checker (at least one)."""
+    from lts2smv.checking.checkers import available_backends
+    from lts2smv.choices import Backend, choose
+
+    if backend != "all":
+        return [choose(Backend, backend, "--backend", CheckerError, " or all")]
+    backends = available_backends()
+    if not backends:
+        raise CheckerError("no model checker found: install NuSMV (scripts/install-nusmv.sh) or stormpy")
+    return backends
+
+
+def _check_rows(results, answers) -> list[tuple[str, str, str]]:
+    """(property, backend, verdict or value) for the table, properties before queries."""
+    from lts2smv.properties import display
+
+    rows = [(f"{r.prop.kind}: {display(r.prop.formula)}", r.backend, _verdict(r.holds)) for r in results]
+    if answers:
+        from lts2smv.algorithms.queries import format_value
+
+        rows += [(f"query: {a.query.text}", a.backend, format_value(a.value)) for a in answers]
+    return rows
+
+
+def _check_json(results, answers, records, product) -> str:
+    """The results, query values, traces (and the product's size) as one JSON document."""
+    import json
+
+    from lts2smv.properties import display
+
+    if answers:
+        from lts2smv.algorithms.queries import format_value
+    doc = {"results": [{"property": display(r.prop.formula), "kind": r.prop.kind, "backend": r.backend,
+                        "holds": r.holds, "seconds": round(r.seconds, 3)} for r in results],
+           "queries": [{"query": a.query.text, "backend": a.backend,
+                        "value": a.value if isinstance(a.value, bool) else format_value(a.value),
+                        "seconds": round(a.seconds, 3)} for a in answers],
+           "traces": records}
+    if product is not None:
+        doc["product"] = {"states": product.num_states, "choices": int(len(product.act_src)),
+                          "model": "dtmc" if product.is_dtmc else "mdp", "algorithm": product.algorithm.name}
+    return json.dumps(doc, indent=1, ensure_ascii=True)
+
+
+def _print_table(rows) -> None:
+    width = max(len("property"), *(len(r[0]) for r in rows))
+    typer.echo(f"{'property':<{width}}  {'backend':<7}  verdict")
+    for text, name, verdict in rows:
+        typer.echo(f"{text:<{width}}  {name:<7}  {verdict}")
+
+
+def _print_traces(lts, records) -> None:
+    """Each counterexample step by step: move, state, robot positions, modes, labels, loop start."""
+    for record in records:
+        typer.echo(f"counterexample ({record['backend']}) for {record['kind']}: {record['property']}")
+        for i, step in enumerate(record["steps"]):
+            robots = " ".join(f"{name}=({x}, {y})" for name, (x, y) in zip(lts.names, step["robots"]))
+            loop = "  <- loop starts here" if record["loop_start"] == i else ""
+            move = step["action"] or "start"
+            modes = f"  modes {' '.join(f'{k}={v}' for k, v in step['modes'].items())}" if "modes" in step else ""
+            typer.echo(f"  {i}: {move:<8} state {step['state']}  {robots}{modes}  [{' '.join(step['labels'])}]{loop}")
+
+
 @app.command("check")
 @user_errors
 def check_cmd(
@@ -130,18 +194,9 @@ def check_cmd(
     exact: bool = typer.Option(False, "--exact", help="Queries: exact rational arithmetic in Storm (values as fractions; slower)."),
 ) -> None:
     """Model-check properties; exit 0 when all hold, 1 when some fail, 2 on error."""
-    import json
+    from lts2smv.checking.checkers import check, trace_records, write_traces
 
-    from lts2smv.checking.checkers import available_backends, check, trace_records, write_traces
-    from lts2smv.choices import Backend, choose
-    from lts2smv.properties import display
-
-    if backend == "all":
-        backends = available_backends()
-        if not backends:
-            raise CheckerError("no model checker found: install NuSMV (scripts/install-nusmv.sh) or stormpy")
-    else:
-        backends = [choose(Backend, backend, "--backend", CheckerError, " or all")]
+    backends = _backends(backend)
     encoding = _encoding(encoding)
     if trace_out is not None:
         check_writable([trace_out], "--trace-out")
@@ -151,7 +206,7 @@ def check_cmd(
     props = _properties(lts, ltl, ctl, invar, spec_file)
     queries = []
     if product is not None:
-        from lts2smv.algorithms.queries import format_value, parse_query, run_queries
+        from lts2smv.algorithms.queries import parse_query, run_queries
 
         queries = [parse_query(q, lts.propositions, product.is_dtmc) for q in query]
     if not props and not queries:
@@ -164,32 +219,11 @@ def check_cmd(
         from lts2smv.algorithms.traces import add_modes
 
         records = add_modes(product, records)
-    rows = [(f"{r.prop.kind}: {display(r.prop.formula)}", r.backend, _verdict(r.holds)) for r in results]
-    rows += [(f"query: {a.query.text}", a.backend, format_value(a.value)) for a in answers]
     if as_json:
-        doc = {"results": [{"property": display(r.prop.formula), "kind": r.prop.kind, "backend": r.backend,
-                            "holds": r.holds, "seconds": round(r.seconds, 3)} for r in results],
-               "queries": [{"query": a.query.text, "backend": a.backend,
-                            "value": a.value if isinstance(a.value, bool) else format_value(a.value),
-                            "seconds": round(a.seconds, 3)} for a in answers],
-               "traces": records}
-        if product is not None:
-            doc["product"] = {"states": product.num_states, "choices": int(len(product.act_src)),
-                              "model": "dtmc" if product.is_dtmc else "mdp", "algorithm": product.algorithm.name}
-        typer.echo(json.dumps(doc, indent=1, ensure_ascii=True))
+        typer.echo(_check_json(results, answers, records, product))
     else:
-        width = max(len("property"), *(len(r[0]) for r in rows))
-        typer.echo(f"{'property':<{width}}  {'backend':<7}  verdict")
-        for text, name, verdict in rows:
-            typer.echo(f"{text:<{width}}  {name:<7}  {verdict}")
-        for record in records:
-            typer.echo(f"counterexample ({record['backend']}) for {record['kind']}: {record['property']}")
-            for i, step in enumerate(record["steps"]):
-                robots = " ".join(f"{name}=({x}, {y})" for name, (x, y) in zip(lts.names, step["robots"]))
-                loop = "  <- loop starts here" if record["loop_start"] == i else ""
-                move = step["action"] or "start"
-                modes = f"  modes {' '.join(f'{k}={v}' for k, v in step['modes'].items())}" if "modes" in step else ""
-                typer.echo(f"  {i}: {move:<8} state {step['state']}  {robots}{modes}  [{' '.join(step['labels'])}]{loop}")
+        _print_table(_check_rows(results, answers))
+        _print_traces(lts, records)
     if trace_out is not None:
         write_traces(lts, records, trace_out)
         if not as_json:
