@@ -287,33 +287,65 @@ def write_npz(lts: LTS, path: Path) -> None:
     _atomic_write(path, write)
 
 
-def certificates_of(raw, k: int, rows: int) -> tuple | None:
-    """The optional ``certificates`` field, checked for shape (ValueError when malformed)."""
-    if raw is None:
-        return None
-    if not isinstance(raw, list) or len(raw) != rows:
-        raise ValueError(f"certificates must be a list of {rows} entries, one per transition")
-
-    def point(p, where: str) -> tuple[str, str]:
-        if not (isinstance(p, list) and len(p) == 2 and all(isinstance(c, str) for c in p)):
-            raise ValueError(f"{where} must be a pair of number strings")
-        return (p[0], p[1])
-
-    out = []
-    for i, cert in enumerate(raw):
-        if cert is None:
-            out.append(None)
-            continue
-        if not (isinstance(cert, list) and len(cert) == 2 and isinstance(cert[0], list) and len(cert[0]) == k):
-            raise ValueError(f"certificates[{i}] must be [[{k} robot points], crossing point] or null")
-        out.append((tuple(point(p, f"certificates[{i}] robot") for p in cert[0]), point(cert[1], f"certificates[{i}] crossing")))
-    return tuple(out)
-
-
 def _decode(raw: bytes, source: str) -> object:
     from lts2smv.jsonio import decode_json
 
     return decode_json(raw, source)
+
+
+_NPZ_ARRAYS = ("labels", "robot_edges", "robot_intervals", "transitions")
+
+
+def _read_npz(path: Path, source: str) -> tuple[dict, dict, list, list]:
+    """(header, arrays, sequences, witnesses) of an NPZ file, its header checked."""
+    from lts2smv.lts_schema import LtsFileError, check_header
+
+    with np.load(path, allow_pickle=False) as data:
+        for key in ("header",) + _NPZ_ARRAYS:
+            if key not in data.files:
+                raise LtsFileError(f"the array {key!r} is missing")
+        head = _decode(bytes(data["header"]), source)
+        check_header(head, source, SCHEMA)
+        arrays = {k: data[k] for k in _NPZ_ARRAYS}
+    for key in ("sequences", "witnesses"):
+        if not isinstance(head.get(key), list):
+            raise LtsFileError(f"the header has no list {key!r}")
+    return head, arrays, head["sequences"], head["witnesses"]
+
+
+def _read_json(path: Path, source: str) -> tuple[dict, dict, list, list]:
+    """(header, arrays, sequences, witnesses) of a JSON file, its header and state records checked."""
+    from lts2smv.lts_schema import check_header, json_tables
+
+    head = _decode(path.read_bytes(), source)
+    check_header(head, source, SCHEMA)
+    return (head, *json_tables(head))
+
+
+def _lts_of(head: dict, arrays: dict, sequences: list, witnesses: list) -> LTS:
+    """The LTS of a read file, after checking every shape and index."""
+    from lts2smv.lts_schema import LtsFileError, certificates_of, check_arrays
+
+    system = head["system"]
+    check_arrays(len(sequences), len(system["names"]), len(system["polygon"]), len(head["actions"]), len(head["propositions"]),
+                 head["initial"], arrays["labels"], arrays["robot_edges"], arrays["robot_intervals"], arrays["transitions"],
+                 sequences, witnesses)
+    for key in ("robot_edges", "robot_intervals"):
+        if arrays[key].size and int(arrays[key].max()) > np.iinfo(np.int32).max:
+            raise LtsFileError(f"{key} has an entry out of range")
+    return LTS(
+        polygon=tuple(tuple(p) for p in system["polygon"]),
+        robots=tuple(tuple(r) for r in system["robots"]),
+        names=tuple(system["names"]),
+        policy=system["policy"],
+        actions=tuple(head["actions"]),
+        propositions=tuple(head["propositions"]),
+        sequences=tuple(tuple(q) for q in sequences),
+        witnesses=tuple(tuple(tuple(p) for p in w) for w in witnesses),
+        initial=int(head["initial"]),
+        certificates=certificates_of(head.get("certificates"), len(system["names"]), len(arrays["transitions"])),
+        **arrays,
+    )
 
 
 def read_lts(path: Path | str) -> LTS:
@@ -321,81 +353,12 @@ def read_lts(path: Path | str) -> LTS:
 
     Checks the schema, the system block, names, shapes and every index, so that a damaged or
     hand-edited file is one InputError line, never a wrong model or a crash later."""
-    from lts2smv.lts_schema import LtsFileError, check_arrays, check_header
+    from lts2smv.lts_schema import LtsFileError
 
     path = Path(path)
     source = str(path)
     try:
-        if path.suffix == ".npz":
-            with np.load(path, allow_pickle=False) as data:
-                for key in ("header", "labels", "robot_edges", "robot_intervals", "transitions"):
-                    if key not in data.files:
-                        raise LtsFileError(f"the array {key!r} is missing")
-                head = _decode(bytes(data["header"]), source)
-                check_header(head, source, SCHEMA)
-                arrays = {k: data[k] for k in ("labels", "robot_edges", "robot_intervals", "transitions")}
-            for key in ("sequences", "witnesses"):
-                if not isinstance(head.get(key), list):
-                    raise LtsFileError(f"the header has no list {key!r}")
-            sequences = head["sequences"]
-            witnesses = head["witnesses"]
-        else:
-            head = _decode(path.read_bytes(), source)
-            check_header(head, source, SCHEMA)
-            states = head.get("states")
-            raw_trans = head.get("transitions")
-            if not isinstance(states, list) or not isinstance(raw_trans, list):
-                raise LtsFileError("\"states\" and \"transitions\" must be lists")
-            props = head["propositions"]
-            index = {p: i for i, p in enumerate(props)}
-            k = len(head["system"]["names"])
-            labels = np.zeros((len(states), len(props)), dtype=bool)
-            for s, rec in enumerate(states):
-                if not isinstance(rec, dict) or rec.get("id") != s:
-                    raise LtsFileError(f"states[{s}] must be an object with id {s}")
-                for key in ("sequence", "labels", "edges", "intervals", "witness"):
-                    if not isinstance(rec.get(key), list):
-                        raise LtsFileError(f"states[{s}].{key} must be a list")
-                for name in rec["labels"]:
-                    if not isinstance(name, str) or name not in index:
-                        raise LtsFileError(f"states[{s}] has the label {str(name)[:40]!r}, which is not a proposition")
-                    labels[s, index[name]] = True
-                for key in ("edges", "intervals"):
-                    if len(rec[key]) != k or not all(isinstance(v, int) and not isinstance(v, bool) for v in rec[key]):
-                        raise LtsFileError(f"states[{s}].{key} must list {k} integers")
-            if not all(isinstance(t, list) and len(t) == 3 and all(isinstance(v, int) and not isinstance(v, bool) for v in t) for t in raw_trans):
-                raise LtsFileError("transitions must be a list of [source, action, target] integer triples")
-            arrays = {
-                "labels": labels,
-                "robot_edges": np.array([rec["edges"] for rec in states], dtype=np.int64).reshape(len(states), k),
-                "robot_intervals": np.array([rec["intervals"] for rec in states], dtype=np.int64).reshape(len(states), k),
-                "transitions": np.array(raw_trans, dtype=np.int64).reshape(-1, 3),
-            }
-            sequences = [rec["sequence"] for rec in states]
-            witnesses = [rec["witness"] for rec in states]
-            for key, count in (("num_states", len(states)), ("num_transitions", len(raw_trans))):
-                if key in head and head[key] != count:
-                    raise LtsFileError(f"{key} is {str(head[key])[:20]} but the file lists {count}; the file is truncated or edited")
-        system = head["system"]
-        check_arrays(len(sequences), len(system["names"]), len(system["polygon"]), len(head["actions"]), len(head["propositions"]),
-                     head["initial"], arrays["labels"], arrays["robot_edges"], arrays["robot_intervals"], arrays["transitions"],
-                     sequences, witnesses)
-        for key in ("robot_edges", "robot_intervals"):
-            if arrays[key].size and int(arrays[key].max()) > np.iinfo(np.int32).max:
-                raise LtsFileError(f"{key} has an entry out of range")
-        return LTS(
-            polygon=tuple(tuple(p) for p in system["polygon"]),
-            robots=tuple(tuple(r) for r in system["robots"]),
-            names=tuple(system["names"]),
-            policy=system["policy"],
-            actions=tuple(head["actions"]),
-            propositions=tuple(head["propositions"]),
-            sequences=tuple(tuple(q) for q in sequences),
-            witnesses=tuple(tuple(tuple(p) for p in w) for w in witnesses),
-            initial=int(head["initial"]),
-            certificates=certificates_of(head.get("certificates"), len(system["names"]), len(arrays["transitions"])),
-            **arrays,
-        )
+        return _lts_of(*(_read_npz if path.suffix == ".npz" else _read_json)(path, source))
     except LtsFileError as err:
         raise InputError(f"{path}: not a readable lts2smv LTS file ({err}); rebuild it with 'lts2smv build'") from None
     except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, zipfile.BadZipFile) as err:

@@ -90,3 +90,68 @@ def check_arrays(num_states: int, k: int, n_vertices: int, num_actions: int, num
             column = transitions[:, col]
             bad = np.flatnonzero((column < 0) | (column >= top))
             _need(bad.size == 0, f"transitions[{bad[0] if bad.size else 0}] = {transitions[bad[0]].tolist() if bad.size else ''} has {what} out of range 0..{top - 1}")
+
+
+def _state_row(rec: object, s: int, k: int, index: dict, labels: np.ndarray) -> None:
+    """Check the JSON record of state ``s`` and set its labels."""
+    if not isinstance(rec, dict) or rec.get("id") != s:
+        raise LtsFileError(f"states[{s}] must be an object with id {s}")
+    for key in ("sequence", "labels", "edges", "intervals", "witness"):
+        if not isinstance(rec.get(key), list):
+            raise LtsFileError(f"states[{s}].{key} must be a list")
+    for name in rec["labels"]:
+        if not isinstance(name, str) or name not in index:
+            raise LtsFileError(f"states[{s}] has the label {str(name)[:40]!r}, which is not a proposition")
+        labels[s, index[name]] = True
+    for key in ("edges", "intervals"):
+        if len(rec[key]) != k or not all(isinstance(v, int) and not isinstance(v, bool) for v in rec[key]):
+            raise LtsFileError(f"states[{s}].{key} must list {k} integers")
+
+
+def json_tables(head: dict) -> tuple[dict, list, list]:
+    """(arrays, sequences, witnesses) of a JSON LTS document whose header is checked; every record checked."""
+    states = head.get("states")
+    raw_trans = head.get("transitions")
+    if not isinstance(states, list) or not isinstance(raw_trans, list):
+        raise LtsFileError("\"states\" and \"transitions\" must be lists")
+    props = head["propositions"]
+    index = {p: i for i, p in enumerate(props)}
+    k = len(head["system"]["names"])
+    labels = np.zeros((len(states), len(props)), dtype=bool)
+    for s, rec in enumerate(states):
+        _state_row(rec, s, k, index, labels)
+    if not all(isinstance(t, list) and len(t) == 3 and all(isinstance(v, int) and not isinstance(v, bool) for v in t) for t in raw_trans):
+        raise LtsFileError("transitions must be a list of [source, action, target] integer triples")
+    arrays = {
+        "labels": labels,
+        "robot_edges": np.array([rec["edges"] for rec in states], dtype=np.int64).reshape(len(states), k),
+        "robot_intervals": np.array([rec["intervals"] for rec in states], dtype=np.int64).reshape(len(states), k),
+        "transitions": np.array(raw_trans, dtype=np.int64).reshape(-1, 3),
+    }
+    for key, count in (("num_states", len(states)), ("num_transitions", len(raw_trans))):
+        if key in head and head[key] != count:
+            raise LtsFileError(f"{key} is {str(head[key])[:20]} but the file lists {count}; the file is truncated or edited")
+    return arrays, [rec["sequence"] for rec in states], [rec["witness"] for rec in states]
+
+
+def certificates_of(raw, k: int, rows: int) -> tuple | None:
+    """The optional ``certificates`` field, checked for shape (ValueError when malformed)."""
+    if raw is None:
+        return None
+    if not isinstance(raw, list) or len(raw) != rows:
+        raise ValueError(f"certificates must be a list of {rows} entries, one per transition")
+
+    def point(p, where: str) -> tuple[str, str]:
+        if not (isinstance(p, list) and len(p) == 2 and all(isinstance(c, str) for c in p)):
+            raise ValueError(f"{where} must be a pair of number strings")
+        return (p[0], p[1])
+
+    out = []
+    for i, cert in enumerate(raw):
+        if cert is None:
+            out.append(None)
+            continue
+        if not (isinstance(cert, list) and len(cert) == 2 and isinstance(cert[0], list) and len(cert[0]) == k):
+            raise ValueError(f"certificates[{i}] must be [[{k} robot points], crossing point] or null")
+        out.append((tuple(point(p, f"certificates[{i}] robot") for p in cert[0]), point(cert[1], f"certificates[{i}] crossing")))
+    return tuple(out)
