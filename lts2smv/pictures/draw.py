@@ -78,11 +78,28 @@ def _outward(pic: Picture, i: int) -> tuple[float, float]:
 
 
 def draw_frame(ax, pic: Picture, small: bool = False) -> None:
-    """Draw one frame onto ``ax``."""
+    """Draw one frame onto ``ax``: regions, boundary and ticks, vertices, orientation, robots, motion."""
     size = _extent(pic)
-    n = len(pic.polygon)
     fs = 7 if small else 9
     poly = [_xy(p) for p in pic.polygon]
+    _draw_regions(ax, pic, poly)
+    _draw_ticks(ax, pic, 0.018 * size)
+    _draw_vertices(ax, pic, poly, size, fs, small)
+    _draw_orientation(ax, poly, size)
+    _draw_robots(ax, pic, size, fs, small)
+    if pic.motion is not None:
+        _draw_motion(ax, pic, size)
+    xs, ys = [p[0] for p in poly], [p[1] for p in poly]
+    pad = 0.1 * size
+    ax.set_xlim(min(xs) - pad, max(xs) + pad)
+    ax.set_ylim(min(ys) - pad, max(ys) + pad)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    ax.set_title(pic.title, fontsize=fs)
+
+
+def _draw_regions(ax, pic: Picture, poly) -> None:
+    """The polygon's interior, each robot's visibility polygon, the hatched uncovered parts, the boundary."""
     ax.add_patch(PolygonPatch(poly, closed=True, facecolor="#f4f4f4", edgecolor="none", zorder=0))
     for i, vis in enumerate(pic.visibility):
         if len(vis) >= 3:
@@ -90,8 +107,11 @@ def draw_frame(ax, pic: Picture, small: bool = False) -> None:
     for ring in pic.uncovered:
         ax.add_patch(PolygonPatch(list(ring), closed=True, facecolor="white", edgecolor="#C00000", hatch="///", linewidth=0.8, zorder=2))
     ax.add_patch(PolygonPatch(poly, closed=True, facecolor="none", edgecolor="black", linewidth=1.4, zorder=3))
-    # event ticks: short strokes across the boundary
-    tick = 0.018 * size
+
+
+def _draw_ticks(ax, pic: Picture, tick: float) -> None:
+    """Event ticks: short strokes across the boundary."""
+    n = len(pic.polygon)
     for t in pic.ticks:
         (x0, y0), (x1, y1) = _xy(pic.polygon[t.edge]), _xy(pic.polygon[(t.edge + 1) % n])
         dx, dy = x1 - x0, y1 - y0
@@ -99,7 +119,10 @@ def draw_frame(ax, pic: Picture, small: bool = False) -> None:
         nx, ny = -dy / length * tick, dx / length * tick
         x, y = _xy(t.point)
         ax.plot([x - nx, x + nx], [y - ny, y + ny], color="#333333", linewidth=1.0, solid_capstyle="butt", zorder=4)
-    # vertices, numbered; p1 bold, reflex vertices as open red squares
+
+
+def _draw_vertices(ax, pic: Picture, poly, size: float, fs: int, small: bool) -> None:
+    """Vertices, numbered; p1 bold, reflex vertices as open red squares."""
     for i, (x, y) in enumerate(poly):
         ox, oy = _outward(pic, i)
         ax.text(x + ox * 0.05 * size, y + oy * 0.05 * size, f"p{i + 1}", ha="center", va="center", fontsize=fs,
@@ -108,7 +131,10 @@ def draw_frame(ax, pic: Picture, small: bool = False) -> None:
     if pic.reflex:
         ax.plot([poly[i][0] for i in pic.reflex], [poly[i][1] for i in pic.reflex], linestyle="none", marker="s",
                 markersize=7 if not small else 5, markerfacecolor="none", markeredgecolor="#C00000", markeredgewidth=1.3, zorder=5)
-    # clockwise arrow along the first edge, just inside
+
+
+def _draw_orientation(ax, poly, size: float) -> None:
+    """The clockwise arrow along the first edge, just inside."""
     (x0, y0), (x1, y1) = poly[0], poly[1]
     dx, dy = x1 - x0, y1 - y0
     length = math.hypot(dx, dy) or 1.0
@@ -116,7 +142,10 @@ def draw_frame(ax, pic: Picture, small: bool = False) -> None:
     span = min(0.35, 0.12 * size / length)
     ax.add_patch(FancyArrowPatch((x0 + dx * 0.1 + ix, y0 + dy * 0.1 + iy), (x0 + dx * (0.1 + span) + ix, y0 + dy * (0.1 + span) + iy),
                                  arrowstyle="-|>", mutation_scale=10, color="#444444", linewidth=1.0, zorder=5))
-    # windows, visibility graph, robots
+
+
+def _draw_robots(ax, pic: Picture, size: float, fs: int, small: bool) -> None:
+    """Windows, the visibility graph, then the robots with their names (the moving one outlined)."""
     for w in pic.windows:
         ax.plot([float(w.start.x), float(w.end.x)], [float(w.start.y), float(w.end.y)], color=colour(w.robot), linestyle="--", linewidth=1.1, zorder=7)
     for i, j in pic.see_edges:
@@ -130,22 +159,17 @@ def draw_frame(ax, pic: Picture, small: bool = False) -> None:
         ox, oy = _robot_offset(pic, i)
         ax.text(x + ox * 0.06 * size, y + oy * 0.06 * size, r.name, ha="center", va="center", fontsize=fs, color=colour(i),
                 fontweight="bold", zorder=11)
-    if pic.motion is not None:
-        r = pic.robots[pic.motion.robot].point
-        x, y = _xy(r)
-        tx, ty = _xy(pic.motion.toward)
-        dx, dy = tx - x, ty - y
-        length = math.hypot(dx, dy) or 1.0
-        step = min(length, 0.14 * size)
-        ax.add_patch(FancyArrowPatch((x, y), (x + dx / length * step, y + dy / length * step), arrowstyle="-|>", mutation_scale=14,
-                                     color="black", linewidth=2.0, zorder=12))
-    xs, ys = [p[0] for p in poly], [p[1] for p in poly]
-    pad = 0.1 * size
-    ax.set_xlim(min(xs) - pad, max(xs) + pad)
-    ax.set_ylim(min(ys) - pad, max(ys) + pad)
-    ax.set_aspect("equal")
-    ax.set_axis_off()
-    ax.set_title(pic.title, fontsize=fs)
+
+
+def _draw_motion(ax, pic: Picture, size: float) -> None:
+    """The arrow from the moving robot toward where it goes."""
+    x, y = _xy(pic.robots[pic.motion.robot].point)
+    tx, ty = _xy(pic.motion.toward)
+    dx, dy = tx - x, ty - y
+    length = math.hypot(dx, dy) or 1.0
+    step = min(length, 0.14 * size)
+    ax.add_patch(FancyArrowPatch((x, y), (x + dx / length * step, y + dy / length * step), arrowstyle="-|>", mutation_scale=14,
+                                 color="black", linewidth=2.0, zorder=12))
 
 
 def _robot_offset(pic: Picture, i: int) -> tuple[float, float]:
