@@ -35,7 +35,7 @@ def show(
     index: int = 0,
 ) -> str:
     """Draw what is asked and write it to ``output``; returns a one-line summary."""
-    from lts2smv.pictures import draw, picture
+    from lts2smv.pictures import draw, picture, traces
     from lts2smv.system import load_system
 
     if trace_path is not None and (state is not None or lts_path is not None):
@@ -50,8 +50,8 @@ def show(
     check_writable([output])
     system = load_system(system_path)
     if trace_path is not None:
-        trace = picture.load_trace(trace_path, system, index)
-        frames = picture.trace_frames(system, trace)
+        trace = traces.load_trace(trace_path, system, index)
+        frames = traces.trace_frames(system, trace)
         title = trace.heading
         if gif:
             draw.render_gif(frames, output, title, size)

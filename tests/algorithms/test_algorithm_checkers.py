@@ -191,7 +191,7 @@ def test_trace_records_modes_and_show_reads_them(tmp_path):
     import json
     import subprocess
     import sys
-    from lts2smv.pictures.picture import load_trace, trace_frames
+    from lts2smv.pictures.traces import load_trace, trace_frames
     from lts2smv.system import load_system
     trace = tmp_path / "t.json"
     proc = subprocess.run([sys.executable, "-m", "lts2smv", "check", str(EXAMPLES / "lshape.json"), "--algorithm",

@@ -100,7 +100,7 @@ def test_trace_file_carries_the_system_and_is_read_back(tmp_path):
     import json
 
     from lts2smv.checking.checkers import trace_records, write_traces
-    from lts2smv.pictures.picture import parse_trace
+    from lts2smv.pictures.traces import parse_trace
     from lts2smv.system import parse_system
 
     need_nusmv()

@@ -23,13 +23,12 @@ from lts2smv.pictures.picture import (
     Motion,
     Tick,
     grid_shape,
-    parse_trace,
     picture,
     state_picture,
-    trace_frames,
     uncovered_regions,
     visibility_polygon,
 )
+from lts2smv.pictures.traces import parse_trace, trace_frames
 from lts2smv.system import parse_system
 from repo_paths import ROOT as REPO_ROOT
 
