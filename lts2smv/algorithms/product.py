@@ -19,10 +19,10 @@ import numpy as np
 
 from lts2smv.errors import InputError
 from lts2smv.lts import LTS
-from lts2smv.algorithms.model import Algorithm, Controller, Rule
+from lts2smv.algorithms.frontier import Options, rule_options, schedule
+from lts2smv.algorithms.model import Algorithm, Controller
 from lts2smv.algorithms.observations import ObservationTable, evaluate
 
-MOVE_CODES = {"cw": 0, "ccw": 1, "stay": 2}
 IDLE = -1
 MAX_KEYS = 600_000_000
 
@@ -142,89 +142,6 @@ def _denominator(comps, uniform: bool, k: int) -> int:
     return den
 
 
-class _Options:
-    """Alternative distributions of one component for frontier positions (columnar)."""
-
-    def __init__(self):
-        self.pos, self.ents = [], []  # per option: position; per entry: (option, dst_key, num, move)
-
-    def add(self, pos, ent_opt, dst_key, num, move):
-        base = sum(len(p) for p in self.pos)
-        self.pos.append(pos)
-        self.ents.append((ent_opt + base, dst_key, num, move))
-
-    def arrays(self):
-        if not self.pos:
-            z = np.zeros(0, np.int64)
-            return z, z, z, z, z
-        pos = np.concatenate(self.pos)
-        eo, ed, en, em = (np.concatenate([e[i] for e in self.ents]) for i in range(4))
-        # options sorted by position (stable: rule order, then exit tuple order)
-        order = np.argsort(pos, kind="stable")
-        rank = np.empty_like(order)
-        rank[order] = np.arange(len(order))
-        eo = rank[eo]
-        eorder = np.argsort(eo, kind="stable")
-        return pos[order], eo[eorder], ed[eorder], en[eorder], em[eorder]
-
-
-def _exits(free_dst, offs, states, robot, move, A):
-    """Start index into free_dst and number of geometric exits of a move from each state."""
-    if move == "stay":
-        return None, np.ones(len(states), dtype=np.int64)
-    a = 2 * robot + MOVE_CODES[move]
-    key = states * A + a
-    start = offs[key]
-    return start, offs[key + 1] - start
-
-
-def _rule_options(opts: _Options, rule: Rule, comp: Component, pos, states, codes, digit, ctx) -> None:
-    """Add the options of ``rule`` for the frontier positions ``pos`` (states, mode codes)."""
-    free_dst, offs, A, M, den, src, _names = ctx
-    if not rule.choices:
-        return
-    chs = rule.choices
-    exits = []
-    for ch in chs:
-        robot = comp.robot if comp.robot is not None else ctx_robot(ctx, ch.robot)
-        start, cnt = _exits(free_dst, offs, states, robot, ch.move, A)
-        if np.any(cnt == 0):
-            bad = int(states[np.flatnonzero(cnt == 0)[0]])
-            raise InputError(f"{src}: {rule.where}: move {ch.move} of {ctx[6][robot]} has no successor in free state {bad}; "
-                             f"the free LTS is incomplete, rebuild it (--no-cache)")
-        new_code = codes if ch.goto is None else codes + (comp.controller.mode_index(ch.goto) - digit) * comp.radix
-        exits.append((robot, start, cnt, new_code, ch))
-    if rule.probabilistic:
-        total = np.ones(len(pos), dtype=np.int64)
-        for e in exits:
-            total *= e[2]
-        opt = np.repeat(np.arange(len(pos)), total)
-        local = np.arange(len(opt)) - np.repeat(np.cumsum(total) - total, total)
-        stride = np.ones(len(opt), dtype=np.int64)
-        ent = ([], [], [], [])
-        for robot, start, cnt, new_code, ch in exits:
-            c = cnt[opt]
-            d = (local // stride) % c
-            stride *= c
-            dst = states[opt] if start is None else free_dst[start[opt] + d]
-            ent[0].append(np.arange(len(opt)))
-            ent[1].append(dst * M + new_code[opt])
-            ent[2].append(np.full(len(opt), int(ch.prob * den), dtype=np.int64))
-            ent[3].append(np.full(len(opt), robot * 3 + MOVE_CODES[ch.move], dtype=np.int64))
-        opts.add(pos[opt], *(np.concatenate(x) for x in ent))
-    else:
-        for robot, start, cnt, new_code, ch in exits:
-            opt = np.repeat(np.arange(len(pos)), cnt)
-            local = np.arange(len(opt)) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-            dst = states[opt] if start is None else free_dst[start[opt] + local]
-            opts.add(pos[opt], np.arange(len(opt)), dst * M + new_code[opt],
-                     np.full(len(opt), den, dtype=np.int64), np.full(len(opt), robot * 3 + MOVE_CODES[ch.move], dtype=np.int64))
-
-
-def ctx_robot(ctx, name: str) -> int:
-    return ctx[6].index(name)
-
-
 def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | None = None,
                   warn: Callable[[str], None] | None = None, rule_tables: list[np.ndarray] | None = None) -> Product:
     """Explore the product reachable from (free initial state, initial modes).
@@ -239,21 +156,11 @@ def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | Non
     rules_of = rule_tables if rule_tables is not None else _rule_tables(comps, table, src)
     uniform = algorithm.kind == "robots" and algorithm.scheduler == "uniform"
     den = _denominator(comps, uniform, k)
-    n_free = free.num_states
-    A = 2 * k
     M = 1
     for c in comps:
         M *= len(c.controller.modes)
-    if n_free * M > MAX_KEYS:
-        raise InputError(f"{src}: {n_free} free states x {M} mode combinations is too large a product; use fewer modes or robots")
-    trans = free.transitions
-    if np.any(trans[:, 1] >= A):
-        raise InputError(f"{src}: the free LTS has moves other than cw/ccw (policy {free.policy!r}); build the product on the free LTS")
-    key = trans[:, 0] * A + trans[:, 1]
-    offs = np.searchsorted(key, np.arange(n_free * A + 1))
-    free_dst = trans[:, 2].astype(np.int64)
-    ctx = (free_dst, offs, A, M, den, src, names)
-
+    ctx = _free_moves(free, src, M, den)
+    n_free = free.num_states
     ident = np.full(n_free * M, -1, dtype=np.int32 if n_free * M < 2**31 else np.int64)
     init_code = sum(c.controller.mode_index(c.controller.initial) * c.radix for c in comps)
     keys = [np.array([free.initial * M + init_code], dtype=np.int64)]
@@ -265,51 +172,9 @@ def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | Non
     frontier = keys[0]
     while len(frontier):
         states, codes = frontier // M, frontier % M
-        per_comp = []
-        for ci, c in enumerate(comps):
-            digit = (codes // c.radix) % len(c.controller.modes)
-            rule = rules_of[ci][digit, states]
-            missing = np.flatnonzero(rule < 0)
-            if len(missing):
-                s, d = int(states[missing[0]]), int(digit[missing[0]])
-                mode = c.controller.modes[d]
-                who = f"robot {names[c.robot]}" if c.robot is not None else "the central controller"
-                raise InputError(f"{src}: {c.controller.where}.modes.{mode}: no rule matches the observation of {who} "
-                                 f"in free state {s} ({table.describe(s, c.robot)}); add a rule for it, "
-                                 f"or end the mode with 'when true -> …'")
-            opts = _Options()
-            for d in range(len(c.controller.modes)):
-                for i, r in enumerate(c.controller.rules[d]):
-                    sel = np.flatnonzero((digit == d) & (rule == i))
-                    if len(sel):
-                        _rule_options(opts, r, c, sel, states[sel], codes[sel], d, ctx)
-            per_comp.append(opts.arrays())
-        acts = _schedule(per_comp, len(frontier), uniform, k, den)
-        a_pos, a_label, e_opt, e_dst, e_num, e_move = acts
-        # deadlocks: positions without any action get one idle self-loop
-        has = np.zeros(len(frontier), dtype=bool)
-        has[a_pos] = True
-        dead = np.flatnonzero(~has)
-        if len(dead):
-            base = len(a_pos)
-            a_pos = np.concatenate([a_pos, dead])
-            a_label = np.concatenate([a_label, np.full(len(dead), _IDLE_LABEL(k), np.int64)])
-            e_opt = np.concatenate([e_opt, base + np.arange(len(dead))])
-            e_dst = np.concatenate([e_dst, frontier[dead]])
-            e_num = np.concatenate([e_num, np.full(len(dead), den, np.int64)])
-            e_move = np.concatenate([e_move, np.full(len(dead), IDLE, np.int64)])
-        # order actions by position, then merge equal destinations within an action
-        order = np.argsort(a_pos, kind="stable")
-        rank = np.empty_like(order)
-        rank[order] = np.arange(len(order))
-        e_opt = rank[e_opt]
-        eorder = np.lexsort((e_move, e_dst, e_opt))
-        e_opt, e_dst, e_num, e_move = e_opt[eorder], e_dst[eorder], e_num[eorder], e_move[eorder]
-        a_pos = a_pos[order]
-        a_label = a_label[order]
-        moved = np.where((e_move >= 0) & (e_move % 3 != 2), e_num, 0)
-        a_moves = np.zeros(len(a_pos), dtype=np.int64)
-        np.add.at(a_moves, e_opt, moved)
+        per_comp = [_component_options(c, rules_of[ci], states, codes, ctx, table) for ci, c in enumerate(comps)]
+        acts = _with_idle(frontier, schedule(per_comp, len(frontier), uniform, k, den), k, den)
+        a_pos, a_label, a_moves, e_opt, e_dst, e_num, e_move = _ordered(*acts)
         # new product states, numbered in order of first appearance
         uniq, first = np.unique(e_dst, return_index=True)
         fresh = uniq[ident[uniq] < 0]
@@ -327,24 +192,105 @@ def build_product(free: LTS, algorithm: Algorithm, table: ObservationTable | Non
         level_start += len(frontier)
         keys.append(fresh)
         frontier = fresh
-    allkeys = np.concatenate(keys)
+    product = _assemble(algorithm, free, comps, M, den, np.concatenate(keys), A_src, A_name, A_moves, E_act, E_dst, E_num, E_move)
+    _check_moves(product, src, warn)
+    return product
+
+
+def _free_moves(free: LTS, src: str, M: int, den: int) -> tuple:
+    """The exploration context: free successors indexed by (state, move), sizes, the source name."""
+    n_free = free.num_states
+    A = 2 * len(free.names)
+    if n_free * M > MAX_KEYS:
+        raise InputError(f"{src}: {n_free} free states x {M} mode combinations is too large a product; use fewer modes or robots")
+    trans = free.transitions
+    if np.any(trans[:, 1] >= A):
+        raise InputError(f"{src}: the free LTS has moves other than cw/ccw (policy {free.policy!r}); build the product on the free LTS")
+    key = trans[:, 0] * A + trans[:, 1]
+    offs = np.searchsorted(key, np.arange(n_free * A + 1))
+    free_dst = trans[:, 2].astype(np.int64)
+    return (free_dst, offs, A, M, den, src, free.names)
+
+
+def _component_options(c: Component, first_rule: np.ndarray, states, codes, ctx, table: ObservationTable):
+    """Options of component ``c`` at every frontier position, from its first matching rules."""
+    src, names = ctx[5], ctx[6]
+    digit = (codes // c.radix) % len(c.controller.modes)
+    rule = first_rule[digit, states]
+    missing = np.flatnonzero(rule < 0)
+    if len(missing):
+        s, d = int(states[missing[0]]), int(digit[missing[0]])
+        mode = c.controller.modes[d]
+        who = f"robot {names[c.robot]}" if c.robot is not None else "the central controller"
+        raise InputError(f"{src}: {c.controller.where}.modes.{mode}: no rule matches the observation of {who} "
+                         f"in free state {s} ({table.describe(s, c.robot)}); add a rule for it, "
+                         f"or end the mode with 'when true -> …'")
+    opts = Options()
+    for d in range(len(c.controller.modes)):
+        for i, r in enumerate(c.controller.rules[d]):
+            sel = np.flatnonzero((digit == d) & (rule == i))
+            if len(sel):
+                rule_options(opts, r, c, sel, states[sel], codes[sel], d, ctx)
+    return opts.arrays()
+
+
+def _with_idle(frontier, acts, k: int, den: int) -> tuple:
+    """Deadlocks: positions without any action get one idle self-loop."""
+    a_pos, a_label, e_opt, e_dst, e_num, e_move = acts
+    has = np.zeros(len(frontier), dtype=bool)
+    has[a_pos] = True
+    dead = np.flatnonzero(~has)
+    if len(dead):
+        base = len(a_pos)
+        a_pos = np.concatenate([a_pos, dead])
+        a_label = np.concatenate([a_label, np.full(len(dead), _IDLE_LABEL(k), np.int64)])
+        e_opt = np.concatenate([e_opt, base + np.arange(len(dead))])
+        e_dst = np.concatenate([e_dst, frontier[dead]])
+        e_num = np.concatenate([e_num, np.full(len(dead), den, np.int64)])
+        e_move = np.concatenate([e_move, np.full(len(dead), IDLE, np.int64)])
+    return a_pos, a_label, e_opt, e_dst, e_num, e_move
+
+
+def _ordered(a_pos, a_label, e_opt, e_dst, e_num, e_move) -> tuple:
+    """Actions ordered by position, entries by (action, destination, move); the moving mass per action."""
+    order = np.argsort(a_pos, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    e_opt = rank[e_opt]
+    eorder = np.lexsort((e_move, e_dst, e_opt))
+    e_opt, e_dst, e_num, e_move = e_opt[eorder], e_dst[eorder], e_num[eorder], e_move[eorder]
+    a_pos = a_pos[order]
+    a_label = a_label[order]
+    moved = np.where((e_move >= 0) & (e_move % 3 != 2), e_num, 0)
+    a_moves = np.zeros(len(a_pos), dtype=np.int64)
+    np.add.at(a_moves, e_opt, moved)
+    return a_pos, a_label, a_moves, e_opt, e_dst, e_num, e_move
+
+
+def _assemble(algorithm: Algorithm, free: LTS, comps, M: int, den: int, allkeys, A_src, A_name, A_moves,
+              E_act, E_dst, E_num, E_move) -> Product:
+    """The Product of the explored levels: states, modes, actions with their used labels, entries."""
+    names = free.names
     cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)
     modes = np.stack([(allkeys % M // c.radix) % len(c.controller.modes) for c in comps], axis=1).astype(np.int16)
     codes = cat(A_name, np.int64)
     used = np.unique(codes)
     labels = tuple(_action_label(int(c), names) for c in used.tolist())
     A_name = [np.searchsorted(used, codes)]
-    ent_move = cat(E_move, np.int64)
-    product = Product(algorithm, free, comps, (allkeys // M).astype(np.int64), modes, cat(A_src, np.int64),
-                      cat(A_name, np.int32), cat(A_moves, np.int64), labels, cat(E_act, np.int64),
-                      cat(E_dst, np.int64), cat(E_num, np.int64), ent_move, den)
+    return Product(algorithm, free, comps, (allkeys // M).astype(np.int64), modes, cat(A_src, np.int64),
+                   cat(A_name, np.int32), cat(A_moves, np.int64), labels, cat(E_act, np.int64),
+                   cat(E_dst, np.int64), cat(E_num, np.int64), cat(E_move, np.int64), den)
+
+
+def _check_moves(product: Product, src: str, warn: Callable[[str], None] | None) -> None:
+    """Some robot must move somewhere; deadlocks are reported through ``warn``."""
+    ent_move = product.ent_move
     if not np.any((ent_move >= 0) & (ent_move % 3 != 2)):
         raise InputError(f"{src}: under this algorithm no robot ever moves (cw or ccw) from the initial state; "
                          f"check the rules and initial modes")
     dead = int(product.deadlocks.sum())
     if dead and warn:
         warn(f"{dead} reachable product state(s) where no robot can move; they are labelled 'deadlock' and loop on 'idle'")
-    return product
 
 
 def _IDLE_LABEL(k: int) -> int:
@@ -363,62 +309,3 @@ def _action_label(code: int, names) -> str:
     return {4 * k: "ctrl", 4 * k + 1: "sched", 4 * k + 2: "idle"}[code]
 
 
-def _schedule(per_comp, npos: int, uniform: bool, k: int, den: int):
-    """MDP actions of the frontier: the union of the components' options, or (uniform) their
-    products weighted 1/(number of enabled robots). Returns action positions, labels and entries."""
-    if not uniform:
-        a_pos, a_label, eo, ed, en, em = [], [], [], [], [], []
-        base = 0
-        for pos, e_opt, e_dst, e_num, e_move in per_comp:
-            a_pos.append(pos)
-            a_label.append(_labels(e_opt, e_move, len(pos), k))
-            eo.append(e_opt + base)
-            ed.append(e_dst)
-            en.append(e_num)
-            em.append(e_move)
-            base += len(pos)
-        cat = lambda xs: np.concatenate(xs) if xs else np.zeros(0, np.int64)
-        return cat(a_pos), cat(a_label), cat(eo), cat(ed), cat(en), cat(em)
-    counts = np.stack([np.bincount(p, minlength=npos) for p, *_ in per_comp])  # (C, npos)
-    starts = [np.searchsorted(p, np.arange(npos)) for p, *_ in per_comp]
-    enabled = (counts > 0).sum(axis=0)
-    total = np.prod(np.maximum(counts, 1), axis=0)
-    total[enabled == 0] = 0
-    if np.any(total > 4096):
-        raise InputError("uniform scheduler: more than 4096 combinations of the robots' choices and geometric exits in one state; "
-                         "use scheduler = \"nondeterministic\"")
-    opt = np.repeat(np.arange(npos), total)
-    local = np.arange(len(opt)) - np.repeat(np.cumsum(total) - total, total)
-    stride = np.ones(len(opt), dtype=np.int64)
-    eo, ed, en, em = [], [], [], []
-    weight_den = math.lcm(*range(1, k + 1))
-    for (pos, e_opt, e_dst, e_num, e_move), cnt, start in zip(per_comp, counts, starts):
-        c = cnt[opt]
-        on = c > 0
-        d = np.where(on, (local // stride) % np.maximum(c, 1), 0)
-        stride *= np.maximum(c, 1)
-        chosen = (start[opt] + d)[on]
-        comb = np.flatnonzero(on)
-        e_start = np.searchsorted(e_opt, np.arange(len(pos) + 1))
-        n_e = e_start[chosen + 1] - e_start[chosen]
-        rep = np.repeat(np.arange(len(chosen)), n_e)
-        idx = np.repeat(e_start[chosen], n_e) + (np.arange(len(rep)) - np.repeat(np.cumsum(n_e) - n_e, n_e))
-        w = weight_den // enabled[opt[comb]]
-        eo.append(comb[rep])
-        ed.append(e_dst[idx])
-        en.append(e_num[idx] * w[rep] // weight_den)
-        em.append(e_move[idx])
-    cat = lambda xs: np.concatenate(xs) if xs else np.zeros(0, np.int64)
-    eo, ed, en, em = cat(eo), cat(ed), cat(en), cat(em)
-    return opt, np.full(len(opt), 4 * k + 1, np.int64), eo, ed, en, em
-
-
-def _labels(e_opt, e_move, n_opt: int, k: int) -> np.ndarray:
-    """Label code per option (see _action_label), from the moves of its entries."""
-    if n_opt == 0:
-        return np.zeros(0, np.int64)
-    lo = np.full(n_opt, np.iinfo(np.int64).max)
-    hi = np.full(n_opt, np.iinfo(np.int64).min)
-    np.minimum.at(lo, e_opt, e_move)
-    np.maximum.at(hi, e_opt, e_move)
-    return np.where(lo == hi, lo, np.where(lo // 3 == hi // 3, 3 * k + lo // 3, 4 * k))
