@@ -17,7 +17,6 @@ STAGES = ["errors", "workers", "choices", "naming", "outputs", "plugins", "geome
           "__main__"]
 # Named exceptions to the order, each with its reason.
 ALLOWED_UPWARD = {
-    ("properties", "exporting.identifiers"),  # formulas are written with the exporters' identifier mapping
     ("exporting", "algorithms.observations"),  # export --open outputs exactly the guard atoms' observation table
 }
 # The independent validator must not reuse the builder's event logic.
