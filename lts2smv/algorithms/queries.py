@@ -16,6 +16,7 @@ import numpy as np
 
 from lts2smv.errors import CheckerError, PropertyError
 from lts2smv.exporting.common import names_for
+from lts2smv.exporting.storm import storm_labeling
 from lts2smv.exporting.formulas import prism_syntax
 from lts2smv.properties import parse_property
 from lts2smv.algorithms.mdp import rows
@@ -118,8 +119,8 @@ def storm_model(product: Product, exact: bool = False):
     """The product as a stormpy sparse MDP (or DTMC) with labels and reward models moves, steps;
     ``exact``: values are Storm rationals (exact arithmetic), else doubles."""
     import stormpy
-    from stormpy.datastructures import BitVector, SparseMatrixBuilder
-    from stormpy.models import SparseDtmc, SparseMdp, SparseModelComponents, SparseRewardModel, StateLabeling
+    from stormpy.datastructures import SparseMatrixBuilder
+    from stormpy.models import SparseDtmc, SparseMdp, SparseModelComponents, SparseRewardModel
 
     lts = product_lts(product)
     r = rows(product)
@@ -133,19 +134,13 @@ def storm_model(product: Product, exact: bool = False):
                                          has_custom_row_grouping=not dtmc, row_groups=0 if dtmc else n)
     vals = num(r.nums, r.denominator)
     builder.add_next_values(row_of.tolist(), r.cols.tolist(), vals, [] if dtmc else groups)
-    labeling = StateLabeling(n)
-    names = names_for(lts, "prism")
-    labeling.add_label("init")
-    labeling.set_states("init", BitVector(n, [lts.initial]))
-    for p, name in enumerate(names.props):
-        labeling.add_label(name)
-        labeling.set_states(name, BitVector(n, np.flatnonzero(lts.labels[:, p]).tolist()))
+    labeling = storm_labeling(lts)
     idle = product.action_names.index("idle") if "idle" in product.action_names else -1
     steps = (r.name != idle).astype(np.int64)
     rewards = {"moves": SparseRewardModel[V](optional_state_action_reward_vector=num(r.moves, r.denominator)),
                "steps": SparseRewardModel[V](optional_state_action_reward_vector=num(steps, 1))}
     comps = SparseModelComponents[V](transition_matrix=builder.build(), state_labeling=labeling, reward_models=rewards)
-    return (SparseDtmc[V] if dtmc else SparseMdp[V])(comps), names
+    return (SparseDtmc[V] if dtmc else SparseMdp[V])(comps), names_for(lts, "prism")
 
 
 @dataclass(frozen=True, slots=True)

@@ -19,6 +19,7 @@ import numpy as np
 from lts2smv.errors import CheckerError
 from lts2smv.choices import DEFAULT_ENCODING, Backend, choose
 from lts2smv.exporting.common import names_for
+from lts2smv.exporting.storm import storm_labeling
 from lts2smv.exporting.formats import export
 from lts2smv.exporting.nusmv import nusmv_specs
 from lts2smv.exporting.nusmv_factored import factoring, resolve_encoding
@@ -211,8 +212,8 @@ def _stormpy():
 def storm_model(lts: LTS):
     """The LTS as a stormpy sparse MDP: one row (choice) per transition, probability 1."""
     _stormpy()
-    from stormpy.datastructures import BitVector, SparseMatrixBuilder
-    from stormpy.models import SparseMdp, SparseModelComponents, StateLabeling
+    from stormpy.datastructures import SparseMatrixBuilder
+    from stormpy.models import SparseMdp, SparseModelComponents
 
     n, trans = lts.num_states, lts.transitions
     starts = np.searchsorted(trans[:, 0], np.arange(n))
@@ -221,13 +222,7 @@ def storm_model(lts: LTS):
     builder = SparseMatrixBuilder[float](rows=len(trans), columns=n, entries=len(trans), force_dimensions=True,
                                          has_custom_row_grouping=True, row_groups=n)
     builder.add_next_values(list(range(len(trans))), trans[:, 2].tolist(), [1.0] * len(trans), starts.tolist())
-    labeling = StateLabeling(n)
-    names = names_for(lts, "prism")
-    labeling.add_label("init")
-    labeling.set_states("init", BitVector(n, [lts.initial]))
-    for p, name in enumerate(names.props):
-        labeling.add_label(name)
-        labeling.set_states(name, BitVector(n, np.flatnonzero(lts.labels[:, p]).tolist()))
+    labeling = storm_labeling(lts)
     return SparseMdp[float](SparseModelComponents[float](transition_matrix=builder.build(), state_labeling=labeling))
 
 

@@ -137,13 +137,20 @@ def nusmv_open_context(lts: LTS) -> dict:
         "initial": lts.initial,
         "rows": _smv_rows(lts, names),
         "stay": names.stay,
-        "booleans": [{"name": names.observables[i], "meaning": comment(o.meaning), "lines": _smv_set(o.values, n)}
-                     for i, o in enumerate(obs) if o.boolean]
-                    + [{"name": p, "meaning": f"move {m} has a successor here", "lines": _smv_set(mask, n)}
-                       for p, m, mask in zip(names.possible, names.moves, _possible(lts))],
-        "integers": [{"name": names.observables[i], "meaning": comment(o.meaning), "branches": _branches(o.values, n, _smv_set)}
-                     for i, o in enumerate(obs) if not o.boolean],
+        **_observable_outputs(lts, obs, names, _smv_set),
     }
+
+
+def _observable_outputs(lts: LTS, obs, names, set_lines) -> dict:
+    """The world's outputs: boolean observations and move guards as state sets, integer ones as branches."""
+    n = lts.num_states
+    booleans = [{"name": names.observables[i], "meaning": comment(o.meaning), "lines": set_lines(o.values, n)}
+                for i, o in enumerate(obs) if o.boolean]
+    booleans += [{"name": p, "meaning": f"move {m} has a successor here", "lines": set_lines(mask, n)}
+                 for p, m, mask in zip(names.possible, names.moves, _possible(lts))]
+    integers = [{"name": names.observables[i], "meaning": comment(o.meaning), "branches": _branches(o.values, n, set_lines)}
+                for i, o in enumerate(obs) if not o.boolean]
+    return {"booleans": booleans, "integers": integers}
 
 
 def prism_open_context(lts: LTS) -> dict:
@@ -160,12 +167,7 @@ def prism_open_context(lts: LTS) -> dict:
         "initial": lts.initial,
         "stay": names.stay,
         "commands": ((names.moves[a], s, d) for s, a, d in lts.transitions.tolist()),
-        "booleans": [{"name": names.observables[i], "meaning": comment(o.meaning), "lines": prism_set(o.values, n)}
-                     for i, o in enumerate(obs) if o.boolean]
-                    + [{"name": p, "meaning": f"move {m} has a successor here", "lines": prism_set(mask, n)}
-                       for p, m, mask in zip(names.possible, names.moves, _possible(lts))],
-        "integers": [{"name": names.observables[i], "meaning": comment(o.meaning), "branches": _branches(o.values, n, prism_set)}
-                     for i, o in enumerate(obs) if not o.boolean],
+        **_observable_outputs(lts, obs, names, prism_set),
         "labels": [names.observables[i] for i, o in enumerate(obs) if o.name in props],
     }
 
