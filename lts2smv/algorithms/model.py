@@ -4,6 +4,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from fractions import Fraction
 
+from lts2smv.properties import Bin, Const, Not  # noqa: F401  (guards share the property language's connectives)
+
 SCHEMA = "lts2smv-algorithm/1"
 MOVES = ("cw", "ccw", "stay")
 KINDS = ("robots", "central")
@@ -12,25 +14,6 @@ TOKEN_KINDS = ("vertex", "projection", "robot")
 
 
 # ---------------------------------------------------------------- guards
-
-@dataclass(frozen=True, slots=True)
-class Const:
-    value: bool
-
-
-@dataclass(frozen=True, slots=True)
-class Not:
-    arg: object
-
-
-@dataclass(frozen=True, slots=True)
-class Bin:
-    """``op`` is one of ``& | -> <->``."""
-
-    op: str
-    left: object
-    right: object
-
 
 @dataclass(frozen=True, slots=True)
 class Obs:
