@@ -49,10 +49,8 @@ def _allowed_for(policy: str, names, ev: Events, acts, view_of):
     return policy_filter(policy, resolve_policy(policy), names, ev, acts, view_of)
 
 
-def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None) -> LTS:
-    """Walk again with the refinement hook, assemble refined states and transitions, BFS, labels."""
-    k = len(system.robots)
-    names = system.names
+def _walk_refined(ev: Events, k: int, config0, certify: bool, progress):
+    """Walk with the refinement hook; the recorder, the plain space, the refined start state and rows."""
     walker = Walker(ev, k)
     rec = RefineRecorder(ev, k, walker.space, Recorder() if certify else None)
     walker.recorder = _Hook(rec)
@@ -72,8 +70,45 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
     keep = ~split[plain[:, 0]] & ~split[plain[:, 2]]
     simple = np.stack([plain_id[plain[keep, 0]], plain[keep, 1], plain_id[plain[keep, 2]]], axis=1)
     found = np.array(list(rec.found), dtype=np.int64).reshape(-1, 3)
+    rows = _unique_rows(np.concatenate([simple, found]), len(rec.keys))
+    return rec, space, start, rows
+
+
+def _label_rows(old_of: list[int], labels_of, k: int, n_props: int, dead: np.ndarray) -> np.ndarray:
+    """The label matrix of the reachable refined states, in BFS order."""
+    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    labels = np.zeros((len(old_of), n_props), dtype=bool)
+    for i, rid in enumerate(old_of):
+        lab = labels_of(rid)
+        labels[i, 0], labels[i, 1] = lab.connectivity, lab.covering
+        for p, slot in enumerate(slots):
+            labels[i, 2 + p] = lab.see[slot]
+    labels[:, -1] = dead
+    return labels
+
+
+def _certificates(rec, ev: Events, trans: np.ndarray, old_of: list[int], idle: int) -> tuple:
+    """One certificate per transition row (None for idle loops), in the order of ``trans``."""
+    certificates = []
+    for s, a, d in LTS.sorted_rows(trans).tolist():
+        if a == idle:
+            certificates.append(None)
+            continue
+        src, dst = old_of[s], old_of[d]
+        hit = rec.found.get((src, a, dst))
+        if hit is None:
+            hit = rec.certificates.found[(rec.keys[src][0], a, rec.keys[dst][0])]
+        config, (edge, u) = hit
+        certificates.append((tuple(point_strings(ev, ev.intervals[b].edge, t) for b, t in config), point_strings(ev, edge, u)))
+    return _aligned(tuple(certificates), trans)
+
+
+def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None) -> LTS:
+    """Walk again with the refinement hook, assemble refined states and transitions, BFS, labels."""
+    k = len(system.robots)
+    names = system.names
+    rec, space, start, rows = _walk_refined(ev, k, config0, certify, progress)
     n_ref = len(rec.keys)
-    rows = _unique_rows(np.concatenate([simple, found]), n_ref)
     offsets = np.searchsorted(rows[:, 0], np.arange(n_ref + 1))
     labeler = StateLabeler(ev, k)
 
@@ -89,24 +124,6 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         cfg = rec.configs[rid]
         return [a for a, _ in cfg], [t for _, t in cfg], labels_of(rid)
 
-    acts = actions(names)
-    order, parts, dead = bfs_transitions(start, rows, offsets, _allowed_for(policy, names, ev, acts, view_of), n_ref)
-    n = len(order)
-    idle = len(acts)
-    trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
-    props = propositions(names)
-    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
-    labels = np.zeros((n, len(props)), dtype=bool)
-    old_of = order.tolist()
-    for i, rid in enumerate(old_of):
-        lab = labels_of(rid)
-        labels[i, 0], labels[i, 1] = lab.connectivity, lab.covering
-        for p, slot in enumerate(slots):
-            labels[i, 2 + p] = lab.see[slot]
-    labels[:, -1] = dead
-    intervals = np.array([[a for a, _ in rec.configs[rid]] for rid in old_of], dtype=np.int32).reshape(n, k)
-    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
-
     def sequence(rid: int) -> tuple[str, ...]:
         x, values = rec.keys[rid]
         cfg = rec.configs[rid]
@@ -116,20 +133,14 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
     def witness(rid: int):
         return tuple(point_strings(ev, ev.intervals[a].edge, t) for a, t in rec.configs[rid])
 
-    certificates = None
-    if certify:
-        certificates = []
-        for s, a, d in LTS.sorted_rows(trans).tolist():
-            if a == idle:
-                certificates.append(None)
-                continue
-            src, dst = old_of[s], old_of[d]
-            hit = rec.found.get((src, a, dst))
-            if hit is None:
-                hit = rec.certificates.found[(rec.keys[src][0], a, rec.keys[dst][0])]
-            config, (edge, u) = hit
-            certificates.append((tuple(point_strings(ev, ev.intervals[b].edge, t) for b, t in config), point_strings(ev, edge, u)))
-        certificates = tuple(certificates)
+    acts = actions(names)
+    order, parts, dead = bfs_transitions(start, rows, offsets, _allowed_for(policy, names, ev, acts, view_of), n_ref)
+    idle = len(acts)
+    trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
+    props = propositions(names)
+    old_of = order.tolist()
+    intervals = np.array([[a for a, _ in rec.configs[rid]] for rid in old_of], dtype=np.int32).reshape(len(old_of), k)
+    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
         robots=witness(old_of[0]),
@@ -138,13 +149,13 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         actions=acts + (("idle",) if len(dead_ids) else ()),
         propositions=props,
         sequences=tuple(sequence(rid) for rid in old_of),
-        labels=labels,
+        labels=_label_rows(old_of, labels_of, k, len(props), dead),
         robot_edges=edge_of[intervals],
         robot_intervals=intervals,
         witnesses=tuple(witness(rid) for rid in old_of),
         initial=0,
         transitions=trans,
-        certificates=certificates if certificates is None else _aligned(certificates, trans),
+        certificates=_certificates(rec, ev, trans, old_of, idle) if certify else None,
     )
 
 
