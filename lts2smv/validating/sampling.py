@@ -14,7 +14,6 @@ so the report is the same for any number of worker processes.
 from __future__ import annotations
 
 import json
-import multiprocessing
 import os
 import random
 import time
@@ -31,6 +30,7 @@ from lts2smv.geometry.predicates import Point, signed_area2
 from lts2smv.lts import LTS
 from lts2smv.validating.geometry import Boundary, NonGeneric, Observation, Spot
 from lts2smv.validating.refined import bracket, refinements
+from lts2smv.workers import run_chunks
 
 PRIME = 2147483647  # positions are k / PRIME: never dyadic, rarely an event point
 SAMPLE_CHUNK = 200
@@ -101,14 +101,6 @@ class Context:
             if mine is not None and mine != values[state]:
                 diff[prop] = {"lts": values[state], "geometry": mine}
         return diff
-
-
-_CTX: Context | None = None
-
-
-def _init(ctx: Context) -> None:
-    global _CTX
-    _CTX = ctx
 
 
 # --- positions --------------------------------------------------------------------------
@@ -190,11 +182,9 @@ def check_state(ctx: Context, spots: Sequence[Spot], obs: Observation, tally: Ta
     return state
 
 
-def sample_chunk(task: tuple[int, int, int]) -> Tally:
+def sample_chunk(ctx: Context, task: tuple[int, int, int]) -> Tally:
     """``count`` random configurations of chunk ``chunk`` under ``seed``."""
     seed, chunk, count = task
-    ctx = _CTX
-    assert ctx is not None
     rng = random.Random(f"lts2smv-validate:{seed}:samples:{chunk}")
     tally = Tally()
     k = len(ctx.names)
@@ -212,11 +202,9 @@ def sample_chunk(task: tuple[int, int, int]) -> Tally:
     return tally
 
 
-def witness_chunk(task: tuple[int, int, int]) -> Tally:
+def witness_chunk(ctx: Context, task: tuple[int, int, int]) -> Tally:
     """The LTS's own witness configurations of states ``task[1]``..: same sequence, same labels?"""
     _, first, count = task
-    ctx = _CTX
-    assert ctx is not None
     tally = Tally()
     sequences = {s: q for q, s in ctx.states.items()}
     for state in range(first, first + count):
@@ -278,11 +266,9 @@ def spots_before(spots: list[Spot], robot: int, u: Fraction, ctx: Context) -> li
     return moved
 
 
-def walk_chunk(task: tuple[int, int, int]) -> Tally:
+def walk_chunk(ctx: Context, task: tuple[int, int, int]) -> Tally:
     """``count`` walks: random configuration, random robot and direction, exact steps."""
     seed, chunk, count = task
-    ctx = _CTX
-    assert ctx is not None
     rng = random.Random(f"lts2smv-validate:{seed}:walks:{chunk}")
     tally = Tally()
     k = len(ctx.names)
@@ -410,20 +396,8 @@ def validate(
     jobs += [(walk_chunk, t) for t in _tasks(seed, walks, WALKS_PER_CHUNK)]
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
     start = time.perf_counter()
-    results: list[Tally | None] = [None] * len(jobs)
-    if workers == 1:
-        _init(ctx)
-        for i, (fn, task) in enumerate(jobs):
-            results[i] = fn(task)
-            if progress:
-                progress(i + 1, len(jobs))
-    else:
-        method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-        with multiprocessing.get_context(method).Pool(workers, initializer=_init, initargs=(ctx,)) as pool:
-            for done, (i, tally) in enumerate(pool.imap_unordered(_run, list(enumerate(jobs))), 1):
-                results[i] = tally
-                if progress:
-                    progress(done, len(jobs))
+    report = (lambda done, job: progress(done, len(jobs))) if progress else None
+    results = run_chunks(_run, jobs, ctx, workers, report)
     total = Tally()
     for tally in results:
         assert tally is not None
@@ -444,9 +418,9 @@ def validate(
     )
 
 
-def _run(job: tuple[int, tuple[Callable, tuple[int, int, int]]]) -> tuple[int, Tally]:
-    i, (fn, task) = job
-    return i, fn(task)
+def _run(ctx: Context, job: tuple[Callable, tuple[int, int, int]]) -> Tally:
+    fn, task = job
+    return fn(ctx, task)
 
 
 def witness_systems(lts: LTS, report: Report) -> Iterable[tuple[str, dict]]:
