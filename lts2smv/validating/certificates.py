@@ -33,7 +33,7 @@ from gmpy2 import mpq
 from lts2smv.geometry.exact import parse_number
 from lts2smv.geometry.predicates import Point, cross
 from lts2smv.lts import LTS
-from lts2smv.validating.sampling import Context, coordinate, spot_at
+from lts2smv.validating.context import Context, coordinate, spot_at
 from lts2smv.validating.geometry import ZERO, NonGeneric, Spot
 
 KINDS = ("missing_certificate", "bad_start", "left_early", "wrong_target")
