@@ -22,7 +22,6 @@ coincidence at a candidate with the same sequence on both sides is not a change 
 """
 from __future__ import annotations
 
-import multiprocessing
 import os
 import time
 from dataclasses import dataclass, field
@@ -35,6 +34,7 @@ from lts2smv.geometry.predicates import Point, cross
 from lts2smv.lts import LTS
 from lts2smv.validating.context import Context, coordinate, spot_at
 from lts2smv.validating.geometry import ZERO, NonGeneric, Spot
+from lts2smv.workers import run_chunks
 
 KINDS = ("missing_certificate", "bad_start", "left_early", "wrong_target")
 KEEP = 25
@@ -81,14 +81,6 @@ class _Job:
     static: dict = field(default_factory=dict)  # edge -> candidates from fixed lines only
     seen: dict = field(default_factory=dict)  # (pivot, point key) -> the pivot sees the point
     located: dict = field(default_factory=dict)  # coordinate strings -> (point, spot)
-
-
-_JOB: _Job | None = None
-
-
-def _init(job: _Job) -> None:
-    global _JOB
-    _JOB = job
 
 
 def _line_cuts(geo, edge: int, pivot: int, points: Sequence[Point], beyond_only: bool) -> list:
@@ -207,40 +199,12 @@ def _observe(job: _Job, spots: list[Spot], robot: int, u) -> tuple[str, ...] | N
         return None
 
 
-def check_one(job: _Job, i: int) -> tuple[str, dict] | None:
-    """None when certificate i confirms its transition, else (kind, details)."""
-    src, act, dst = job.rows[i]
-    action = job.actions[act]
-    if action == "idle":
-        return None
-    cert = job.certificates[i] if job.certificates is not None else None
-    where = {"transition": [src, action, dst]}
-    if cert is None:
-        return "missing_certificate", where
+def _change_distances(job: _Job, spots: list[Spot], points: list, robot: int, u0, sign: int, goal) -> tuple[list, object]:
+    """Distances along the motion where the mover's sequence may change: the sorted ones before
+    the crossing at ``goal``, and the first one beyond it."""
     ctx = job.ctx
     geo, n = ctx.geo, ctx.geo.n
-    name, direction = action.rsplit("_", 1)
-    robot = ctx.names.index(name)
-    where["robots"], where["crossing"] = [list(p) for p in cert[0]], list(cert[1])
-    try:
-        located = [_locate(job, p) for p in (*cert[0], cert[1])]
-    except ValueError as err:
-        return "bad_start", {**where, "reason": f"bad coordinate ({err})"}
-    points = [p for p, _ in located[:-1]]
-    spots = [s for _, s in located[:-1]]
-    cross_spot = located[-1][1]
-    if any(s is None for s in spots) or cross_spot is None:
-        return "bad_start", {**where, "reason": "a point is not on the boundary"}
-    want, then = job.sequences[src], job.sequences[dst]
-    start = _observe(job, spots, robot, coordinate(spots[robot]))
-    if start != want:
-        return "bad_start", {**where, "reason": "the configuration is not in the source state" if start else "the configuration is not generic"}
-    sign = 1 if direction == "cw" else -1
-    u0 = mpq(coordinate(spots[robot]))
     dist = lambda u: ((u - u0) * sign) % n  # distance travelled from u0 to boundary coordinate u
-    goal = dist(mpq(coordinate(cross_spot)))
-    if goal == 0:
-        return "left_early", {**where, "reason": "the crossing is the starting point"}
     others = [(s, p) for r, (s, p) in enumerate(zip(spots, points)) if r != robot]
     for s, _ in list(others):
         for _, end_spot, end, _, _ in geo.projections(s):
@@ -266,7 +230,44 @@ def check_one(job: _Job, i: int) -> tuple[str, dict] | None:
         if beyond is not None:
             break
         e = (e + sign) % n
-    before = sorted(set(before))
+    return sorted(set(before)), beyond
+
+
+def check_one(job: _Job, i: int) -> tuple[str, dict] | None:
+    """None when certificate i confirms its transition, else (kind, details)."""
+    src, act, dst = job.rows[i]
+    action = job.actions[act]
+    if action == "idle":
+        return None
+    cert = job.certificates[i] if job.certificates is not None else None
+    where = {"transition": [src, action, dst]}
+    if cert is None:
+        return "missing_certificate", where
+    ctx = job.ctx
+    n = ctx.geo.n
+    name, direction = action.rsplit("_", 1)
+    robot = ctx.names.index(name)
+    where["robots"], where["crossing"] = [list(p) for p in cert[0]], list(cert[1])
+    try:
+        located = [_locate(job, p) for p in (*cert[0], cert[1])]
+    except ValueError as err:
+        return "bad_start", {**where, "reason": f"bad coordinate ({err})"}
+    points = [p for p, _ in located[:-1]]
+    spots = [s for _, s in located[:-1]]
+    cross_spot = located[-1][1]
+    if any(s is None for s in spots) or cross_spot is None:
+        return "bad_start", {**where, "reason": "a point is not on the boundary"}
+    want, then = job.sequences[src], job.sequences[dst]
+    start = _observe(job, spots, robot, coordinate(spots[robot]))
+    if start != want:
+        return "bad_start", {**where, "reason": "the configuration is not in the source state" if start else "the configuration is not generic"}
+    sign = 1 if direction == "cw" else -1
+    u0 = mpq(coordinate(spots[robot]))
+    dist = lambda u: ((u - u0) * sign) % n  # distance travelled from u0 to boundary coordinate u
+    goal = dist(mpq(coordinate(cross_spot)))
+    if goal == 0:
+        return "left_early", {**where, "reason": "the crossing is the starting point"}
+    before, beyond = _change_distances(job, spots, points, robot, u0, sign, goal)
     at = lambda d: u0 + sign * d
     marks = [mpq(0), *before, goal]
     for x, y in zip(marks, marks[1:]):
@@ -281,9 +282,7 @@ def check_one(job: _Job, i: int) -> tuple[str, dict] | None:
     return None
 
 
-def _chunk(span: tuple[int, int]) -> tuple[int, dict[str, int], dict[str, list[dict]]]:
-    job = _JOB
-    assert job is not None
+def _chunk(job: _Job, span: tuple[int, int]) -> tuple[int, dict[str, int], dict[str, list[dict]]]:
     counts = {k: 0 for k in KINDS}
     examples: dict[str, list[dict]] = {k: [] for k in KINDS}
     ok = 0
@@ -312,20 +311,8 @@ def check_certificates(lts: LTS, workers: int | None = None, progress: Callable[
     spans = [(lo, min(total, lo + CHUNK)) for lo in range(0, total, CHUNK)]
     workers = max(1, min(workers or os.cpu_count() or 1, len(spans) or 1))
     start = time.perf_counter()
-    results = []
-    if workers == 1:
-        _init(job)
-        for n, span in enumerate(spans, 1):
-            results.append(_chunk(span))
-            if progress:
-                progress(n, len(spans))
-    else:
-        method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-        with multiprocessing.get_context(method).Pool(workers, initializer=_init, initargs=(job,)) as pool:
-            for n, res in enumerate(pool.imap(_chunk, spans), 1):
-                results.append(res)
-                if progress:
-                    progress(n, len(spans))
+    tick = (lambda done, _span: progress(done, len(spans))) if progress else None
+    results = run_chunks(_chunk, spans, job, workers, tick)
     counts = {k: 0 for k in KINDS}
     examples: dict[str, list[dict]] = {k: [] for k in KINDS}
     ok = 0
