@@ -41,18 +41,11 @@ NUSMV_LIMIT = 150_000
 
 def system_file(spec: str, folder: Path) -> Path:
     """benchmarks/polygons/NAME.json with K robots at event-interval midpoints, as a system file."""
-    from lts2smv.abstraction.events import compute_events
-    from lts2smv.system import parse_system
 
     name, k = spec.split(":")
-    polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
-    ev = compute_events(parse_system({"polygon": polygon}, name, require_robots=False))
-    m = len(ev.intervals)
-    robots = []
-    for i in (0, m // 3 + 1, 2 * m // 3 + 2)[: int(k)]:
-        iv = ev.intervals[i]
-        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
-        robots.append([str(p.x), str(p.y)])
+    from systems import thirds_system
+
+    polygon, robots, ev = thirds_system(name, int(k))
     path = folder / f"{name}_{k}.json"
     path.write_text(json.dumps({"polygon": polygon, "robots": robots}))
     return path

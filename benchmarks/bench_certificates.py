@@ -28,19 +28,13 @@ from lts2smv.validating.certificates import check_certificates  # noqa: E402
 
 def system_of(spec: str):
     """The robot system of a NAME:K spec or a system file."""
-    import json
 
     if ":" not in spec:
         return load_system(spec)
     name, k = spec.split(":")
-    polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
-    ev = compute_events(parse_system({"polygon": polygon}, name, require_robots=False))
-    m = len(ev.intervals)
-    robots = []
-    for i in (0, m // 3 + 1, 2 * m // 3 + 2)[: int(k)]:
-        iv = ev.intervals[i]
-        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
-        robots.append([str(p.x), str(p.y)])
+    from systems import thirds_system
+
+    polygon, robots, ev = thirds_system(name, int(k))
     return parse_system({"polygon": polygon, "robots": robots}, spec)
 
 

@@ -41,21 +41,14 @@ FAIR_MAX_STATES = 10**6  # the fair game has (k + 1) copies of every choice: kee
 def midpoint_lts(spec: str):
     """benchmarks/polygons/NAME.json with K robots at event-interval midpoints, exactly as
     bench_validate.midpoint_lts places them, through the free-LTS cache ($LTS2SMV_CACHE)."""
-    import json
 
     from lts2smv.abstraction.build import build_lts
-    from lts2smv.abstraction.events import compute_events
     from lts2smv.system import parse_system
 
     name, k = spec.split(":")
-    polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
-    ev = compute_events(parse_system({"polygon": polygon}, name, require_robots=False))
-    m = len(ev.intervals)
-    robots = []
-    for i in (0, m // 3 + 1, 2 * m // 3 + 2)[: int(k)]:
-        iv = ev.intervals[i]
-        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
-        robots.append([str(p.x), str(p.y)])
+    from systems import thirds_system
+
+    polygon, robots, ev = thirds_system(name, int(k))
     system = parse_system({"polygon": polygon, "robots": robots}, name)
     return free_table(system, lambda: build_lts(system, nudge=True, events=ev), nudge=True, warn=print).lts
 

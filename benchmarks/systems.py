@@ -27,6 +27,24 @@ def midpoint_system(name: str, k: int) -> dict:
     return {"polygon": polygon, "robots": robots}
 
 
+def thirds_system(name: str, k: int):
+    """(polygon, robots, events) of benchmarks/polygons/NAME.json with up to three robots at the
+    midpoints of the event intervals 0, m/3 + 1 and 2m/3 + 2 (the validate, certificate, algorithm
+    and synthesis benchmarks' systems)."""
+    from lts2smv.abstraction.events import compute_events
+    from lts2smv.system import parse_system
+
+    polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
+    ev = compute_events(parse_system({"polygon": polygon}, name, require_robots=False))
+    m = len(ev.intervals)
+    robots = []
+    for i in (0, m // 3 + 1, 2 * m // 3 + 2)[:k]:
+        iv = ev.intervals[i]
+        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
+        robots.append([str(p.x), str(p.y)])
+    return polygon, robots, ev
+
+
 if __name__ == "__main__":
     spec, out = sys.argv[1], Path(sys.argv[2])
     name, k = spec.split(":")
