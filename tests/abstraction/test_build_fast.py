@@ -14,28 +14,15 @@ import numpy as np
 import pytest
 
 from lts2smv.abstraction.build import build_lts
-from lts2smv.abstraction.events import compute_events
 from lts2smv.geometry.boundary import locate
 from lts2smv.geometry.exact import format_number, parse_number
 from lts2smv.geometry.predicates import Point
 from lts2smv.lts import LTS, SCHEMA, TextRows, _state_record, write_json, write_npz
 from lts2smv.abstraction.sequence import configuration_sequence
-from lts2smv.system import parse_system
+from spread_systems import spread_system as midpoint_system
 
 ROOT = Path(__file__).resolve().parents[2]
 LSHAPE = [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]]
-
-
-def midpoint_system(polygon, k: int):
-    """k robots at midpoints of spread-out event intervals (nudged if not generic)."""
-    ev = compute_events(parse_system({"polygon": polygon}, "test", require_robots=False))
-    m = len(ev.intervals)
-    robots = []
-    for r in range(k):
-        iv = ev.intervals[((r * m) // k + r) % m]
-        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
-        robots.append([str(p.x), str(p.y)])
-    return parse_system({"polygon": polygon, "robots": robots}, "test"), ev
 
 
 def fig(name: str):

@@ -6,7 +6,6 @@ import pytest
 
 from lts2smv.abstraction.build import build_lts
 from lts2smv.abstraction.count import count_states
-from lts2smv.abstraction.events import compute_events
 from lts2smv.geometry.boundary import locate
 from lts2smv.abstraction.labels import StateLabeler, configuration_labels
 from lts2smv.abstraction.statespace import Walker
@@ -14,20 +13,10 @@ from lts2smv.errors import InputError
 from lts2smv.geometry.exact import parse_number
 from lts2smv.geometry.predicates import Point
 from lts2smv.system import parse_system
+from spread_systems import spread_system
 
 LSHAPE = [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]]
 SPIKE = [[0, 0], [8, 0], [8, 6], [5, 6], [4, 2], [3, 6], [0, 6]]
-
-
-def spread_system(polygon, k: int):
-    ev = compute_events(parse_system({"polygon": polygon}, "test", require_robots=False))
-    m = len(ev.intervals)
-    robots = []
-    for r in range(k):
-        iv = ev.intervals[((r * m) // k + r) % m]
-        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
-        robots.append([str(p.x), str(p.y)])
-    return parse_system({"polygon": polygon, "robots": robots}, "test"), ev
 
 
 def params_of(lts, ev, s):
