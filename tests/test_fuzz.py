@@ -110,3 +110,43 @@ def test_fuzz_properties(tmp_path_factory, lts_text, tokens, kind):
     src.write_text(lts_text)
     res = runner.invoke(app, ["export", str(src), "-f", "nusmv", "-o", str(folder / "m.smv"), kind, " ".join(tokens)])
     check_contract(res, what=(kind, tokens))
+
+
+@settings(max_examples=60)
+@given(data=system_bytes())
+def test_fuzz_system_files_through_build(tmp_path_factory, data):
+    folder = tmp_path_factory.mktemp("build")
+    path = folder / "s.json"
+    path.write_bytes(data)
+    res = runner.invoke(app, ["build", str(path), "-o", str(folder / "out.json"), "--max-states", "100000"])
+    check_contract(res, what=("build", data))
+    if res.exit_code == 2:
+        assert sorted(p.name for p in folder.iterdir()) == ["s.json"]
+
+
+@settings(max_examples=60)
+@given(path=st.lists(st.integers(0, 400), min_size=1, max_size=4), value=json_value)
+def test_fuzz_lts_files_through_validate(tmp_path_factory, lts_text, path, value):
+    folder = tmp_path_factory.mktemp("ltsv")
+    src = folder / "bad.json"
+    src.write_text(json.dumps(_set(json.loads(lts_text), path, value)))
+    res = runner.invoke(app, ["validate", str(src), "--samples", "20", "--steps", "5", "--workers", "1",
+                              "--witness-dir", str(folder / "w")])
+    check_contract(res, allowed=(0, 1), what=("validate", path, value))
+
+
+ALGORITHM = (EXAMPLES / "algorithms" / "bounce.toml").read_text()
+
+
+@settings(max_examples=80)
+@given(pos=st.integers(0, len(ALGORITHM)), cut=st.integers(0, 6),
+       junk=st.sampled_from(["", "x", "=", "\"", "[", "]", "->", "goto", "1/3", "cw", "mode", "\n", "#", "é", "0", "when"]))
+def test_fuzz_algorithm_files(tmp_path_factory, pos, cut, junk):
+    folder = tmp_path_factory.mktemp("alg")
+    alg = folder / "a.toml"
+    alg.write_text(ALGORITHM[:pos] + junk + ALGORITHM[pos + cut:])
+    res = runner.invoke(app, ["build", str(LSHAPE), "--algorithm", str(alg), "-o", str(folder / "p.json"),
+                              "--cache-dir", str(folder / "cache")])
+    check_contract(res, what=("algorithm", pos, cut, junk))
+    if res.exit_code == 2:
+        assert not (folder / "p.json").exists()
