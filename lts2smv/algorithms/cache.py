@@ -1,28 +1,34 @@
 """The free LTS of a robot system, cached on disk so that a second algorithm costs seconds.
 
 Key: SHA-256 of (cache schema, lts2smv version, exact polygon, exact robot positions, names).
-File: ``<key>.npz`` in ``$LTS2SMV_CACHE`` (default ``~/.cache/lts2smv/lts``), written to a temporary
-name in the same folder and renamed atomically. A file that does not load, has another schema or
-key, or describes another system is never used: it is rebuilt and replaced.
+File: ``<key>.npz`` in ``$LTS2SMV_CACHE`` (default ``~/.cache/lts2smv/lts``), an uncompressed NPZ
+written to a temporary name in the same folder and renamed atomically. Its members are read as
+memory maps: the arrays the product needs (labels, robot edges and intervals, transitions,
+neighbour kinds) are paged in on use, and each state's sequence and witness (their JSON text in
+one byte blob with an offset array) is decoded only when asked for, so loading costs no per-state
+work. A file that does not load, has another schema or key, or describes another system is
+never used: it is rebuilt and replaced.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
+import struct
 import tempfile
 import zipfile
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterable
 
 import numpy as np
 
 from lts2smv import __version__
-from lts2smv.lts import LTS
+from lts2smv.lts import LTS, TextRows
 from lts2smv.algorithms.observations import ObservationTable, neighbours
 
-CACHE_SCHEMA = "lts2smv-free-cache/1"
-ARRAYS = ("labels", "robot_edges", "robot_intervals", "transitions", "neighbours")
+CACHE_SCHEMA = "lts2smv-free-cache/2"
+ARRAYS = ("labels", "robot_edges", "robot_intervals", "transitions", "neighbours",
+          "sequences_text", "sequences_offsets", "witnesses_text", "witnesses_offsets")
 
 
 def cache_dir(override: Path | str | None = None) -> Path:
@@ -40,34 +46,41 @@ def system_key(system_dict: dict) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
-class _Lines:
-    """Items decoded on access from one newline-separated text (sequences or witnesses)."""
-
-    def __init__(self, lines: list[str], decode: Callable[[str], tuple]):
-        self._lines, self._decode = lines, decode
-
-    def __len__(self) -> int:
-        return len(self._lines)
-
-    def __getitem__(self, i):
-        if isinstance(i, slice):
-            return [self._decode(x) for x in self._lines[i]]
-        return self._decode(self._lines[i])
-
-    def __iter__(self):
-        return (self._decode(x) for x in self._lines)
+def _dump(obj) -> str:
+    return json.dumps(obj, separators=(",", ":"), ensure_ascii=True)
 
 
-def _seq(line: str) -> tuple[str, ...]:
-    return tuple(line.split(" "))
+def _texts(rows, as_json: Callable) -> Iterable[str]:
+    """The compact JSON text of every row (what TextRows already holds, else dumped)."""
+    if isinstance(rows, TextRows):
+        return (rows.json(s) for s in range(len(rows)))
+    return (_dump(as_json(r)) for r in rows)
 
 
-def _wit(line: str) -> tuple[tuple[str, str], ...]:
-    return tuple(tuple(p.split(",")) for p in line.split(";"))
+def _blob(texts: Iterable[str], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(uint8 blob, int64 offsets of n + 1 entries) of n ASCII texts laid end to end."""
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    blob = bytearray()
+    for i, t in enumerate(texts):
+        blob += t.encode("ascii")
+        offsets[i + 1] = len(blob)
+    return np.frombuffer(blob, dtype=np.uint8), offsets
 
 
-def _text(values) -> np.ndarray:
-    return np.frombuffer("\n".join(values).encode("ascii"), dtype=np.uint8)
+def _rows(text: np.ndarray, offsets: np.ndarray, decode: Callable) -> TextRows:
+    """Rows decoded from the blob on access (sequences or witnesses)."""
+    def json_text(i: int) -> str:
+        return bytes(text[offsets[i]:offsets[i + 1]]).decode("ascii")
+
+    return TextRows(len(offsets) - 1, lambda i: decode(json.loads(json_text(i))), json_text)
+
+
+def _sequence(value: list) -> tuple[str, ...]:
+    return tuple(value)
+
+
+def _witness(value: list) -> tuple[tuple[str, str], ...]:
+    return tuple(tuple(p) for p in value)
 
 
 def store(lts: LTS, path: Path, key: str) -> ObservationTable:
@@ -75,14 +88,10 @@ def store(lts: LTS, path: Path, key: str) -> ObservationTable:
     names = list(lts.names)
     n = lts.num_states
     neigh = np.zeros((n, len(names), 2), dtype=np.int8)
-    seq_parts, wit_parts = [], []
-    for s in range(n):  # one pass, nothing per state kept but its text line
-        q = lts.sequences[s]
-        neigh[s] = neighbours(q, names)
-        seq_parts.append(" ".join(q))
-        wit_parts.append(";".join(",".join(p) for p in lts.witnesses[s]))
-    seq_blob, wit_blob = _text(seq_parts), _text(wit_parts)
-    del seq_parts, wit_parts
+    for s in range(n):
+        neigh[s] = neighbours(lts.sequences[s], names)
+    seq_text, seq_off = _blob(_texts(lts.sequences, list), n)
+    wit_text, wit_off = _blob(_texts(lts.witnesses, lambda w: [list(p) for p in w]), n)
     header = {"cache_schema": CACHE_SCHEMA, "key": key, "system": lts.system_dict(), "actions": list(lts.actions),
               "propositions": list(lts.propositions), "initial": lts.initial}
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -91,8 +100,8 @@ def store(lts: LTS, path: Path, key: str) -> ObservationTable:
         with os.fdopen(fd, "wb") as handle:
             np.savez(handle, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
                      labels=lts.labels, robot_edges=lts.robot_edges, robot_intervals=lts.robot_intervals,
-                     transitions=lts.transitions, neighbours=neigh,
-                     sequences=seq_blob, witnesses=wit_blob)
+                     transitions=lts.transitions, neighbours=neigh, sequences_text=seq_text,
+                     sequences_offsets=seq_off, witnesses_text=wit_text, witnesses_offsets=wit_off)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -103,31 +112,72 @@ def store(lts: LTS, path: Path, key: str) -> ObservationTable:
     return table
 
 
+def _member(handle, path: Path, info: zipfile.ZipInfo) -> np.ndarray:
+    """A stored (uncompressed) NPZ member as a read-only memory map of the file."""
+    if info.compress_type != zipfile.ZIP_STORED:
+        raise ValueError(f"{info.filename} is compressed")
+    handle.seek(info.header_offset)
+    local = handle.read(30)
+    if local[:4] != b"PK\x03\x04":
+        raise ValueError(f"{info.filename}: bad local header")
+    name_len, extra_len = struct.unpack("<HH", local[26:30])
+    start = info.header_offset + 30 + name_len + extra_len
+    handle.seek(start)
+    version = np.lib.format.read_magic(handle)
+    readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+    if version not in readers:
+        raise ValueError(f"{info.filename}: npy version {version}")
+    shape, fortran, dtype = readers[version](handle)
+    offset = handle.tell()
+    size = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
+    if fortran or dtype.hasobject or offset - start + size != info.file_size:
+        raise ValueError(f"{info.filename}: unexpected layout")
+    if size == 0:
+        return np.zeros(shape, dtype=dtype)
+    return np.memmap(path, dtype=dtype, mode="r", offset=offset, shape=shape)
+
+
+def _open(path: Path) -> tuple[dict, dict]:
+    """(header, memory-mapped arrays) of a cache file; errors for a missing member or bad layout."""
+    with zipfile.ZipFile(path) as zf, open(path, "rb") as handle:
+        infos = {i.filename: i for i in zf.infolist()}
+        header = json.loads(bytes(_member(handle, path, infos["header.npy"])).decode())
+        if header.get("cache_schema") != CACHE_SCHEMA:
+            return header, {}
+        return header, {k: _member(handle, path, infos[k + ".npy"]) for k in ARRAYS}
+
+
 def load(path: Path, key: str, system_dict: dict) -> ObservationTable | None:
     """The cached free LTS, or None when the file is missing, corrupt, foreign or of another version."""
     try:
-        with np.load(path, allow_pickle=False) as data:
-            header = json.loads(bytes(data["header"]).decode())
-            if header.get("cache_schema") != CACHE_SCHEMA or header.get("key") != key:
-                return None
-            if {k: header["system"][k] for k in ("polygon", "names")} != {k: system_dict[k] for k in ("polygon", "names")}:
-                return None
-            arrays = {k: data[k] for k in ARRAYS}
-            seq_lines = bytes(data["sequences"]).decode("ascii").split("\n")
-            wit_lines = bytes(data["witnesses"]).decode("ascii").split("\n")
+        header, arrays = _open(path)
+        if header.get("cache_schema") != CACHE_SCHEMA or header.get("key") != key:
+            return None
+        if {k: header["system"][k] for k in ("polygon", "names")} != {k: system_dict[k] for k in ("polygon", "names")}:
+            return None
         system = header["system"]
         n = len(arrays["labels"])
         trans = arrays["transitions"]
-        if len(seq_lines) != n or len(wit_lines) != n or (len(trans) and (trans.min() < 0 or trans[:, [0, 2]].max() >= n)):
+        k = len(system["names"])
+        for name in ("sequences", "witnesses"):
+            off, text = arrays[f"{name}_offsets"], arrays[f"{name}_text"]
+            if off.shape != (n + 1,) or off[0] != 0 or off[-1] != len(text):
+                return None
+        if trans.ndim != 2 or trans.shape[1] != 3 or arrays["neighbours"].shape != (n, k, 2):
+            return None
+        if len(trans) and (trans.min() < 0 or trans[:, [0, 2]].max() >= n or trans[:, 1].max() >= len(header["actions"])):
             return None
         lts = LTS(polygon=tuple(tuple(p) for p in system["polygon"]), robots=tuple(tuple(r) for r in system["robots"]),
                   names=tuple(system["names"]), policy=system["policy"], actions=tuple(header["actions"]),
-                  propositions=tuple(header["propositions"]), sequences=_Lines(seq_lines, _seq),
+                  propositions=tuple(header["propositions"]),
+                  sequences=_rows(arrays["sequences_text"], arrays["sequences_offsets"], _sequence),
                   labels=arrays["labels"], robot_edges=arrays["robot_edges"], robot_intervals=arrays["robot_intervals"],
-                  witnesses=_Lines(wit_lines, _wit), initial=int(header["initial"]), transitions=trans)
-        if lts.policy != "free" or arrays["neighbours"].shape != (n, len(lts.names), 2):
+                  witnesses=_rows(arrays["witnesses_text"], arrays["witnesses_offsets"], _witness),
+                  initial=int(header["initial"]), transitions=trans)
+        if lts.policy != "free" or not 0 <= lts.initial < max(n, 1):
             return None
-    except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, zipfile.BadZipFile, UnicodeDecodeError):
+    except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, zipfile.BadZipFile, UnicodeDecodeError,
+            struct.error):
         return None
     table = ObservationTable(lts)
     table._neighbours = arrays["neighbours"]

@@ -1,4 +1,6 @@
 """The product MDP against an independent naive construction, hand-made systems and the cache."""
+import io
+import zipfile
 from fractions import Fraction
 from pathlib import Path
 
@@ -182,7 +184,8 @@ def test_cache_round_trip_and_corruption(tmp_path, lshape):
     third = load_product(LSHAPE, alg, cache_dir=tmp_path, warn=warnings.append)
     assert any("rebuilding" in w for w in warnings)
     assert np.array_equal(third.lts.transitions, first.lts.transitions)
-    assert files[0].read_bytes() == data
+    with zipfile.ZipFile(files[0]) as zf, zipfile.ZipFile(io.BytesIO(data)) as was:  # zip timestamps aside
+        assert {i.filename: zf.read(i) for i in zf.infolist()} == {i.filename: was.read(i) for i in was.infolist()}
     # a valid file under another key (another system) is not used
     key = files[0].stem
     other = tmp_path / ("0" * 64 + ".npz")
