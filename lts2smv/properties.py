@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterable
 
+import numpy as np
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
@@ -286,3 +287,17 @@ def _plain(name: str) -> bool:
     import re
 
     return bool(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name)) and name not in _OPERATOR_WORDS
+
+
+def evaluate(f, lts):
+    """Boolean vector over the states of an LTS: where the propositional formula ``f`` holds."""
+    if isinstance(f, Prop):
+        return lts.holds(f.name).copy()
+    if isinstance(f, Const):
+        return np.full(lts.num_states, f.value, dtype=bool)
+    if isinstance(f, Not):
+        return ~evaluate(f.arg, lts)
+    if isinstance(f, Bin):
+        a, b = evaluate(f.left, lts), evaluate(f.right, lts)
+        return {"&": a & b, "|": a | b, "->": ~a | b, "<->": a == b}[f.op]
+    raise TypeError(f"not propositional: {f!r}")

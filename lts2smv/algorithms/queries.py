@@ -11,6 +11,7 @@ import re
 import time
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Callable
 
 import numpy as np
 
@@ -182,6 +183,31 @@ def run_queries(product: Product, queries: list[Query], exact: bool = False) -> 
         msg = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
         raise CheckerError(f"Storm failed: {msg}") from err
     return out
+
+
+def scheduler_run(product: Product, q: Query) -> tuple[float, Callable[[int], int]]:
+    """(value in the initial state, the optimal memoryless scheduler's local choice per state) from Storm."""
+    try:
+        import stormpy
+    except ImportError as err:
+        raise CheckerError("a scheduler path needs Storm: pip install 'lts2smv[storm]'") from err
+    from stormpy.environments import sound
+
+    try:
+        model, names = storm_model(product)
+        formula = stormpy.parse_properties(storm_text(q, names.ids))[0]
+        result = stormpy.model_checking(model, formula, only_initial_states=False, extract_scheduler=not product.is_dtmc,
+                                        environment=sound())
+        value = float(result.get_value(0))
+        if product.is_dtmc:
+            return value, lambda s: 0
+        scheduler = result.get_scheduler()
+        if not scheduler.deterministic or not scheduler.memoryless:
+            raise CheckerError(f"Storm's scheduler for {q.text!r} is not memoryless and deterministic")
+    except (RuntimeError, ValueError) as err:
+        msg = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise CheckerError(f"Storm failed: {msg}") from err
+    return value, lambda s: scheduler.get_choice(s).get_deterministic_choice()
 
 
 def _fraction(value) -> Fraction | float:

@@ -1,9 +1,10 @@
-"""``lts2smv show``: pictures of a system, of one LTS state, and of a trace (filmstrip or GIF)."""
+"""``lts2smv show``: pictures of a system, of one LTS state, of a trace (filmstrip or GIF), and of a
+most likely path under an algorithm's optimal scheduler."""
 from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Optional
+from typing import Optional, Sequence
 
 import typer
 
@@ -71,6 +72,36 @@ def show(
     return f"wrote {output}"
 
 
+def show_scheduler(system_path: Path, output: Path, algorithm: Path, query: str, size: tuple[int, int] | None = None,
+                   columns: int = 4, cache_dir: Path | None = None, no_cache: bool = False,
+                   conflicting: Sequence[str] = ()) -> str:
+    """Draw the most likely path under Storm's optimal scheduler for ``query`` on the algorithm's product."""
+    from lts2smv.algorithms.likely import likely_path
+    from lts2smv.algorithms.load import load_product
+    from lts2smv.algorithms.queries import parse_query
+    from lts2smv.cli.app import warn
+    from lts2smv.pictures import draw
+    from lts2smv.pictures.scheduler import path_frames
+    from lts2smv.system import load_system
+
+    if conflicting:
+        raise InputError(f"--algorithm with --query draws a scheduler's path; do not combine it with {', '.join(conflicting)}")
+    if columns < 1:
+        raise InputError(f"--columns {columns}: give at least 1")
+    fmt = draw.output_format(output, ("png", "svg", "gif"))
+    check_writable([output])
+    system = load_system(system_path)
+    loaded = load_product(system_path, algorithm, cache_dir=cache_dir, use_cache=not no_cache, warn=warn)
+    q = parse_query(query, loaded.lts.propositions, loaded.product.is_dtmc)
+    path = likely_path(loaded.product, loaded.lts, q)
+    frames, title = path_frames(system, loaded.product, loaded.lts, path)
+    if fmt == "gif":
+        draw.render_gif(frames, output, title, size)
+    else:
+        draw.render_filmstrip(frames, output, title, size, columns)
+    return f"wrote {output}: {len(frames)} states along the most likely path ({path.end}), {q.text} = {path.value:.6g}"
+
+
 @app.command("show")
 @user_errors
 def show_command(
@@ -83,6 +114,16 @@ def show_command(
     size: Optional[str] = typer.Option(None, "--size", help="Picture size in pixels, WIDTHxHEIGHT (default: 800 wide for a frame, 400 per filmstrip column, 600 for a GIF; heights follow the polygon's shape)."),
     columns: int = typer.Option(4, "--columns", help="Frames per row of a filmstrip."),
     index: int = typer.Option(0, "--index", help="Which counterexample of a trace file holding several (0-based)."),
+    algorithm: Optional[Path] = typer.Option(None, "--algorithm", help="With --query: algorithm file whose product's optimal scheduler is drawn."),
+    query: Optional[str] = typer.Option(None, "--query", help="With --algorithm: reachability query, e.g. 'Pmax=? [F covering]'; draws the most likely path under Storm's optimal scheduler (.png, .svg or .gif)."),
+    cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="Free-LTS cache folder (with --algorithm)."),
+    no_cache: bool = typer.Option(False, "--no-cache", help="Do not read or write the free-LTS cache (with --algorithm)."),
 ) -> None:
-    """Draw the polygon, events, robots, windows, visibility and labels; a state; or a trace."""
+    """Draw the polygon, events, robots, windows, visibility and labels; a state; a trace; or a scheduler's path."""
+    if algorithm is not None or query is not None:
+        if algorithm is None or query is None:
+            raise InputError("--algorithm and --query go together: the query's optimal scheduler on the algorithm's product is drawn")
+        given = [name for name, v in (("--state", state), ("--lts", lts), ("--trace", trace), ("--gif", gif or None)) if v is not None]
+        typer.echo(show_scheduler(system, output, algorithm, query, parse_size(size), columns, cache_dir, no_cache, given))
+        return
     typer.echo(show(system, output, state, lts, trace, gif, parse_size(size), columns, index))

@@ -3,11 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from lts2smv.errors import PropertyError
-from lts2smv.lts import LTS
-from lts2smv.properties import Bin, Const, Not, Prop, Property, Temporal, display, is_propositional, parse_property
+from lts2smv.properties import Bin, Property, Temporal, display, evaluate, is_propositional, parse_property  # noqa: F401 (evaluate: used by strategy, fair)
 
 GOAL_FORMS = "G p, F q, G p & F q, G F q or G p & G F q (p, q without temporal operators)"
 
@@ -44,17 +41,3 @@ def parse_goal(text: str, propositions, where: str = "--goal") -> Goal:
     if len(safe) > 1 or len(reach) > 1 or len(recur) > 1 or (reach and recur):
         raise PropertyError(f"{where} {text!r}: at most one G p and one F q or G F q; use {GOAL_FORMS} (combine with & inside p)")
     return Goal(text, prop, safe[0] if safe else None, reach[0] if reach else None, recur[0] if recur else None)
-
-
-def evaluate(f, lts: LTS) -> np.ndarray:
-    """Boolean vector over states: where the propositional formula ``f`` holds."""
-    if isinstance(f, Prop):
-        return lts.holds(f.name).copy()
-    if isinstance(f, Const):
-        return np.full(lts.num_states, f.value, dtype=bool)
-    if isinstance(f, Not):
-        return ~evaluate(f.arg, lts)
-    if isinstance(f, Bin):
-        a, b = evaluate(f.left, lts), evaluate(f.right, lts)
-        return {"&": a & b, "|": a | b, "->": ~a | b, "<->": a == b}[f.op]
-    raise TypeError(f"not propositional: {f!r}")
