@@ -19,9 +19,11 @@ from lts2smv.outputs import atomic_write
 SCHEMA = "lts2smv-lts/1"
 
 
-def _sorted_rows(transitions) -> tuple[np.ndarray, np.ndarray]:
-    """Rows sorted without repeats, and the index of each kept row among the given ones."""
+def _sorted_rows(transitions) -> tuple[np.ndarray, np.ndarray | None]:
+    """Rows sorted without repeats, and the index of each kept row among the given ones (None: all, in order)."""
     trans = np.asarray(transitions, dtype=np.int64).reshape(-1, 3)
+    if _strictly_sorted(trans):
+        return trans, None
     picked = np.arange(len(trans))
     if len(trans):
         order = np.lexsort((trans[:, 2], trans[:, 1], trans[:, 0]))
@@ -30,6 +32,15 @@ def _sorted_rows(transitions) -> tuple[np.ndarray, np.ndarray]:
         keep[1:] = np.any(trans[1:] != trans[:-1], axis=1)
         trans, picked = trans[keep], picked[keep]
     return trans, picked
+
+
+def _strictly_sorted(trans: np.ndarray, chunk: int = 1 << 20) -> bool:
+    """Rows in increasing lexicographic order without repeats (what a cache or file stores): no sort needed."""
+    for lo in range(0, len(trans) - 1, chunk):
+        d = np.diff(trans[lo:lo + chunk + 1], axis=0)
+        if not np.all((d[:, 0] > 0) | ((d[:, 0] == 0) & ((d[:, 1] > 0) | ((d[:, 1] == 0) & (d[:, 2] > 0))))):
+            return False
+    return True
 
 
 def _frozen(array: np.ndarray, dtype) -> np.ndarray:
@@ -124,7 +135,8 @@ class LTS:
         if self.certificates is not None:
             if len(self.certificates) != len(given):
                 raise ValueError(f"{len(self.certificates)} certificates for {len(given)} transitions")
-            object.__setattr__(self, "certificates", tuple(self.certificates[i] for i in picked.tolist()))
+            kept = self.certificates if picked is None else (self.certificates[i] for i in picked.tolist())
+            object.__setattr__(self, "certificates", tuple(kept))
         object.__setattr__(self, "transitions", _frozen(trans, np.int64))
         object.__setattr__(self, "labels", _frozen(np.asarray(self.labels).reshape(n, len(self.propositions)), bool))
         k = len(self.names)

@@ -165,7 +165,8 @@ def load(path: Path, key: str, system_dict: dict) -> ObservationTable | None:
                 return None
         if trans.ndim != 2 or trans.shape[1] != 3 or arrays["neighbours"].shape != (n, k, 2):
             return None
-        if len(trans) and (trans.min() < 0 or trans[:, [0, 2]].max() >= n or trans[:, 1].max() >= len(header["actions"])):
+        if len(trans) and (trans.min() < 0 or max(trans[:, 0].max(), trans[:, 2].max()) >= n
+                           or trans[:, 1].max() >= len(header["actions"])):
             return None
         lts = LTS(polygon=tuple(tuple(p) for p in system["polygon"]), robots=tuple(tuple(r) for r in system["robots"]),
                   names=tuple(system["names"]), policy=system["policy"], actions=tuple(header["actions"]),

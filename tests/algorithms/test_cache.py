@@ -108,3 +108,24 @@ def test_a_file_of_the_previous_schema_under_the_key_is_rebuilt(tmp_path, lshape
     assert np.array_equal(first.lts.transitions, second.lts.transitions)
     with zipfile.ZipFile(path) as zf:
         assert all(i.compress_type == zipfile.ZIP_STORED for i in zf.infolist())
+
+
+def test_rows_already_sorted_skip_the_sort_and_others_are_sorted():
+    """The LTS's row order (what the cache relies on to skip the sort) against a plain sorted(set(...))."""
+    from lts2smv.lts import _sorted_rows, _strictly_sorted
+
+    rng = np.random.default_rng(7)
+    for size in (0, 1, 2, 50, 3000):
+        rows = rng.integers(0, 4, size=(size, 3))
+        want = sorted(set(map(tuple, rows.tolist())))
+        got, picked = _sorted_rows(rows)
+        assert [tuple(r) for r in got.tolist()] == want
+        assert picked is None or [tuple(rows[i]) for i in picked.tolist()] == want
+        again, none = _sorted_rows(got)
+        assert none is None and np.array_equal(again, got)
+        assert _strictly_sorted(got, chunk=7)
+        if len(got) > 1:  # a repeat or one swap anywhere is seen, also across chunk borders
+            assert not _strictly_sorted(np.concatenate([got, got[-1:]]), chunk=7)
+            swapped = got.copy()
+            swapped[[len(got) // 2, len(got) // 2 - 1]] = swapped[[len(got) // 2 - 1, len(got) // 2]]
+            assert not _strictly_sorted(swapped, chunk=7)
