@@ -85,7 +85,7 @@ def run_cell(path: Path, alg: Path, cache: Path, storm_only: bool) -> list[str]:
         check_note = f"Storm {storm_s:.1f}"
     qs = [parse_query(q, lts.propositions, product.is_dtmc) for q in
           ("Pmax=? [F covering]", 'R{"moves"}min=? [F covering]')]
-    answers, q_s = timed(lambda: run_queries(product, qs))
+    answers, q_s = timed(lambda: run_queries(product, qs, lts=lts))
     cells += [format_value(a.value) for a in answers]
     check_note += f", queries {q_s:.1f}"
     return [path.stem.replace("_", ":"), alg.stem, f"{product.num_states:,}", f"{len(product.act_src):,}",
@@ -118,7 +118,7 @@ def main() -> None:
         spec, alg = args.export.rsplit(":", 1)
         path = system_file(spec, folder)
         loaded, build_s = timed(lambda: load_product(path, ALGS / f"{alg}.toml", nudge=True, cache_dir=cache))
-        _, export_s = timed(lambda: export_prism(loaded.product, folder / "product"))
+        _, export_s = timed(lambda: export_prism(loaded.product, folder / "product", lts=loaded.lts))
         size = sum(p.stat().st_size for p in folder.glob("product.*"))
         line = (f"- PRISM explicit export of {spec} x {alg}: {loaded.product.num_states:,} states, "
                 f"{len(loaded.product.act_src):,} choices, {size / 1e6:.0f} MB in {export_s:.1f} s "

@@ -91,7 +91,7 @@ def likely_path(product: Product, lts: LTS, q: Query) -> LikelyPath:
         raise PropertyError(f"--query {q.text!r}: a scheduler path needs a value query (=?), e.g. Pmax=? [F covering]")
     target = target_of(q, lts)
     r = rows(product)
-    value, choice = scheduler_run(product, q)
+    value, choice = scheduler_run(product, q, lts)
     raw, end = follow(r, choice, target, 0)
     steps = []
     for s, row, j in raw:

@@ -135,9 +135,10 @@ def mode_legend(product: Product) -> str:
     return "; ".join(parts)
 
 
-def export_prism(product: Product, out: Path, properties: Sequence = ()) -> dict[Path, int]:
-    """PRISM explicit files (.tra with probabilities, .sta with mode columns, .lab, .props)."""
-    lts = product_lts(product)
+def export_prism(product: Product, out: Path, properties: Sequence = (), lts: LTS | None = None) -> dict[Path, int]:
+    """PRISM explicit files (.tra with probabilities, .sta with mode columns, .lab, .props);
+    ``lts``: the product's skeleton when the caller has it."""
+    lts = lts if lts is not None else product_lts(product)
     r = rows(product)
     dtmc = product.is_dtmc
     names = names_for(lts, "prism")
@@ -171,11 +172,11 @@ def _commands(product: Product, r: Rows) -> Iterator[str]:
         yield f"  [{'' if dtmc else acts[a]}] s={s} -> {body};\n"
 
 
-def export_prism_lang(product: Product, out: Path, properties: Sequence = ()) -> dict[Path, int]:
+def export_prism_lang(product: Product, out: Path, properties: Sequence = (), lts: LTS | None = None) -> dict[Path, int]:
     """One PRISM-language module (mdp, or dtmc when every state has one action), labels and rewards."""
     from lts2smv.exporting.prism import prism_set
 
-    lts = product_lts(product)
+    lts = lts if lts is not None else product_lts(product)
     r = rows(product)
     names = names_for(lts, "prism")
     n = lts.num_states

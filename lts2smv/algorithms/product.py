@@ -274,7 +274,7 @@ def _assemble(algorithm: Algorithm, free: LTS, comps, M: int, den: int, allkeys,
     cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)
     modes = np.stack([(allkeys % M // c.radix) % len(c.controller.modes) for c in comps], axis=1).astype(np.int16)
     codes = cat(A_name, np.int64)
-    used = np.unique(codes)
+    used = np.flatnonzero(np.bincount(codes)) if len(codes) else codes  # label codes are small non-negative ints
     labels = tuple(_action_label(int(c), names) for c in used.tolist())
     A_name = [np.searchsorted(used, codes)]
     return Product(algorithm, free, comps, (allkeys // M).astype(np.int64), modes, cat(A_src, np.int64),

@@ -19,6 +19,7 @@ from lts2smv.errors import CheckerError, PropertyError
 from lts2smv.exporting.common import names_for
 from lts2smv.exporting.storm import storm_labeling
 from lts2smv.exporting.formulas import prism_syntax
+from lts2smv.lts import LTS
 from lts2smv.properties import parse_property
 from lts2smv.algorithms.mdp import rows
 from lts2smv.algorithms.product import Product
@@ -116,14 +117,15 @@ def storm_text(q: Query, ids) -> str:
     return f"{head} [ {body} ]"
 
 
-def storm_model(product: Product, exact: bool = False):
+def storm_model(product: Product, exact: bool = False, lts: LTS | None = None):
     """The product as a stormpy sparse MDP (or DTMC) with labels and reward models moves, steps;
-    ``exact``: values are Storm rationals (exact arithmetic), else doubles."""
+    ``exact``: values are Storm rationals (exact arithmetic), else doubles. ``lts``: the product's
+    skeleton when the caller has it (it is not rebuilt)."""
     import stormpy
     from stormpy.datastructures import SparseMatrixBuilder
     from stormpy.models import SparseDtmc, SparseMdp, SparseModelComponents, SparseRewardModel
 
-    lts = product_lts(product)
+    lts = lts if lts is not None else product_lts(product)
     r = rows(product)
     n, m = lts.num_states, len(r.src)
     row_of = np.repeat(np.arange(m), np.diff(r.starts))
@@ -152,7 +154,7 @@ class QueryResult:
     seconds: float
 
 
-def run_queries(product: Product, queries: list[Query], exact: bool = False) -> list[QueryResult]:
+def run_queries(product: Product, queries: list[Query], exact: bool = False, lts: LTS | None = None) -> list[QueryResult]:
     """Check every query on one Storm model built in memory (``exact``: rational arithmetic, values as Fraction)."""
     try:
         import stormpy
@@ -162,7 +164,7 @@ def run_queries(product: Product, queries: list[Query], exact: bool = False) -> 
     try:
         from stormpy.environments import exact as exact_env, sound
 
-        model, names = storm_model(product, exact)
+        model, names = storm_model(product, exact, lts)
         env = exact_env() if exact else sound()  # sound: the error bound is guaranteed, not just a convergence test
         out = []
         build = time.perf_counter() - start
@@ -185,7 +187,7 @@ def run_queries(product: Product, queries: list[Query], exact: bool = False) -> 
     return out
 
 
-def scheduler_run(product: Product, q: Query) -> tuple[float, Callable[[int], int]]:
+def scheduler_run(product: Product, q: Query, lts: LTS | None = None) -> tuple[float, Callable[[int], int]]:
     """(value in the initial state, the optimal memoryless scheduler's local choice per state) from Storm."""
     try:
         import stormpy
@@ -194,7 +196,7 @@ def scheduler_run(product: Product, q: Query) -> tuple[float, Callable[[int], in
     from stormpy.environments import sound
 
     try:
-        model, names = storm_model(product)
+        model, names = storm_model(product, lts=lts)
         formula = stormpy.parse_properties(storm_text(q, names.ids))[0]
         result = stormpy.model_checking(model, formula, only_initial_states=False, extract_scheduler=not product.is_dtmc,
                                         environment=sound())

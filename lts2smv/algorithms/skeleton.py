@@ -56,9 +56,22 @@ def propositions(product: Product) -> tuple[str, ...]:
 
 def action_names(product: Product) -> tuple[str, ...]:
     """Skeleton actions: ``r_cw``, ``r_ccw``, ``r_stay`` per robot (those that occur), then ``idle``."""
-    used = set(np.unique(product.ent_move).tolist())
+    used = set((np.flatnonzero(np.bincount(product.ent_move + 1)) - 1).tolist())  # codes >= IDLE = -1
     out = [f"{r}_{m}" for i, r in enumerate(product.names) for j, m in enumerate(("cw", "ccw", "stay")) if i * 3 + j in used]
     return tuple(out + (["idle"] if IDLE in used else []))
+
+
+def sorted_rows(src: np.ndarray, act: np.ndarray, dst: np.ndarray, n: int, n_actions: int) -> np.ndarray:
+    """(src, action, dst) rows sorted without repeats through one int64 key (the LTS then skips its sort)."""
+    if n * n * max(n_actions, 1) >= 2**62:
+        return np.stack([src, act, dst], axis=1)  # the LTS sorts them
+    key = np.sort((src * n_actions + act) * n + dst)
+    if len(key):
+        key = key[np.concatenate(([True], key[1:] != key[:-1]))]
+    out = np.empty((len(key), 3), dtype=np.int64)
+    out[:, 0], rest = np.divmod(key, n_actions * n)
+    out[:, 1], out[:, 2] = np.divmod(rest, n)
+    return out
 
 
 def product_lts(product: Product) -> LTS:
@@ -72,8 +85,8 @@ def product_lts(product: Product) -> LTS:
         for j, m in enumerate(("cw", "ccw", "stay")):
             code_to_action[i * 3 + j] = index.get(f"{r}_{m}", -1)
     code_to_action[-1] = index.get("idle", -1)  # IDLE == -1 indexes the last slot
-    src = product.act_src[product.ent_act]
-    trans = np.stack([src, code_to_action[product.ent_move], product.ent_dst], axis=1)
+    trans = sorted_rows(product.act_src[product.ent_act], code_to_action[product.ent_move], product.ent_dst,
+                        product.num_states, len(acts))
     free_labels = free.labels[fs][:, [i for i, p in enumerate(free.propositions) if p != "deadlock"]]
     modes = np.stack([product.modes[:, ci] == mi for _, ci, mi in mode_propositions(product)], axis=1)
     labels = np.concatenate([free_labels, product.deadlocks[:, None], enabled(product), modes], axis=1)

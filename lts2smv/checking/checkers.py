@@ -217,7 +217,9 @@ def storm_model(lts: LTS):
 
     n, trans = lts.num_states, lts.transitions
     starts = np.searchsorted(trans[:, 0], np.arange(n))
-    if len(np.unique(trans[:, 0])) != n:
+    has_successor = np.zeros(n, dtype=bool)
+    has_successor[trans[:, 0]] = True
+    if not has_successor.all():
         raise CheckerError("LTS has a state without successor; Storm would add a self-loop silently; rebuild the LTS")
     builder = SparseMatrixBuilder[float](rows=len(trans), columns=n, entries=len(trans), force_dimensions=True,
                                          has_custom_row_grouping=True, row_groups=n)

@@ -97,7 +97,7 @@ def export_cmd(
     if product is not None and fmt in ("prism", "prism-lang"):
         from lts2smv.algorithms.mdp import export_prism, export_prism_lang
 
-        written = (export_prism if fmt == "prism" else export_prism_lang)(product, out, props)
+        written = (export_prism if fmt == "prism" else export_prism_lang)(product, out, props, lts)
     else:
         written = export(lts, fmt, out, props, fair=fair, translate=not no_translate, max_states=max_states, encoding=encoding)
     for path, size in written.items():
@@ -213,7 +213,7 @@ def check_cmd(
         extra = ", --spec-file or --query" if product is not None else " or --spec-file"
         raise PropertyError(f"no property given; pass --ltl, --ctl, --invar{extra}")
     results = check(lts, props, backends, fair=fair, timeout=timeout, encoding=encoding) if props else []
-    answers = run_queries(product, queries, exact=exact) if queries else []
+    answers = run_queries(product, queries, exact=exact, lts=lts) if queries else []
     records = trace_records(lts, results)
     if product is not None:
         from lts2smv.algorithms.traces import add_modes
