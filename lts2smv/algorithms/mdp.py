@@ -40,8 +40,9 @@ class Rows:
 def rows(product: Product) -> Rows:
     """Merge entries of one action with the same destination (summing probabilities)."""
     act, dst, num = product.ent_act, product.ent_dst, product.ent_num
-    order = np.lexsort((dst, act))
-    act, dst, num = act[order], dst[order], num[order]
+    if not _ordered_by(act, dst):  # the product stores entries by (action, destination): usually no sort
+        order = np.lexsort((dst, act))
+        act, dst, num = act[order], dst[order], num[order]
     head = np.ones(len(act), dtype=bool)
     head[1:] = (act[1:] != act[:-1]) | (dst[1:] != dst[:-1])
     idx = np.flatnonzero(head)
@@ -49,6 +50,16 @@ def rows(product: Product) -> Rows:
     act, dst = act[idx], dst[idx]
     starts = np.searchsorted(act, np.arange(len(product.act_src) + 1))
     return Rows(product.act_src, product.act_name, starts, dst, nums, product.act_moves, product.denominator)
+
+
+def _ordered_by(major: np.ndarray, minor: np.ndarray, chunk: int = 1 << 20) -> bool:
+    """Whether (major, minor) pairs are in non-decreasing lexicographic order."""
+    for lo in range(0, len(major) - 1, chunk):
+        a, b = major[lo:lo + chunk + 1], minor[lo:lo + chunk + 1]
+        da, db = np.diff(a), np.diff(b)
+        if not np.all((da > 0) | ((da == 0) & (db >= 0))):
+            return False
+    return True
 
 
 def prob_text(num: int, den: int) -> str:
@@ -104,27 +115,58 @@ def _tra_lines(product: Product, r: Rows, dtmc: bool) -> Iterator[str]:
 
 
 def _sta_lines(product: Product, lts: LTS) -> Iterator[str]:
+    """Lines ``s:(s,edge_r1,interval_r1,…,mode…)``, a chunk at a time by one %-format call."""
     k = len(lts.names)
-    cols = np.empty((lts.num_states, 2 * k + len(product.components)), dtype=np.int64)
-    cols[:, 0:2 * k:2] = lts.robot_edges
-    cols[:, 1:2 * k:2] = lts.robot_intervals
-    cols[:, 2 * k:] = product.modes
+    width = 2 * k + len(product.components)
+    fmt = "%d:(%d," + ",".join(["%d"] * width) + ")\n"
     chunk = 1 << 16
     for lo in range(0, lts.num_states, chunk):
-        part = cols[lo:lo + chunk].tolist()
-        yield "".join(f"{lo + i}:({lo + i},{','.join(map(str, row))})\n" for i, row in enumerate(part))
+        hi = min(lts.num_states, lo + chunk)
+        table = np.empty((hi - lo, width + 2), dtype=np.int64)
+        table[:, 0] = table[:, 1] = np.arange(lo, hi)
+        table[:, 2:2 + 2 * k:2] = lts.robot_edges[lo:hi]
+        table[:, 3:2 + 2 * k:2] = lts.robot_intervals[lo:hi]
+        table[:, 2 + 2 * k:] = product.modes[lo:hi]
+        yield (fmt * (hi - lo)) % tuple(table.ravel().tolist())
 
 
 def mode_columns(product: Product) -> list[str]:
     return [f"mode_{product.names[c.robot]}" if c.robot is not None else "mode" for c in product.components]
 
 
+def _label_patterns(labels: np.ndarray) -> tuple[np.ndarray, list[list[int]]]:
+    """(pattern number of each state, the true propositions of each pattern): rows grouped once."""
+    n, width = labels.shape
+    if width <= 62:
+        key = labels.astype(np.int64) @ (np.int64(1) << np.arange(width, dtype=np.int64))
+        uniq, inverse = np.unique(key, return_inverse=True)
+        return inverse.reshape(-1), [[p for p in range(width) if (u >> p) & 1] for u in uniq.tolist()]
+    uniq, inverse = np.unique(labels, axis=0, return_inverse=True)
+    return inverse.reshape(-1), [np.flatnonzero(u).tolist() for u in uniq]
+
+
 def _lab_lines(lts: LTS) -> Iterator[str]:
-    labels = lts.labels
-    for s in range(lts.num_states):
-        ids = ([0] if s == lts.initial else []) + [p + 1 for p in np.flatnonzero(labels[s]).tolist()]
-        if ids:
-            yield f"{s}: {' '.join(map(str, ids))}\n"
+    """Lines ``s: ids`` for the states with a label (``0`` = init first), by label pattern."""
+    if lts.num_states == 0:
+        return
+    pattern, props = _label_patterns(lts.labels)
+    texts = np.array([" ".join(str(p + 1) for p in ps) for ps in props], dtype=object)
+    empty = np.array([not ps for ps in props])
+    chunk = 1 << 16
+    for lo in range(0, lts.num_states, chunk):
+        hi = min(lts.num_states, lo + chunk)
+        ids = np.arange(lo, hi)
+        text = texts[pattern[lo:hi]]
+        keep = ~empty[pattern[lo:hi]]
+        if lo <= lts.initial < hi:
+            i = lts.initial - lo
+            text[i] = "0" + (" " + text[i] if keep[i] else "")
+            keep[i] = True
+        m = int(keep.sum())
+        table = np.empty((m, 2), dtype=object)
+        table[:, 0] = ids[keep].tolist()
+        table[:, 1] = text[keep]
+        yield ("%d: %s\n" * m) % tuple(table.ravel().tolist())
 
 
 def mode_legend(product: Product) -> str:

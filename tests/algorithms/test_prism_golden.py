@@ -57,3 +57,29 @@ if __name__ == "__main__":
             for p in export_case(case, Path(tmp)):
                 (GOLDEN / p.name).write_bytes(p.read_bytes())
                 print(GOLDEN / p.name)
+
+
+class _Labels:
+    """Just what the .lab writer reads."""
+
+    def __init__(self, labels, initial):
+        self.labels, self.initial, self.num_states = labels, initial, len(labels)
+
+
+@pytest.mark.parametrize("width,initial", [(3, 0), (5, 7), (70, 3)])
+def test_lab_lines_equal_the_per_state_definition(width, initial):
+    """Random labels with empty rows, an unlabelled initial state and > 62 propositions, against the
+    .lab definition written out state by state."""
+    import numpy as np
+
+    from lts2smv.algorithms.mdp import _lab_lines
+
+    rng = np.random.default_rng(width)
+    labels = rng.random((200_000 if width == 3 else 3000, width)) < 0.3
+    labels[initial] = False
+    want = []
+    for s in range(len(labels)):
+        ids = ([0] if s == initial else []) + [p + 1 for p in range(width) if labels[s, p]]
+        if ids:
+            want.append(f"{s}: {' '.join(map(str, ids))}\n")
+    assert "".join(_lab_lines(_Labels(labels, initial))) == "".join(want)
