@@ -6,6 +6,7 @@ from typing import Sequence
 import numpy as np
 
 from lts2smv.abstraction.arrangement import Geometry
+from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, key_matrix, lookup, permute_matrix
 from lts2smv.abstraction.space import Key, Space, unique_rows
 
 
@@ -47,14 +48,20 @@ class Roles:
         return (*intervals, *bits)
 
     def exchange(self, space: Space, recorder=None) -> None:
-        """Add to ``space`` every other robot's moves: robot 0's walked moves with roles 0 and m swapped."""
+        """Add to ``space`` every other robot's moves: robot 0's walked moves with roles 0 and m swapped.
+
+        The keys are permuted as one integer matrix and looked up by sorted codes.
+        """
         k = self.k
         rows = unique_rows(space.walked_rows(), len(space.keys))
-        index = space.index
+        matrix = key_matrix(space.keys, k + len(self.slots))
+        coder = KeyCodes(matrix, k)
+        known = coder.codes(matrix)
+        table = SwapTable(self.geo)
         for m in range(1, k):
             perm = list(range(k))
             perm[0], perm[m] = m, 0
-            mapped = np.fromiter((index[self.permute_key(key, perm)] for key in space.keys), dtype=np.int64, count=len(space.keys))
+            mapped = lookup(known, coder.codes(permute_matrix(matrix, k, self.slots, self.slot_index, perm, table)))
             moved = np.stack([mapped[rows[:, 0]], rows[:, 1] + 2 * m, mapped[rows[:, 2]]], axis=1)
             space.extra.append(moved)
             if recorder is not None:
