@@ -1,7 +1,6 @@
 """From a robot system to its LTS: initial state, free state space, policy, reachable part."""
 from __future__ import annotations
 
-import os
 from fractions import Fraction
 from pathlib import Path
 from typing import Callable
@@ -13,6 +12,8 @@ from lts2smv.abstraction.events import Events, compute_events
 from lts2smv.geometry.boundary import locate
 from lts2smv.abstraction.certificates import Recorder, for_rows as certificates_for_rows
 from lts2smv.geometry.exact import format_number
+from lts2smv.abstraction.keyarray import key_matrix
+from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, enabled_moves, resolve_policy
@@ -133,18 +134,12 @@ def _label_rows(shared: tuple, task: tuple[int, int]) -> tuple[np.ndarray, list]
 def state_labels(space: Space, ev: Events, k: int, order: np.ndarray) -> tuple[np.ndarray, list]:
     """Label matrix in BFS order (last column, deadlock, left False) and the undecided states.
 
-    Large spaces are labelled by two forked processes that share the space copy-on-write.
+    Pair facts once per distinct pair cell (``labelarray``); ``_label_rows`` is the per-state form.
     """
-    n = len(order)
-    workers = min(2, os.cpu_count() or 1)
-    if n < 200_000 or workers < 2:
-        chunks = [(0, n)]
-    else:
-        chunks = [(lo, min(n, lo + 100_000)) for lo in range(0, n, 100_000)]
-    results = run_chunks(_label_rows, chunks, (space, ev, k, order), workers)
-    rows = np.concatenate([r for r, _ in results])
-    unsure = [u for _, us in results for u in us]
-    return rows, unsure
+    old_of = order.tolist()
+    matrix = key_matrix([space.keys[o] for o in old_of], k + len(pair_slots(k)))
+    witness = space.witness
+    return label_matrix(ev, k, matrix, lambda r: witness[old_of[r]])
 
 
 BUILTIN_MOVES = {"free": ("cw", "ccw"), "cw": ("cw",), "ccw": ("ccw",)}

@@ -1,0 +1,72 @@
+"""The array forms of the builder's bookkeeping against the per-state forms they replace.
+
+Labels from distinct pair cells (``labelarray``) against ``StateLabeler`` state by state; role
+permutation of whole key matrices (``keyarray``) against ``Roles.permute_key`` key by key.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lts2smv.abstraction import build
+from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, key_matrix, lookup, permute_matrix
+from lts2smv.abstraction.labelarray import label_matrix
+from lts2smv.abstraction.statespace import Walker
+from spread_systems import spread_system
+
+ROOT = Path(__file__).resolve().parents[2]
+LSHAPE = [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]]
+UPOLY = json.loads((ROOT / "examples" / "ushape.json").read_text())["polygon"]
+LEMMA1 = json.loads((ROOT / "examples" / "lemma1_counterexample.json").read_text())["polygon"]  # has unsure states
+
+
+def fig(name: str):
+    return json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
+
+
+@pytest.mark.parametrize("polygon, k", [(LSHAPE, 1), (LSHAPE, 2), (LSHAPE, 3), (LSHAPE, 4), (UPOLY, 3), (fig("fig1b"), 3), (LEMMA1, 3)])
+def test_label_matrix_equals_per_state_labels(polygon, k):
+    _, ev = spread_system(polygon, k)
+    space = Walker(ev, k).run()
+    n = len(space.keys)
+    order = np.random.default_rng(k).permutation(n)  # any order: rows follow it
+    slow, slow_unsure = build._label_rows((space, ev, k, order), (0, n))
+    matrix = key_matrix([space.keys[o] for o in order.tolist()], len(space.keys[0]))
+    fast, fast_unsure = label_matrix(ev, k, matrix, lambda r: space.witness[int(order[r])])
+    assert fast.shape == slow.shape
+    assert np.array_equal(fast, slow)
+    assert fast_unsure == slow_unsure
+    if polygon is LEMMA1:
+        assert fast_unsure
+    # the labels are not all alike (the comparison could not pass vacuously)
+    assert len({row.tobytes() for row in fast}) > 2 or k == 1
+
+
+@pytest.mark.parametrize("k", [2, 3, 4])
+def test_permuted_key_matrix_equals_permute_key(k):
+    _, ev = spread_system(LSHAPE, k)
+    walker = Walker(ev, k)
+    space = walker.run()
+    matrix = key_matrix(space.keys, len(space.keys[0]))
+    coder = KeyCodes(matrix, k)
+    known = coder.codes(matrix)
+    assert len(np.unique(known)) == len(known)
+    table = SwapTable(walker.geo)
+    perms = [list(range(k))[::-1], [1, 0] + list(range(2, k))]
+    for perm in perms:
+        moved = permute_matrix(matrix, k, walker.slots, walker.slot_index, perm, table)
+        assert [tuple(r) for r in moved.tolist()] == [walker.permute_key(key, perm) for key in space.keys]
+        ids = lookup(known, coder.codes(moved))
+        assert [space.keys[i] for i in ids.tolist()] == [walker.permute_key(key, perm) for key in space.keys]
+
+
+def test_lookup_refuses_a_missing_key():
+    known = np.array([5, 1, 9], dtype=np.int64)
+    assert lookup(known, np.array([9, 5], dtype=np.int64)).tolist() == [2, 0]
+    with pytest.raises(ValueError):
+        lookup(known, np.array([4], dtype=np.int64))
+    with pytest.raises(ValueError):
+        lookup(known, np.array([10], dtype=np.int64))
