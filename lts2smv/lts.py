@@ -44,8 +44,10 @@ class TextRows(SequenceABC):
     ``value(i)`` is the i-th value, ``text(i)`` its compact JSON (what ``json.dumps`` gives).
     """
 
-    def __init__(self, size: int, value: Callable[[int], object], text: Callable[[int], str]):
+    def __init__(self, size: int, value: Callable[[int], object], text: Callable[[int], str],
+                 batch: Callable[[int, int], list[str]] | None = None):
         self._size, self._value, self._text = size, value, text
+        self._batch = batch or (lambda lo, hi: [text(i) for i in range(lo, hi)])
 
     def __len__(self) -> int:
         return self._size
@@ -59,6 +61,15 @@ class TextRows(SequenceABC):
 
     def json(self, i: int) -> str:
         return self._text(i)
+
+    def json_range(self, lo: int, hi: int) -> list[str]:
+        """``[json(i) for i in range(lo, hi)]``, computed for the whole range at once where possible."""
+        return self._batch(lo, hi)
+
+    def texts(self, step: int = 50_000) -> Iterator[str]:
+        """Every row's JSON text in order, made ``step`` rows at a time."""
+        for lo in range(0, self._size, step):
+            yield from self._batch(lo, min(self._size, lo + step))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, SequenceABC) or isinstance(other, str):
@@ -75,14 +86,14 @@ def _dump(obj) -> str:
 def _sequence_texts(lts: "LTS") -> Iterator[str]:
     rows = lts.sequences
     if isinstance(rows, TextRows):
-        return (rows.json(s) for s in range(len(rows)))
+        return rows.texts()
     return (_dump(list(q)) for q in rows)
 
 
 def _witness_texts(lts: "LTS") -> Iterator[str]:
     rows = lts.witnesses
     if isinstance(rows, TextRows):
-        return (rows.json(s) for s in range(len(rows)))
+        return rows.texts()
     return (_dump([list(p) for p in w]) for w in rows)
 
 

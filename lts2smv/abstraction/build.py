@@ -18,6 +18,7 @@ from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, enabled_moves, resolve_policy
 from lts2smv.abstraction.reach import reachable
+from lts2smv.abstraction.seqarray import SequenceColumns
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.space import Space, pair_slots
 from lts2smv.abstraction.statespace import Walker
@@ -295,10 +296,12 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
     """The LTS of the reachable states: sequences and witnesses as lazily formatted text rows."""
     names = system.names
     k, n = len(names), len(order)
-    key_rows = np.array([space.keys[old][:k] for old in order.tolist()], dtype=np.int32).reshape(n, k)
-    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     old_of = order.tolist()
+    matrix = key_matrix([space.keys[old] for old in old_of], k + len(pair_slots(k)))
+    key_rows = matrix[:, :k].astype(np.int32)
+    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     text = StateText(ev, names)
+    columns = SequenceColumns(text)
     keys, params = space.keys, space.witness
 
     def sequence(i: int) -> tuple[str, ...]:
@@ -322,7 +325,7 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
         policy=policy,
         actions=acts,
         propositions=propositions(names),
-        sequences=TextRows(n, sequence, sequence_json),
+        sequences=TextRows(n, sequence, sequence_json, lambda lo, hi: columns.texts(matrix[lo:hi])),
         labels=labels,
         robot_edges=edge_of[key_rows],
         robot_intervals=key_rows,

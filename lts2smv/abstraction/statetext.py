@@ -104,21 +104,30 @@ class StateText:
             if len(present) == 1:
                 out.append((g, None, alone[g]))
                 continue
-            intervals = tuple(key[r] for r in present)
-            bits = tuple(
-                key[k + self.slot_index[(i, j)]] & self._mask(key[i], key[j], g)
-                for x, i in enumerate(present) for j in present[x + 1:]
-            )
-            cache_key = (g, tuple(present), intervals, bits)
-            hit = self._merged.get(cache_key)
-            if hit is None:
-                tokens = self._merge(key, g, present)
-                hit = (tokens, ",".join(self.quote(t) for t in tokens))
-                if len(self._merged) > 300_000:
-                    self._merged.clear()
-                self._merged[cache_key] = hit
-            out.append((g, *hit))
+            out.append((g, *self._merged_pair(key, g, present)))
         return out
+
+    def _merged_pair(self, key: Sequence[int], g: int, present: Sequence[int]) -> tuple[tuple[str, ...], str]:
+        """(tokens, JSON) of the movers of robots ``present`` (two or more) in gap g, cached."""
+        k = self.k
+        intervals = tuple(key[r] for r in present)
+        bits = tuple(
+            key[k + self.slot_index[(i, j)]] & self._mask(key[i], key[j], g)
+            for x, i in enumerate(present) for j in present[x + 1:]
+        )
+        cache_key = (g, tuple(present), intervals, bits)
+        hit = self._merged.get(cache_key)
+        if hit is None:
+            tokens = self._merge(key, g, present)
+            hit = (tokens, ",".join(self.quote(t) for t in tokens))
+            if len(self._merged) > 300_000:
+                self._merged.clear()
+            self._merged[cache_key] = hit
+        return hit
+
+    def merged_text(self, key: Sequence[int], g: int, present: Sequence[int]) -> str:
+        """JSON text of the movers of robots ``present`` (two or more) sharing gap g."""
+        return self._merged_pair(key, g, present)[1]
 
     def _merge(self, key: Sequence[int], g: int, present) -> tuple[str, ...]:
         """Movers of several robots in gap g in clockwise order, from the pair bits of ``key``."""
