@@ -1,9 +1,9 @@
-"""Where `lts2smv build` spends its time: cProfile of one build and write, summed by stage.
+"""Where `lts2smv build` spends its time: CPU time per stage of one build and write.
 
-    python benchmarks/profile_build.py SYSTEM.json OUT.lts.npz [--top N]
+    python benchmarks/profile_build.py SYSTEM.json OUT.lts.npz [--cprofile N]
 
-Labels run in one process here (so that the profile sees them); the stages are the cumulative
-times of the functions that implement them.
+Each stage's function is wrapped with a CPU-time counter (cProfile's per-call overhead
+distorts Python-heavy stages several times, so it is only an option, for the N top functions).
 """
 from __future__ import annotations
 
@@ -13,49 +13,56 @@ import sys
 import time
 from pathlib import Path
 
-STAGES = [
-    ("walks (robot 0)", "statespace.py", "run"),
-    ("role exchange", "symmetry.py", "exchange"),
-    ("transition dedupe", "space.py", "transitions"),
-    ("reachable part", "reach.py", "reachable"),
-    ("labels", "build.py", "state_labels"),
-    ("write", "lts.py", "write_npz"),
-    ("write", "lts.py", "write_json"),
-    ("  sequences text", "build.py", "sequence_json"),
-    ("  witnesses text", "build.py", "witness_json"),
-    ("  zlib", "~", "<method 'compress' of 'zlib.Compress' objects>"),
-]
+
+def _wrap(owner, name: str, label: str, spent: dict) -> None:
+    real = getattr(owner, name)
+
+    def timed(*args, **kwargs):
+        start = time.process_time()
+        try:
+            return real(*args, **kwargs)
+        finally:
+            spent[label] = spent.get(label, 0.0) + time.process_time() - start
+
+    setattr(owner, name, timed)
 
 
 def main(argv: list[str]) -> None:
-    from lts2smv import workers
-    from lts2smv.abstraction.build import build_lts
-    from lts2smv.lts import write_json, write_npz
+    import lts2smv.abstraction.build as build
+    from lts2smv.abstraction import seqarray, space, statespace, statetext, symmetry
+    from lts2smv import lts as lts_module
     from lts2smv.system import load_system
 
     system_file, out = Path(argv[0]), Path(argv[1])
-    top = int(argv[argv.index("--top") + 1]) if "--top" in argv else 0
-    real_run = workers.run_chunks
-    workers.run_chunks = lambda fn, chunks, ctx, n=1, progress=None: real_run(fn, chunks, ctx, 1, progress)
-    import lts2smv.abstraction.build as build_module
-
-    build_module.run_chunks = workers.run_chunks
+    top = int(argv[argv.index("--cprofile") + 1]) if "--cprofile" in argv else 0
+    spent: dict[str, float] = {}
+    _wrap(statespace.Walker, "run", "walks and role exchange", spent)
+    _wrap(symmetry.Roles, "exchange", "  role exchange", spent)
+    _wrap(space.Space, "transitions", "transition dedupe", spent)
+    _wrap(build, "reachable", "reachable part", spent)
+    _wrap(build, "state_labels", "labels", spent)
+    _wrap(build, "_assemble", "assemble", spent)
+    _wrap(lts_module, "write_npz", "write", spent)
+    _wrap(lts_module, "write_json", "write", spent)
+    _wrap(seqarray.SequenceColumns, "texts", "  sequences text", spent)
+    _wrap(statetext.StateText, "witness_json", "  witnesses text", spent)
     system = load_system(system_file)
-    prof = cProfile.Profile(time.process_time)
+    prof = cProfile.Profile(time.process_time) if top else None
     start = time.process_time()
-    prof.enable()
-    lts = build_lts(system, nudge=True)
-    (write_npz if out.suffix == ".npz" else write_json)(lts, out)
-    prof.disable()
+    if prof:
+        prof.enable()
+    lts = build.build_lts(system, nudge=True)
+    (lts_module.write_npz if out.suffix == ".npz" else lts_module.write_json)(lts, out)
+    if prof:
+        prof.disable()
     total = time.process_time() - start
-    stats = pstats.Stats(prof)
-    print(f"{system_file}: {lts.num_states} states, {len(lts.transitions)} transitions, {total:.1f} s CPU under cProfile")
-    for label, file, name in STAGES:
-        cum = sum(v[3] for (f, _, n), v in stats.stats.items() if f.endswith(file) and n == name)
-        if cum:
-            print(f"  {label:<22} {cum:8.2f} s  {1e6 * cum / max(1, lts.num_states):7.1f} us/state")
-    if top:
-        stats.sort_stats("tottime").print_stats(top)
+    n = lts.num_states
+    print(f"{system_file}: {n} states, {len(lts.transitions)} transitions, {total:.1f} s CPU"
+          f" ({1e6 * total / max(1, n):.1f} us/state)")
+    for label, sec in spent.items():
+        print(f"  {label:<26} {sec:8.2f} s  {1e6 * sec / max(1, n):7.1f} us/state")
+    if prof:
+        pstats.Stats(prof).sort_stats("tottime").print_stats(top)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,6 @@ from lts2smv.abstraction.events import Events, compute_events
 from lts2smv.geometry.boundary import locate
 from lts2smv.abstraction.certificates import Recorder, for_rows as certificates_for_rows
 from lts2smv.geometry.exact import format_number
-from lts2smv.abstraction.keyarray import key_matrix
 from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, TextRows, read_lts
@@ -138,7 +137,7 @@ def state_labels(space: Space, ev: Events, k: int, order: np.ndarray) -> tuple[n
     Pair facts once per distinct pair cell (``labelarray``); ``_label_rows`` is the per-state form.
     """
     old_of = order.tolist()
-    matrix = key_matrix([space.keys[o] for o in old_of], k + len(pair_slots(k)))
+    matrix = space.key_matrix()[order]
     witness = space.witness
     return label_matrix(ev, k, matrix, lambda r: witness[old_of[r]])
 
@@ -297,7 +296,7 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
     names = system.names
     k, n = len(names), len(order)
     old_of = order.tolist()
-    matrix = key_matrix([space.keys[old] for old in old_of], k + len(pair_slots(k)))
+    matrix = space.key_matrix()[order]
     key_rows = matrix[:, :k].astype(np.int32)
     edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     text = StateText(ev, names)

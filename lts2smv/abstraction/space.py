@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from array import array
-from dataclasses import dataclass, field
+from collections.abc import Mapping as MappingABC, Sequence as SequenceABC
 from fractions import Fraction
 
 import numpy as np
@@ -29,29 +29,112 @@ def pair_slots(k: int) -> list[tuple[int, int]]:
     return [(i, j) for i in range(k) for j in range(i + 1, k)]
 
 
-@dataclass
+class KeyStore:
+    """Keys packed as fixed-width byte records (one byte per value where all fit, else two or four).
+
+    ``index[key]`` and ``keys[i]`` behave like the dict and the list of tuples they replace;
+    ``matrix()`` gives all keys as an int64 array without a tuple per state.
+    """
+
+    def __init__(self, width: int, largest: int):
+        self.width = width
+        self.itemsize = 1 if largest < 1 << 8 else 2 if largest < 1 << 16 else 4
+        self.records = bytearray()
+        self.ids: dict[bytes, int] = {}
+        self._typecode = {1: "B", 2: "H", 4: "L"}[self.itemsize]
+
+    def pack(self, key: Key) -> bytes:
+        if self.itemsize == 1:
+            return bytes(key)
+        return array(self._typecode, key).tobytes()
+
+    def add(self, key: Key) -> tuple[int, bool]:
+        """(id, whether the key is new)."""
+        record = self.pack(key)
+        sid = self.ids.get(record)
+        if sid is not None:
+            return sid, False
+        sid = len(self.ids)
+        self.ids[record] = sid
+        self.records += record
+        return sid, True
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def key(self, i: int) -> Key:
+        size = self.width * self.itemsize
+        if not 0 <= i < len(self.ids):
+            raise IndexError(i)
+        raw = self.records[i * size:(i + 1) * size]
+        return tuple(raw) if self.itemsize == 1 else tuple(array(self._typecode, bytes(raw)))
+
+    def matrix(self) -> np.ndarray:
+        """All keys as an (n, width) int64 matrix."""
+        dtype = {1: np.uint8, 2: np.uint16, 4: np.uint32}[self.itemsize]
+        flat = np.frombuffer(bytes(self.records), dtype=dtype) if self.records else np.zeros(0, dtype)
+        return flat.reshape(len(self.ids), self.width).astype(np.int64)
+
+
+class KeyList(SequenceABC):
+    """``space.keys``: the keys in id order, as tuples when read one at a time."""
+
+    def __init__(self, store: KeyStore):
+        self._store = store
+
+    def __len__(self) -> int:
+        return len(self._store)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self._store.key(j) for j in range(*i.indices(len(self)))]
+        return self._store.key(i if i >= 0 else i + len(self))
+
+
+class KeyIndex(MappingABC):
+    """``space.index``: key -> id."""
+
+    def __init__(self, store: KeyStore):
+        self._store = store
+
+    def __getitem__(self, key: Key) -> int:
+        try:
+            record = self._store.pack(key)
+        except (ValueError, OverflowError, TypeError):
+            raise KeyError(key) from None
+        return self._store.ids[record]
+
+    def __iter__(self):
+        return (self._store.key(i) for i in range(len(self._store)))
+
+    def __len__(self) -> int:
+        return len(self._store)
+
+
 class Space:
     """States as keys (intervals, then one bit mask per robot pair), witnesses, raw transitions."""
 
-    events: Events
-    k: int
-    keys: list[Key] = field(default_factory=list)
-    witness: list[tuple[Fraction, ...]] = field(default_factory=list)
-    index: dict[Key, int] = field(default_factory=dict)
-    src: array = field(default_factory=lambda: array("q"))
-    act: array = field(default_factory=lambda: array("q"))
-    dst: array = field(default_factory=lambda: array("q"))
+    def __init__(self, events: Events, k: int):
+        self.events = events
+        self.k = k
+        comparisons = max((len(v) for v in events.comparisons.values()), default=0)
+        largest = max(len(events.intervals) - 1, (1 << comparisons) - 1, 0)
+        self.store = KeyStore(k + len(pair_slots(k)), largest)
+        self.keys = KeyList(self.store)
+        self.index = KeyIndex(self.store)
+        self.witness: list[tuple[Fraction, ...]] = []
+        self.src, self.act, self.dst = array("q"), array("q"), array("q")
+        self.extra: list = []
 
     def add(self, key: Key, witness: tuple[Fraction, ...]) -> int:
-        sid = self.index.get(key)
-        if sid is None:
-            sid = len(self.keys)
-            self.index[key] = sid
-            self.keys.append(key)
+        sid, new = self.store.add(key)
+        if new:
             self.witness.append(witness)
         return sid
 
-    extra: list = field(default_factory=list)
+    def key_matrix(self) -> np.ndarray:
+        """All keys in id order as an (n, k + pairs) int64 matrix."""
+        return self.store.matrix()
 
     def walked_rows(self) -> np.ndarray:
         if not len(self.src):

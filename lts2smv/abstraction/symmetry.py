@@ -6,7 +6,7 @@ from typing import Sequence
 import numpy as np
 
 from lts2smv.abstraction.arrangement import Geometry
-from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, key_matrix, lookup, permute_matrix
+from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, lookup, permute_matrix
 from lts2smv.abstraction.space import Key, Space, unique_rows
 
 
@@ -54,7 +54,7 @@ class Roles:
         """
         k = self.k
         rows = unique_rows(space.walked_rows(), len(space.keys))
-        matrix = key_matrix(space.keys, k + len(self.slots))
+        matrix = space.key_matrix()
         coder = KeyCodes(matrix, k)
         known = coder.codes(matrix)
         table = SwapTable(self.geo)
