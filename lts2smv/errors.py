@@ -27,3 +27,7 @@ class NotGenericError(InputError):
 
 class CoveringUndeterminedError(Lts2SmvError):
     """Covering differs between configurations of one state (three windows turn concurrent)."""
+
+
+class ShardError(Lts2SmvError):
+    """A sharded build cannot run or complete: bad options, a cluster out of reach, a failed or foreign shard."""

@@ -176,10 +176,12 @@ def build_lts(
     progress: Callable[[int], None] | None = None,
     events: Events | None = None,
     certify: bool = False,
+    walk: Callable[[Events, int, Callable | None], Walker] | None = None,
 ) -> LTS:
     """The part of the LTS reachable from the initial configuration under ``policy``.
 
     ``certify`` also stores a certificate for every transition (``lts2smv.certificates``).
+    ``walk(events, k, progress)``, if given, supplies the walked free space (a sharded build's merge).
     """
     ev = events or compute_events(system)
     k = len(system.robots)
@@ -187,7 +189,7 @@ def build_lts(
         raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to {MAX_ROBOTS} robots (use 'lts2smv count' for more)")
     decide = resolve_policy(policy)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
-    walker, start = _walked_space(ev, k, intervals0, params0, certify, progress)
+    walker, start = _walked_space(ev, k, intervals0, params0, certify, progress, walk)
     space = walker.space
     acts = actions(system.names)
     order, parts, dead = _reach(space, start, system.names, ev, k, policy, decide, acts)
@@ -206,12 +208,16 @@ def build_lts(
     return _assemble(system, ev, space, order, policy, acts_out, labels, trans, certificates)
 
 
-def _walked_space(ev: Events, k: int, intervals0, params0, certify: bool, progress) -> tuple[Walker, int]:
+def _walked_space(ev: Events, k: int, intervals0, params0, certify: bool, progress, walk=None) -> tuple[Walker, int]:
     """The free state space walked (with a certificate recorder if asked) and the initial state's id."""
-    walker = Walker(ev, k)
-    if certify:
-        walker.recorder = Recorder()
-    space = walker.run(progress=progress)
+    if walk is not None:
+        walker = walk(ev, k, progress)
+        space = walker.space
+    else:
+        walker = Walker(ev, k)
+        if certify:
+            walker.recorder = Recorder()
+        space = walker.run(progress=progress)
     start = space.index[walker.key_of(intervals0, params0)]
     space.witness[start] = tuple(params0)
     return walker, start

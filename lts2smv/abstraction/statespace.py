@@ -49,11 +49,14 @@ class Walker(RobotWalk):
     def permute_key(self, key: Key, perm: Sequence[int]) -> Key:
         return self.roles.permute_key(key, perm)
 
-    def run(self, movers: Sequence[int] | None = None, progress: Callable[[int], None] | None = None) -> Space:
+    def run(self, movers: Sequence[int] | None = None, progress: Callable[[int], None] | None = None,
+            only: Sequence[int] | None = None) -> Space:
         """Walk the robots in ``movers`` from every cell of the others.
 
         By default robot 0 walks and the other robots' moves are its moves with the robots'
         roles exchanged (all robots are alike), which the tests check against direct walks.
+        ``only`` restricts the walks to the intervals b of the first other robot listed (one
+        shard of a sharded build) and leaves the role exchange to the merge.
         """
         k = self.k
         for m in ([0] if movers is None else movers):
@@ -61,11 +64,11 @@ class Walker(RobotWalk):
             if k == 1:
                 self.walk(m, {})
                 continue
-            for b in range(self.geo.m):
+            for b in (range(self.geo.m) if only is None else only):
                 for sample in self.samples_of_others(b):
                     self.walk(m, dict(zip(others, sample)))
                 if progress:
                     progress(1)
-        if movers is None and k > 1:
+        if movers is None and only is None and k > 1:
             self.roles.exchange(self.space, self.recorder)
         return self.space

@@ -67,10 +67,19 @@ def build(
     cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="free-LTS cache folder (default $LTS2SMV_CACHE or ~/.cache/lts2smv/lts)"),
     no_cache: bool = typer.Option(False, "--no-cache", help="do not read or write the free-LTS cache"),
     witnesses: bool = typer.Option(False, "--witnesses", help="store a certificate for every transition (checked by 'lts2smv validate --certificates')"),
+    shards: Optional[int] = typer.Option(None, "--shards", help="split the walks into N shards run on Dask (docs/scale.md)"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="with --shards: address of an existing Dask scheduler (default: a local cluster)"),
+    shard_dir: Optional[Path] = typer.Option(None, "--shard-dir", help="with --shards: folder for the shard files, kept and reused to resume (default: a temporary folder)"),
+    workers: Optional[int] = typer.Option(None, "--workers", help="with --shards: worker processes of the local cluster (default: the cores)"),
 ) -> None:
     """Build the LTS reachable from the system's robots and write it."""
     if output.suffix not in (".json", ".npz"):
         raise InputError(f"-o {output}: unknown output type; name the file *.json or *.npz")
+    sharded = any(x is not None for x in (shards, scheduler, shard_dir, workers))
+    if sharded:
+        from lts2smv.cli.shards import check_options, sharded_lts
+
+        check_options(shards, scheduler, shard_dir, workers, witnesses, algorithm)
     check_writable([output])
     system = load_system(system_file)
     check_event_work(system)
@@ -89,8 +98,11 @@ def build(
         typer.echo(f"{output}: {p.num_states} product states, {len(p.act_src)} choices, {len(loaded.lts.transitions)} transitions "
                    f"({'DTMC' if p.is_dtmc else 'MDP'}; algorithm {p.algorithm.name}, {p.free.num_states} free states)")
         return
-    with progress_bar("building", progress_steps(ev, len(system.robots))) as advance:
-        lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev, certify=witnesses)
+    if sharded:
+        lts = sharded_lts(system, ev, output, shards, scheduler, shard_dir, workers, policy, nudge)
+    else:
+        with progress_bar("building", progress_steps(ev, len(system.robots))) as advance:
+            lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev, certify=witnesses)
     (write_npz if output.suffix == ".npz" else write_json)(lts, output)
     typer.echo(f"{output}: {lts.num_states} states, {len(lts.transitions)} transitions")
 

@@ -1,0 +1,156 @@
+"""Running a sharded build on Dask (``dask.distributed``): a LocalCluster by default, or an existing scheduler.
+
+The same code path serves both: shards are submitted as tasks (retried by Dask when they fail;
+a worker that dies is replaced and its task rescheduled), each writes its own shard file into
+the shard folder, which must therefore be reachable under the same path by every worker. The
+folder's manifest names the build; complete, valid shard files are kept, so rerunning the same
+command resumes a partial run.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import os
+import shutil
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Callable, Iterator, Sequence
+
+from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.shard_files import ShardFileError, shard_name, valid_shard
+from lts2smv.abstraction.shards import MANIFEST, ShardJob, ShardPlan, merge_shards, plan_shards, run_shard
+from lts2smv.abstraction.statespace import Walker
+from lts2smv.errors import ShardError
+from lts2smv.system import RobotSystem
+
+CONNECT_TIMEOUT = 5  # seconds to reach an existing scheduler
+RETRIES = 2  # Dask retries of a shard task that raises
+
+
+def check_shard_count(n: int, m: int, k: int) -> None:
+    """Refuse a shard count that cannot partition the m intervals (or a one-robot system)."""
+    if k < 2:
+        raise ShardError(f"--shards {n}: a one-robot system has no walks to split; build it without --shards")
+    if not 1 <= n <= m:
+        raise ShardError(f"--shards {n}: give a number of shards between 1 and the number of intervals |I| = {m}")
+
+
+def _describe(intervals: Sequence[int]) -> str:
+    return f"intervals {intervals[0]}-{intervals[-1]}" if len(intervals) > 1 else f"interval {intervals[0]}"
+
+
+def prepare_folder(folder: Path, plan: ShardPlan, system: RobotSystem) -> list[int]:
+    """Check (or start) the shard folder of this build; the shards still to compute."""
+    if folder.exists() and not folder.is_dir():
+        raise ShardError(f"--shard-dir {folder}: is not a folder; give a folder name")
+    if not folder.parent.is_dir():
+        raise ShardError(f"--shard-dir {folder}: folder {folder.parent} does not exist; create it first")
+    folder.mkdir(exist_ok=True)
+    manifest = folder / MANIFEST
+    if manifest.exists():
+        try:
+            theirs = json.loads(manifest.read_text(encoding="utf-8"))
+        except (OSError, ValueError, UnicodeDecodeError):
+            theirs = None
+        if not isinstance(theirs, dict) or theirs.get("build") != plan.build:
+            raise ShardError(f"--shard-dir {folder}: holds the shards of another build (system, robots, version or "
+                             f"--shards differ); give a new folder or delete this one")
+    elif any(folder.iterdir()):
+        raise ShardError(f"--shard-dir {folder}: is not empty and has no {MANIFEST}; give an empty or new folder")
+    else:
+        tmp = folder / f".{MANIFEST}.{os.getpid()}.tmp"
+        tmp.write_text(json.dumps(plan.manifest(system), indent=1, sort_keys=True) + "\n", encoding="utf-8")
+        os.replace(tmp, manifest)
+    return [i for i in range(len(plan.shards)) if not valid_shard(folder / shard_name(i), plan.expect(i))]
+
+
+@contextmanager
+def dask_client(scheduler: str | None, workers: int) -> Iterator[object]:
+    """A ``dask.distributed`` client: of the scheduler at ``scheduler``, or of a new LocalCluster."""
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise ShardError("--shards needs dask.distributed; install it: pip install 'lts2smv[shards]'") from None
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT}s", set_as_default=False)
+        except (OSError, TimeoutError, ValueError, TypeError) as err:
+            raise ShardError(f"--scheduler {scheduler}: no Dask scheduler answered within {CONNECT_TIMEOUT} s "
+                             f"({type(err).__name__}); start one ('dask scheduler') or fix the address") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                           silence_logs=logging.CRITICAL)
+    try:
+        client = Client(cluster, set_as_default=False)
+        try:
+            yield client
+        finally:
+            client.close()
+    finally:
+        cluster.close()
+
+
+def run_jobs(client, jobs: Sequence[ShardJob], on_done: Callable[[dict], None], resume: str,
+             task: Callable[[ShardJob], dict] = run_shard) -> list[dict]:
+    """Run the shard jobs on the client's cluster; each finished shard's figures, in finishing order."""
+    from dask.distributed import as_completed
+
+    futures = {client.submit(task, job, key=f"lts2smv-{job.build[:12]}-{shard_name(job.index)}", retries=RETRIES,
+                             pure=False): job for job in jobs}
+    done = []
+    try:
+        for future in as_completed(list(futures), loop=client.loop):
+            job = futures[future]
+            if future.status != "finished":
+                err = future.exception()
+                raise ShardError(f"{shard_name(job.index)} ({_describe(job.intervals)}) failed after {RETRIES} retries: "
+                                 f"{type(err).__name__}: {str(err)[:200]}; {resume}")
+            figures = future.result()
+            done.append(figures)
+            on_done(figures)
+    finally:
+        client.cancel(list(futures))
+    return done
+
+
+def sharded_walk(system: RobotSystem, n: int, folder: Path, keep: bool = True, scheduler: str | None = None,
+                 workers: int | None = None, on_shard: Callable[[dict], None] | None = None,
+                 on_merge: Callable[[int], None] | None = None, task: Callable[[ShardJob], dict] = run_shard,
+                 figures: list | None = None, on_plan: Callable[[int, int], None] | None = None) -> Callable[[Events, int, object], Walker]:
+    """The ``walk`` hook of ``build_lts`` for a sharded build: run the missing shards, then merge.
+
+    The shard folder is kept and reused (resume) unless ``keep`` is false (a temporary folder:
+    removed afterwards, also on failure). Each finished shard's figures go to ``on_shard`` and
+    are appended to ``figures``; ``on_plan(shards, still to compute)`` is called once before.
+    """
+
+    def walk(ev: Events, k: int, _progress) -> Walker:
+        check_shard_count(n, len(ev.intervals), k)
+        plan = plan_shards(system, ev, n)
+        place = folder
+        try:
+            todo = prepare_folder(place, plan, system)
+            if on_plan:
+                on_plan(len(plan.shards), len(todo))
+            if todo:
+                jobs = [ShardJob(system, plan.build, i, plan.shards[i], str((place / shard_name(i)).resolve())) for i in todo]
+                count = workers or os.cpu_count() or 1
+                with dask_client(scheduler, min(count, len(jobs))) as client:
+                    resume = (f"rerun the same command to resume (the complete shards in {place} are kept)" if keep else
+                              "rerun with --shard-dir DIR to keep complete shards for a resume")
+                    got = run_jobs(client, jobs, on_shard or (lambda _f: None), resume, task)
+                if figures is not None:
+                    figures.extend(got)
+            try:
+                return merge_shards(ev, plan, place, on_merge)
+            except ShardFileError as err:
+                raise ShardError(f"--shard-dir {place}: {err}; rerun the same command to recompute that shard") from None
+        finally:
+            if not keep:
+                shutil.rmtree(place, ignore_errors=True)
+
+    return walk
