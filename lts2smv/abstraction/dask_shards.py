@@ -64,11 +64,21 @@ def prepare_folder(folder: Path, plan: ShardPlan, system: RobotSystem) -> list[i
     return [i for i in range(len(plan.shards)) if not valid_shard(folder / shard_name(i), plan.expect(i))]
 
 
+def local_cluster(workers: int):
+    """A LocalCluster of ``workers`` one-thread worker processes on this host, quiet, without dashboard
+    (its HTTP server on a free local port, so that a busy port 8787 prints no warning)."""
+    from dask.distributed import LocalCluster
+
+    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                        dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                        silence_logs=logging.CRITICAL)
+
+
 @contextmanager
 def dask_client(scheduler: str | None, workers: int) -> Iterator[object]:
     """A ``dask.distributed`` client: of the scheduler at ``scheduler``, or of a new LocalCluster."""
     try:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client
     except ImportError:
         raise ShardError("--shards needs dask.distributed; install it: pip install 'lts2smv[shards]'") from None
     if scheduler is not None:
@@ -82,8 +92,7 @@ def dask_client(scheduler: str | None, workers: int) -> Iterator[object]:
         finally:
             client.close()
         return
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.CRITICAL)
+    cluster = local_cluster(workers)
     try:
         client = Client(cluster, set_as_default=False)
         try:
