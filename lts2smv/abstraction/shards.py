@@ -163,7 +163,7 @@ def run_shard(job: ShardJob) -> dict:
         space = walker.run(only=job.intervals)
         meta = write_shard(Path(job.path), payload(space, k),
                            {"build": job.build, "shard": job.index, "intervals": list(job.intervals)})
-    return {"shard": job.index, "states": meta["states"], "rows": meta["rows"], "sha256": meta["sha256"],
+    return {"shard": job.index, "intervals": list(job.intervals), "states": meta["states"], "rows": meta["rows"], "sha256": meta["sha256"],
             "seconds": time.perf_counter() - start, "cpu": time.process_time() - cpu, "peak_rss": rss.peak,
             "pid": os.getpid()}
 

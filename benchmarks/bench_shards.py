@@ -1,0 +1,162 @@
+"""Sharded builds on a Dask LocalCluster: per-shard time, peak memory, states and robot-0 rows; Storm's memory.
+
+    python benchmarks/bench_shards.py build SYSTEM.json N [--workers W] [--out FILE.lts.npz] [--compare PLAIN.lts.npz]
+    python benchmarks/bench_shards.py storm FILE.lts.npz
+
+``build`` runs `build --shards N` in this process (the driver) through the same API as the CLI,
+records every shard's figures (measured inside the worker: wall, CPU, peak RSS of the worker
+process while the shard ran, states, robot-0 rows) and the driver's phases and peak RSS, and
+appends a section to benchmarks/results/shards.md. ``--compare`` checks the output is byte-identical
+to a plain build's file. ``storm`` measures Storm's sparse engine on an LTS: resident memory of
+the model alone (after the LTS is read) per state and per transition, and of checking
+``G connectivity``.
+"""
+from __future__ import annotations
+
+import argparse
+import gc
+import os
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results" / "shards.md"
+
+
+def rss() -> int:
+    with open("/proc/self/statm") as handle:
+        return int(handle.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def mib(n: float) -> str:
+    return f"{n / 2**20:,.0f}"
+
+
+def bench_build(args) -> str:
+    from lts2smv.abstraction.build import build_lts
+    from lts2smv.abstraction.dask_shards import sharded_walk
+    from lts2smv.abstraction.events import compute_events
+    from lts2smv.abstraction.shards import _PeakRss
+    from lts2smv.lts import write_npz
+    from lts2smv.system import load_system
+
+    system = load_system(args.system)
+    out = Path(args.out or f"/tmp/bench_shards_{os.getpid()}.lts.npz")
+    figures: list = []
+    marks: dict = {}
+    start = time.perf_counter()
+    cpu0 = time.process_time()
+    with _PeakRss() as driver:
+        ev = compute_events(system)
+        inner = sharded_walk(system, args.shards, Path(f"/tmp/bench_shards_{os.getpid()}"), keep=False,
+                             workers=args.workers, figures=figures,
+                             on_plan=lambda total, todo: marks.setdefault("plan", time.perf_counter()),
+                             on_shard=lambda f: marks.__setitem__("shards", time.perf_counter()))
+
+        def walk(ev_, k, progress):
+            walker = inner(ev_, k, progress)
+            marks["merged"] = time.perf_counter()
+            return walker
+
+        lts = build_lts(system, nudge=True, events=ev, walk=walk)
+        marks["built"] = time.perf_counter()
+        write_npz(lts, out)
+    end = time.perf_counter()
+    same = None
+    if args.compare:
+        same = Path(args.compare).read_bytes() == out.read_bytes()
+    figures.sort(key=lambda f: f["shard"])
+    lines = [f"### `{Path(args.system).name}`, k = {len(system.robots)}, {args.shards} shards, "
+             f"{args.workers or os.cpu_count()} workers (LocalCluster, processes)", "",
+             f"`python benchmarks/bench_shards.py build {args.system} {args.shards}"
+             f"{f' --workers {args.workers}' if args.workers else ''}` on {time.strftime('%Y-%m-%d %H:%M')}, "
+             f"load average {os.getloadavg()[0]:.1f} at the end.", "",
+             "| shard | intervals | states | robot-0 rows | wall s | CPU s | worker peak RSS MiB |",
+             "|---:|---|---:|---:|---:|---:|---:|"]
+    for f in figures:
+        iv = lts_intervals(f)
+        lines.append(f"| {f['shard']} | {iv} | {f['states']:,} | {f['rows']:,} | {f['seconds']:.1f} | {f['cpu']:.1f} | {mib(f['peak_rss'])} |")
+    total_states = sum(f["states"] for f in figures)
+    total_rows = sum(f["rows"] for f in figures)
+    cpu_shards = sum(f["cpu"] for f in figures)
+    lines += [f"| all | | {total_states:,} | {total_rows:,} | | {cpu_shards:.1f} | max {mib(max(f['peak_rss'] for f in figures))} |", "",
+              f"- LTS: {lts.num_states:,} reachable states, {len(lts.transitions):,} transitions; file "
+              f"{out.stat().st_size:,} bytes ({out.stat().st_size / lts.num_states:.0f} bytes/state)"
+              + ("" if same is None else f"; byte-identical to the plain build: **{'yes' if same else 'NO'}**"),
+              f"- wall: cluster start and shards {marks['shards'] - start:.1f} s (shards from plan to last "
+              f"{marks['shards'] - marks['plan']:.1f} s), cluster shutdown and merge {marks['merged'] - marks['shards']:.1f} s, "
+              f"role exchange to labels (rest of the pipeline) {marks['built'] - marks['merged']:.1f} s, "
+              f"write {end - marks['built']:.1f} s; total {end - start:.1f} s",
+              f"- driver: CPU {time.process_time() - cpu0:.1f} s, peak RSS {mib(driver.peak)} MiB "
+              f"(the merge and everything after it run here)", ""]
+    if not args.out:
+        out.unlink()
+    return "\n".join(lines)
+
+
+def lts_intervals(f: dict) -> str:
+    iv = f.get("intervals")
+    return "" if not iv else (f"{iv[0]}–{iv[-1]}" if len(iv) > 1 else str(iv[0]))
+
+
+def bench_storm(args) -> str:
+    import stormpy
+
+    from lts2smv.checking.checkers import storm_formula, storm_model
+    from lts2smv.exporting.common import names_for
+    from lts2smv.lts import read_lts
+    from lts2smv.properties import parse_property
+
+    t = time.perf_counter()
+    lts = read_lts(args.lts)
+    read_s = time.perf_counter() - t
+    gc.collect()
+    before = rss()
+    t = time.perf_counter()
+    model = storm_model(lts)
+    gc.collect()
+    build_s = time.perf_counter() - t
+    after = rss()
+    prop = parse_property("G connectivity", "ltl", lts.propositions)
+    formula = stormpy.parse_properties(storm_formula(prop, names_for(lts, "prism").ids))[0]
+    t = time.perf_counter()
+    result = stormpy.model_checking(model, formula, only_initial_states=True)
+    check_s = time.perf_counter() - t
+    peak = rss()
+    n, m = model.nr_states, model.nr_transitions
+    model_bytes = after - before
+    return "\n".join([
+        f"### Storm sparse engine on `{Path(args.lts).name}`", "",
+        f"`python benchmarks/bench_shards.py storm {args.lts}`: {n:,} states, {m:,} transitions "
+        f"({model.nr_choices:,} choices); `G connectivity` {'holds' if result[lts.initial] else 'FAILS'}.", "",
+        f"- reading the LTS file {read_s:.1f} s; building the sparse model {build_s:.1f} s; checking {check_s:.1f} s",
+        f"- resident memory of the model (RSS after minus before building it): {mib(model_bytes)} MiB = "
+        f"{model_bytes / n:.0f} bytes/state, {model_bytes / m:.1f} bytes/transition",
+        f"- RSS after checking: {mib(peak)} MiB (the LTS as read, the model and the checker's vectors)", ""])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="what", required=True)
+    b = sub.add_parser("build")
+    b.add_argument("system")
+    b.add_argument("shards", type=int)
+    b.add_argument("--workers", type=int)
+    b.add_argument("--out")
+    b.add_argument("--compare")
+    s = sub.add_parser("storm")
+    s.add_argument("lts")
+    args = parser.parse_args()
+    text = bench_build(args) if args.what == "build" else bench_storm(args)
+    print(text)
+    RESULTS.parent.mkdir(exist_ok=True)
+    if not RESULTS.exists():
+        RESULTS.write_text("# Sharded builds and Storm's memory (benchmarks/bench_shards.py)\n\n"
+                           "Measured on the shared 2-core, 24 GB machine (other jobs running: see the load).\n\n")
+    with open(RESULTS, "a") as handle:
+        handle.write(text + "\n")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
