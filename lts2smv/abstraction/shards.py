@@ -183,10 +183,9 @@ def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[
         offset = len(space.keys)
         keys = list(map(tuple, data.keys.tolist()))
         values = data.values
-        space.keys.extend(keys)
-        space.witness.extend(tuple(values[j] for j in row) for row in data.witness.tolist())
-        space.index.update(zip(keys, range(offset, offset + len(keys))))
-        if len(space.index) != len(space.keys):
+        for key, row in zip(keys, data.witness.tolist()):
+            space.add(key, tuple(values[j] for j in row))
+        if len(space.keys) != offset + len(keys):
             raise ShardFileError(f"{shard_name(i)} repeats states of earlier shards")
         rows = data.rows
         space.src.frombytes((rows[:, 0] + offset).astype(np.int64).tobytes())

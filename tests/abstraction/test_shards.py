@@ -100,7 +100,7 @@ def test_shard_file_round_trip_and_corruption(tmp_path):
     meta = write_shard(path, data, {"build": "x", "shard": 0, "intervals": [1, 2]})
     got, meta2 = read_shard(path, {"build": "x", "shard": 0})
     assert meta2 == meta and meta["states"] == len(space.keys) and meta["rows"] == len(space.src)
-    assert [tuple(r) for r in got.keys.tolist()] == space.keys
+    assert [tuple(r) for r in got.keys.tolist()] == list(space.keys)
     assert [tuple(got.values[j] for j in row) for row in got.witness.tolist()] == space.witness
     assert np.array_equal(got.rows, space.walked_rows())
     with pytest.raises(ShardFileError, match="build"):
@@ -144,8 +144,8 @@ def test_merge_equals_single_process_walk(tmp_path, polygon, k, n):
     for i, intervals in enumerate(plan.shards):  # the shard tasks, run in this process
         run_shard(ShardJob(system, plan.build, i, intervals, str(tmp_path / shard_name(i))))
     merged = merge_shards(ev, plan, tmp_path).space
-    assert merged.keys == whole.keys
-    assert merged.index == whole.index
+    assert list(merged.keys) == list(whole.keys)
+    assert dict(merged.index) == dict(whole.index)
     assert merged.witness == whole.witness
     assert [type(v) for w in merged.witness for v in w] == [type(v) for w in whole.witness for v in w]
     assert np.array_equal(merged.walked_rows(), whole.walked_rows())
