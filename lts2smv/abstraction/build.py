@@ -1,7 +1,6 @@
 """From a robot system to its LTS: initial state, free state space, policy, reachable part."""
 from __future__ import annotations
 
-import os
 from fractions import Fraction
 from pathlib import Path
 from typing import Callable
@@ -13,10 +12,12 @@ from lts2smv.abstraction.events import Events, compute_events
 from lts2smv.geometry.boundary import locate
 from lts2smv.abstraction.certificates import Recorder, for_rows as certificates_for_rows
 from lts2smv.geometry.exact import format_number
+from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, enabled_moves, resolve_policy
 from lts2smv.abstraction.reach import reachable
+from lts2smv.abstraction.seqarray import SequenceColumns
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.space import Space, pair_slots
 from lts2smv.abstraction.statespace import Walker
@@ -133,18 +134,12 @@ def _label_rows(shared: tuple, task: tuple[int, int]) -> tuple[np.ndarray, list]
 def state_labels(space: Space, ev: Events, k: int, order: np.ndarray) -> tuple[np.ndarray, list]:
     """Label matrix in BFS order (last column, deadlock, left False) and the undecided states.
 
-    Large spaces are labelled by two forked processes that share the space copy-on-write.
+    Pair facts once per distinct pair cell (``labelarray``); ``_label_rows`` is the per-state form.
     """
-    n = len(order)
-    workers = min(2, os.cpu_count() or 1)
-    if n < 200_000 or workers < 2:
-        chunks = [(0, n)]
-    else:
-        chunks = [(lo, min(n, lo + 100_000)) for lo in range(0, n, 100_000)]
-    results = run_chunks(_label_rows, chunks, (space, ev, k, order), workers)
-    rows = np.concatenate([r for r, _ in results])
-    unsure = [u for _, us in results for u in us]
-    return rows, unsure
+    old_of = order.tolist()
+    matrix = space.key_matrix()[order]
+    witness = space.witness
+    return label_matrix(ev, k, matrix, lambda r: witness[old_of[r]])
 
 
 BUILTIN_MOVES = {"free": ("cw", "ccw"), "cw": ("cw",), "ccw": ("ccw",)}
@@ -176,10 +171,12 @@ def build_lts(
     progress: Callable[[int], None] | None = None,
     events: Events | None = None,
     certify: bool = False,
+    walk: Callable[[Events, int, Callable | None], Walker] | None = None,
 ) -> LTS:
     """The part of the LTS reachable from the initial configuration under ``policy``.
 
     ``certify`` also stores a certificate for every transition (``lts2smv.certificates``).
+    ``walk(events, k, progress)``, if given, supplies the walked free space (a sharded build's merge).
     """
     ev = events or compute_events(system)
     k = len(system.robots)
@@ -187,7 +184,7 @@ def build_lts(
         raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to {MAX_ROBOTS} robots (use 'lts2smv count' for more)")
     decide = resolve_policy(policy)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
-    walker, start = _walked_space(ev, k, intervals0, params0, certify, progress)
+    walker, start = _walked_space(ev, k, intervals0, params0, certify, progress, walk)
     space = walker.space
     acts = actions(system.names)
     order, parts, dead = _reach(space, start, system.names, ev, k, policy, decide, acts)
@@ -206,12 +203,16 @@ def build_lts(
     return _assemble(system, ev, space, order, policy, acts_out, labels, trans, certificates)
 
 
-def _walked_space(ev: Events, k: int, intervals0, params0, certify: bool, progress) -> tuple[Walker, int]:
+def _walked_space(ev: Events, k: int, intervals0, params0, certify: bool, progress, walk=None) -> tuple[Walker, int]:
     """The free state space walked (with a certificate recorder if asked) and the initial state's id."""
-    walker = Walker(ev, k)
-    if certify:
-        walker.recorder = Recorder()
-    space = walker.run(progress=progress)
+    if walk is not None:
+        walker = walk(ev, k, progress)
+        space = walker.space
+    else:
+        walker = Walker(ev, k)
+        if certify:
+            walker.recorder = Recorder()
+        space = walker.run(progress=progress)
     start = space.index[walker.key_of(intervals0, params0)]
     space.witness[start] = tuple(params0)
     return walker, start
@@ -300,10 +301,12 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
     """The LTS of the reachable states: sequences and witnesses as lazily formatted text rows."""
     names = system.names
     k, n = len(names), len(order)
-    key_rows = np.array([space.keys[old][:k] for old in order.tolist()], dtype=np.int32).reshape(n, k)
-    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     old_of = order.tolist()
+    matrix = space.key_matrix()[order]
+    key_rows = matrix[:, :k].astype(np.int32)
+    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     text = StateText(ev, names)
+    columns = SequenceColumns(text)
     keys, params = space.keys, space.witness
 
     def sequence(i: int) -> tuple[str, ...]:
@@ -327,7 +330,7 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
         policy=policy,
         actions=acts,
         propositions=propositions(names),
-        sequences=TextRows(n, sequence, sequence_json),
+        sequences=TextRows(n, sequence, sequence_json, lambda lo, hi: columns.texts(matrix[lo:hi])),
         labels=labels,
         robot_edges=edge_of[key_rows],
         robot_intervals=key_rows,
