@@ -53,7 +53,7 @@ def _dump(obj) -> str:
 def _texts(rows, as_json: Callable) -> Iterable[str]:
     """The compact JSON text of every row (what TextRows already holds, else dumped)."""
     if isinstance(rows, TextRows):
-        return (rows.json(s) for s in range(len(rows)))
+        return rows.texts()
     return (_dump(as_json(r)) for r in rows)
 
 
@@ -72,7 +72,12 @@ def _rows(text: np.ndarray, offsets: np.ndarray, decode: Callable) -> TextRows:
     def json_text(i: int) -> str:
         return bytes(text[offsets[i]:offsets[i + 1]]).decode("ascii")
 
-    return TextRows(len(offsets) - 1, lambda i: decode(json.loads(json_text(i))), json_text)
+    def json_range(lo: int, hi: int) -> list[str]:
+        blob = bytes(text[offsets[lo]:offsets[hi]]).decode("ascii")
+        cuts = (offsets[lo:hi + 1] - offsets[lo]).tolist()
+        return [blob[a:b] for a, b in zip(cuts, cuts[1:])]
+
+    return TextRows(len(offsets) - 1, lambda i: decode(json.loads(json_text(i))), json_text, json_range)
 
 
 def _sequence(value: list) -> tuple[str, ...]:
