@@ -179,6 +179,8 @@ def main() -> None:
     ap.add_argument("--nusmv-limit", type=int, default=NUSMV_LIMIT, help="largest product NuSMV is tried on")
     ap.add_argument("--nusmv-timeout", type=float, default=1800.0, help="NuSMV's time budget per call (s)")
     ap.add_argument("--nusmv-memory-gb", type=float, default=6.0, help="NuSMV's memory budget (ulimit -v)")
+    ap.add_argument("--explicit-fair", action="store_true",
+                    help="only the explicit fair-cycle verdict of G F covering per (system, algorithm), printed")
     ap.add_argument("--phases", default=None, help="SYSTEM:ALGORITHM: CPU and wall seconds of each phase, cached free LTS")
     ap.add_argument("--free-lts", action="append", default=[], help="SPEC=FILE: this system's free LTS file (e.g. refined)")
     args = ap.parse_args()
@@ -223,6 +225,14 @@ def main() -> None:
     mode = "a" if args.append else "w"
     with open(args.out, mode) as handle:  # rows are appended as they are measured
         handle.write("\n".join(lines) + ("\n" if lines else ""))
+    if args.explicit_fair:
+        for spec in args.systems.split(","):
+            path = Path(prebuilt[spec]) if spec in prebuilt else system_file(spec, folder)
+            for alg in algs:
+                loaded = load_product(path, alg, nudge=True, cache_dir=cache)
+                verdict, s = timed(lambda: gf_fair_holds(loaded.lts, loaded.lts.holds("covering")))
+                print(f"{spec} | {alg.stem} | {loaded.product.num_states} | {yn(verdict)} | {s:.2f} s", flush=True)
+        return
     budget = Budget(args.nusmv_limit, args.nusmv_timeout, args.nusmv_memory_gb, folder)
     for spec in args.systems.split(","):
         path = Path(prebuilt[spec]) if spec in prebuilt else system_file(spec, folder)
