@@ -72,11 +72,12 @@ class Budget:
 
     def __init__(self, limit: int, timeout: float, memory_gb: float, folder: Path):
         self.limit, self.timeout, self.memory_gb = limit, timeout, memory_gb
-        self.binary = None
+        self.binary, self.log = None, folder / "nusmv-budget.err"
         nusmv = find_nusmv()
         if nusmv:
             wrapper = folder / "nusmv-budget.sh"
-            wrapper.write_text(f"#!/bin/sh\nulimit -v {int(memory_gb * 1024 * 1024)}\nexec '{nusmv}' \"$@\"\n")
+            wrapper.write_text(f"#!/bin/sh\nulimit -v {int(memory_gb * 1024 * 1024)}\n'{nusmv}' \"$@\" 2> '{self.log}'\n"
+                               f"rc=$?\ncat '{self.log}' >&2\nexit $rc\n")
             wrapper.chmod(0o755)
             self.binary = str(wrapper)
 
@@ -90,9 +91,10 @@ class Budget:
             text = str(err)
             if "did not finish" in text:
                 return None, self.timeout, f"timeout after {self.timeout:g} s"
-            if "memory" in text.lower() or "exit" in text:
-                return None, 0.0, f"out of memory ({self.memory_gb:g} GB) or failed: {text[:60]}"
-            raise
+            err = self.log.read_text(errors="replace") if self.log.exists() else ""
+            if "out of memory" in err.lower():
+                return None, 0.0, f"out of memory ({self.memory_gb:g} GB budget)"
+            return None, 0.0, f"failed within the budget: {(err.strip() or text)[-120:]}"
 
 
 def run_cell(path: Path, alg: Path, cache: Path, storm_only: bool, budget: Budget) -> list[str]:
