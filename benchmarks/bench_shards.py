@@ -1,7 +1,7 @@
 """Sharded builds on a Dask LocalCluster: per-shard time, peak memory, states and robot-0 rows; Storm's memory.
 
     python benchmarks/bench_shards.py build SYSTEM.json N [--workers W] [--out FILE.lts.npz] [--compare PLAIN.lts.npz]
-    python benchmarks/bench_shards.py storm FILE.lts.npz
+    python benchmarks/bench_shards.py storm FILE.lts.npz [--arrays-only]
 
 ``build`` runs `build --shards N` in this process (the driver) through the same API as the CLI,
 records every shard's figures (measured inside the worker: wall, CPU, peak RSS of the worker
@@ -100,6 +100,23 @@ def lts_intervals(f: dict) -> str:
     return "" if not iv else (f"{iv[0]}–{iv[-1]}" if len(iv) > 1 else str(iv[0]))
 
 
+def arrays_only(path: str):
+    """What the Storm model needs of an .npz LTS (labels, transitions, names), without parsing the
+    header's sequences and witnesses (which dominate reading a big file); free LTSs only."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from lts2smv.naming import actions, propositions
+    from lts2smv.system import default_names
+
+    with np.load(path, allow_pickle=False) as z:
+        labels, trans, k = z["labels"], z["transitions"], z["robot_intervals"].shape[1]
+    names = default_names(k)
+    return SimpleNamespace(names=names, actions=actions(names), propositions=propositions(names), labels=labels,
+                           transitions=trans, num_states=len(labels), initial=0)
+
+
 def bench_storm(args) -> str:
     import stormpy
 
@@ -109,7 +126,7 @@ def bench_storm(args) -> str:
     from lts2smv.properties import parse_property
 
     t = time.perf_counter()
-    lts = read_lts(args.lts)
+    lts = arrays_only(args.lts) if args.arrays_only else read_lts(args.lts)
     read_s = time.perf_counter() - t
     gc.collect()
     before = rss()
@@ -128,7 +145,7 @@ def bench_storm(args) -> str:
     model_bytes = after - before
     return "\n".join([
         f"### Storm sparse engine on `{Path(args.lts).name}`", "",
-        f"`python benchmarks/bench_shards.py storm {args.lts}`: {n:,} states, {m:,} transitions "
+        f"`python benchmarks/bench_shards.py storm {args.lts}{' --arrays-only' if args.arrays_only else ''}`: {n:,} states, {m:,} transitions "
         f"({model.nr_choices:,} choices); `G connectivity` {'holds' if result[lts.initial] else 'FAILS'}.", "",
         f"- reading the LTS file {read_s:.1f} s; building the sparse model {build_s:.1f} s; checking {check_s:.1f} s",
         f"- resident memory of the model (RSS after minus before building it): {mib(model_bytes)} MiB = "
@@ -147,6 +164,7 @@ def main() -> None:
     b.add_argument("--compare")
     s = sub.add_parser("storm")
     s.add_argument("lts")
+    s.add_argument("--arrays-only", action="store_true", help="read only the arrays of the .npz (default robot names)")
     args = parser.parse_args()
     text = bench_build(args) if args.what == "build" else bench_storm(args)
     print(text)
