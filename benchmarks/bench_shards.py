@@ -37,7 +37,7 @@ def bench_build(args) -> str:
     from lts2smv.abstraction.build import build_lts
     from lts2smv.abstraction.dask_shards import sharded_walk
     from lts2smv.abstraction.events import compute_events
-    from lts2smv.abstraction.shards import _PeakRss
+    from lts2smv.abstraction.shards import PeakRss
     from lts2smv.lts import write_npz
     from lts2smv.system import load_system
 
@@ -47,7 +47,7 @@ def bench_build(args) -> str:
     marks: dict = {}
     start = time.perf_counter()
     cpu0 = time.process_time()
-    with _PeakRss() as driver:
+    with PeakRss() as driver:
         ev = compute_events(system)
         inner = sharded_walk(system, args.shards, Path(f"/tmp/bench_shards_{os.getpid()}"), keep=False,
                              workers=args.workers, figures=figures,

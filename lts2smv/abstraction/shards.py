@@ -124,7 +124,7 @@ def _events(job: ShardJob) -> Events:
     return ev
 
 
-class _PeakRss:
+class PeakRss:
     """Peak resident memory of this process while the block runs (sampled every 20 ms from /proc)."""
 
     def __enter__(self):
@@ -156,7 +156,7 @@ def run_shard(job: ShardJob) -> dict:
     """One shard on a worker: its walks, written to its shard file; its counts and figures."""
     start = time.perf_counter()
     cpu = time.process_time()
-    with _PeakRss() as rss:
+    with PeakRss() as rss:
         ev = _events(job)
         k = len(job.system.robots)
         walker = Walker(ev, k)
