@@ -23,7 +23,7 @@ ROOT = REPO_ROOT
 def test_golden_files_match(tmp_path):
     written = write_all(tmp_path)
     names = sorted(p.name for p in written)
-    assert names == sorted(p.name for p in GOLDEN.iterdir()), "run: python -m tests.regen_golden"
+    assert names == sorted(p.name for p in GOLDEN.iterdir() if p.is_file()), "run: python -m tests.regen_golden"  # golden/algorithms: products
     for path in written:
         assert path.read_bytes() == (GOLDEN / path.name).read_bytes(), f"{path.name} differs; run python -m tests.regen_golden and review"
 
