@@ -284,3 +284,18 @@ def test_stale_temporary_is_cleaned_and_umask_respected(tmp_path):
         os.umask(old)
     assert files_in(tmp_path) == {"l.json"}
     assert stat.S_IMODE(out.stat().st_mode) == 0o640
+
+
+def test_out_of_memory_is_one_line_exit_3_and_no_output(monkeypatch, tmp_path):
+    import lts2smv.cli.core as core
+
+    def exhausted(system):
+        raise MemoryError
+
+    monkeypatch.setattr(core, "compute_events", exhausted)
+    out = tmp_path / "o.lts.npz"
+    res = runner.invoke(app, ["build", str(LSHAPE), "-o", str(out)])
+    assert res.exit_code == 3
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: out of memory") and "Traceback" not in res.stderr
+    assert not out.exists()

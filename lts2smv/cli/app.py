@@ -24,6 +24,7 @@ from lts2smv.errors import Lts2SmvError
 
 EXIT_INPUT = 2
 EXIT_BUG = 70
+EXIT_RESOURCE = 3
 _SIGNAL_EXIT = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
@@ -95,6 +96,12 @@ def user_errors(func):
         except KeyboardInterrupt:
             _error("interrupted by SIGINT; no output file was left behind")
             raise typer.Exit(130) from None
+        except MemoryError:
+            if _debug_enabled():
+                raise
+            _error("out of memory; no output file was left behind; free memory, or use a smaller system "
+                   "(an .npz LTS, fewer robots, a policy)")
+            raise typer.Exit(EXIT_RESOURCE) from None
         except Exception as err:  # noqa: BLE001 - the boundary: anything else is a bug
             if _debug_enabled():
                 raise
