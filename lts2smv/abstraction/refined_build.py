@@ -13,6 +13,7 @@ from lts2smv.abstraction.policy import resolve_policy
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.abstraction.refined import RefineRecorder, permuted
+from lts2smv.abstraction.refined_walks import walk_refined_cells
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.abstraction.space import unique_rows as _unique_rows
 from lts2smv.abstraction.statespace import Walker
@@ -49,12 +50,20 @@ def _allowed_for(policy: str, names, ev: Events, acts, view_of):
     return policy_filter(policy, resolve_policy(policy), names, ev, acts, view_of)
 
 
-def _walk_refined(ev: Events, k: int, config0, certify: bool, progress):
-    """Walk with the refinement hook; the recorder, the plain space, the refined start state and rows."""
+def _walk_refined(ev: Events, k: int, config0, certify: bool, progress, complete: bool = True):
+    """Walk with the refinement hook; the recorder, the plain space, the refined start state and rows.
+
+    ``complete`` adds the walks from every cell of the refined arrangement (``refined_walks``);
+    without them (tests only) refined transitions that need such a cell are missing.
+    """
     walker = Walker(ev, k)
     rec = RefineRecorder(ev, k, walker.space, Recorder() if certify else None)
     walker.recorder = _Hook(rec)
-    space = walker.run(progress=progress)
+    walker.run(movers=[0], progress=progress)
+    if complete:
+        walk_refined_cells(walker, rec, k)
+    walker.roles.exchange(walker.space, walker.recorder)
+    space = walker.space
     plain = space.transitions()
     # Every plain state gets its refined identity; unsplit ones keep values ().
     split = np.zeros(len(space.keys), dtype=bool)
@@ -103,11 +112,12 @@ def _certificates(rec, ev: Events, trans: np.ndarray, old_of: list[int], idle: i
     return _aligned(tuple(certificates), trans)
 
 
-def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None) -> LTS:
+def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None,
+                  complete: bool = True) -> LTS:
     """Walk again with the refinement hook, assemble refined states and transitions, BFS, labels."""
     k = len(system.robots)
     names = system.names
-    rec, space, start, rows = _walk_refined(ev, k, config0, certify, progress)
+    rec, space, start, rows = _walk_refined(ev, k, config0, certify, progress, complete)
     n_ref = len(rec.keys)
     offsets = np.searchsorted(rows[:, 0], np.arange(n_ref + 1))
     labeler = StateLabeler(ev, k)

@@ -1,0 +1,147 @@
+"""Exact real roots of univariate rational polynomials: certified isolation and rational samples.
+
+Critical values of the refined cell arrangement (docs/refinement.md) are roots of resultants and
+discriminants of degree above 2. python-flint isolates them: its complex root finder returns
+disjoint balls, each certified to hold exactly one root, real roots with an exact zero imaginary
+part; the balls are refined (more precision) until every one is separated from its neighbours and
+from the ends of the range. Degree <= 2 takes the quadratic fast path (exact a + b sqrt(d)).
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from math import floor
+from typing import Iterable, Sequence
+
+import flint
+from flint import fmpq, fmpq_poly, fmpz_poly
+from gmpy2 import mpq
+
+from lts2smv.geometry.quadratic import Quad, quadratic_roots, rational_between
+
+Rational = Fraction | mpq
+
+
+def to_fmpq(x) -> fmpq:
+    x = mpq(x)
+    return fmpq(int(x.numerator), int(x.denominator))
+
+
+def to_mpq(x: fmpq) -> mpq:
+    return mpq(int(x.p), int(x.q))
+
+
+def irreducible_factors(polys: Iterable[fmpq_poly]) -> list[fmpz_poly]:
+    """The distinct irreducible factors of positive degree (primitive, positive leading coefficient)."""
+    seen: dict[tuple, fmpz_poly] = {}
+    for p in polys:
+        if p.is_zero():
+            raise ValueError("the zero polynomial has no isolated roots")
+        if p.degree() < 1:
+            continue
+        num = fmpz_poly(p.numer())
+        for f, _ in num.factor()[1]:
+            if f.leading_coefficient() < 0:
+                f = -f
+            seen.setdefault(tuple(int(c) for c in f.coeffs()), f)
+    return [seen[key] for key in sorted(seen)]
+
+
+def _simplest_between(x: Fraction, y: Fraction) -> Fraction:
+    """The rational with the smallest denominator strictly between x < y (continued fractions)."""
+    if x < 0 < y:
+        return Fraction(0)
+    if y <= 0:
+        return -_simplest_between(-y, -x)
+    n = floor(x)
+    if n + 1 < y:
+        return Fraction(n + 1)
+    if x == n:
+        return n + Fraction(1, floor(1 / (y - n)) + 1)
+    return n + 1 / _simplest_between(1 / (y - n), 1 / (x - n))
+
+
+def simplest_between(x: Rational, y: Rational) -> mpq:
+    """A rational strictly between x < y with a small denominator."""
+    x, y = Fraction(int(mpq(x).numerator), int(mpq(x).denominator)), Fraction(int(mpq(y).numerator), int(mpq(y).denominator))
+    if not x < y:
+        raise ValueError("empty interval")
+    q = _simplest_between(x, y)
+    assert x < q < y
+    return mpq(q.numerator, q.denominator)
+
+
+def _ball(z) -> tuple[Fraction, Fraction]:
+    """Exact rational bounds of a real arb ball."""
+    m, e = z.mid().man_exp()
+    r, f = z.rad().man_exp()
+    mid = Fraction(int(m)) * (Fraction(2) ** int(e))
+    rad = Fraction(int(r)) * (Fraction(2) ** int(f))
+    return mid - rad, mid + rad
+
+
+def _real_root_boxes(f: fmpz_poly, prec: int) -> list[tuple[Fraction, Fraction]]:
+    """Isolating rational intervals [l, u] of the real roots of the squarefree f at precision prec."""
+    if f.degree() == 1:
+        c0, c1 = (int(c) for c in f.coeffs())
+        r = Fraction(-c0, c1)
+        return [(r, r)]
+    old = flint.ctx.prec
+    flint.ctx.prec = prec
+    try:
+        roots = f.complex_roots()
+    finally:
+        flint.ctx.prec = old
+    out = []
+    for z, mult in roots:
+        if mult != 1:
+            raise AssertionError("an irreducible factor has a multiple root")
+        if z.imag.is_zero():
+            out.append(_ball(z.real))
+    return out
+
+
+def real_roots_in(polys: Sequence[fmpq_poly], lo: Rational, hi: Rational) -> list[tuple[Fraction, Fraction]]:
+    """Disjoint sorted isolating intervals (l, u), lo < l <= u < hi, one per distinct real root in (lo, hi).
+
+    l == u means the root is that rational. Roots equal to lo or hi are left out.
+    """
+    lo_f, hi_f = Fraction(int(mpq(lo).numerator), int(mpq(lo).denominator)), Fraction(int(mpq(hi).numerator), int(mpq(hi).denominator))
+    factors = irreducible_factors(polys)
+    prec = 64
+    while True:
+        boxes = []
+        ok = True
+        for f in factors:
+            for l, u in _real_root_boxes(f, prec):
+                if u < lo_f or l > hi_f or (l == u and (l == lo_f or l == hi_f)):
+                    continue
+                if l > lo_f and u < hi_f:
+                    boxes.append((l, u))
+                else:
+                    ok = False  # the ball touches an end: refine
+        boxes.sort()
+        if ok and all(x[1] < y[0] for x, y in zip(boxes, boxes[1:])):
+            return boxes
+        prec *= 2
+
+
+def samples_between_roots(polys: Sequence[fmpq_poly], lo: Rational, hi: Rational) -> list[mpq]:
+    """One rational inside each open piece of (lo, hi) cut at the polynomials' real roots, in order.
+
+    Degree <= 2 factors only: the exact quadratic fast path; otherwise certified isolation.
+    """
+    factors = irreducible_factors(polys)
+    if all(f.degree() <= 2 for f in factors):
+        roots = []
+        for f in factors:
+            c = [Fraction(int(x)) for x in f.coeffs()] + [Fraction(0)] * 2
+            roots.extend(q for q in quadratic_roots(c[2], c[1], c[0]) if Quad(mpq(lo)) < q < Quad(mpq(hi)))
+        roots.sort()
+        bounds = [Quad(mpq(lo)), *roots, Quad(mpq(hi))]
+        return [mpq(rational_between(x, y)) for x, y in zip(bounds, bounds[1:])]
+    boxes = real_roots_in(polys, lo, hi)
+    ends = [mpq(lo), *(v for l, u in boxes for v in (l, u)), mpq(hi)]
+    out = []
+    for i in range(0, len(ends), 2):
+        out.append(simplest_between(ends[i], ends[i + 1]))
+    return out
