@@ -107,16 +107,26 @@ class RefineRecorder:
         roots = set()
         for trio in triples:
             r = concurrency_root(self.ev, base, m, a, trio)
-            if r is not None and (t0 < r < end or end < r < t0):
+            if r is not None:
                 roots.add(r)
-        ordered = sorted(roots, reverse=end < t0)
-        samples = [t0] + [(u + v) / 2 for u, v in zip(ordered, [*ordered[1:], end])]
-        cuts = [*ordered, end]
-        out = []
-        for t, cut in zip(samples, cuts):
+        ordered = sorted((r for r in roots if t0 < r < end or end < r < t0), reverse=end < t0)
+
+        def config(t):
             cfg = list(base)
             cfg[m] = (a, t)
-            out.append((tuple(cfg), cut))
+            return tuple(cfg)
+
+        out = []
+        first = t0
+        if t0 in roots:
+            # The sample stands on a concurrency: start with the piece just behind it (the sample is
+            # the middle of its arc, so the arc reaches |end - t0| behind it) and cross at t0.
+            gap = min([abs(end - t0), *(abs(r - t0) for r in roots if r != t0)])
+            out.append((config(t0 - gap / 2 if t0 < end else t0 + gap / 2), t0))
+            first = (t0 + (ordered[0] if ordered else end)) / 2
+        samples = [first] + [(u + v) / 2 for u, v in zip(ordered, [*ordered[1:], end])]
+        cuts = [*ordered, end]
+        out.extend((config(t), cut) for t, cut in zip(samples, cuts))
         return out
 
 

@@ -157,13 +157,20 @@ def critical_polys(curves: list[fmpq_mpoly], lo_c, hi_c) -> list[fmpq_poly]:
     return [p for p in out if not p.is_zero()]
 
 
+def cell_samples(curves: Iterable[fmpq_mpoly], lo_s, hi_s, lo_u, hi_u) -> Iterator[tuple]:
+    """(s, u): a rational sample of every cell of the curves' arrangement in the open box."""
+    curves = _irreducible(curves)
+    moving = [f for f in curves if f.degrees()[1] > 0]
+    for s in samples_between_roots(critical_polys(curves, lo_u, hi_u), lo_s, hi_s):
+        at = to_fmpq(s)
+        slices = [_univariate_u(f.subs({"s": at})) for f in moving]
+        if any(p.is_zero() for p in slices):
+            raise AssertionError("a curve vanishes on a whole non-critical slice")
+        for u in samples_between_roots(slices, lo_u, hi_u):
+            yield s, u
+
+
 def refined_box_samples(geo: Geometry, b: int, c: int, groups: Mapping[int, Iterable[Triple]]) -> Iterator[tuple]:
     """(s, u): a rational sample of every cell of the refined arrangement of the box (b, c)."""
     ib, ic = geo.ev.intervals[b], geo.ev.intervals[c]
-    curves = _irreducible(box_curves(geo, b, c, groups))
-    moving = [f for f in curves if f.degrees()[1] > 0]
-    for s in samples_between_roots(critical_polys(curves, ic.lo, ic.hi), ib.lo, ib.hi):
-        at = to_fmpq(s)
-        slices = [_univariate_u(f.subs({"s": at})) for f in moving]
-        for u in samples_between_roots([p for p in slices if not p.is_zero()], ic.lo, ic.hi):
-            yield s, u
+    return cell_samples(box_curves(geo, b, c, groups), ib.lo, ib.hi, ic.lo, ic.hi)

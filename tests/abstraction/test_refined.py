@@ -150,3 +150,38 @@ def test_crossing_order_is_the_concurrency_determinant():
         t_ab = cr((qb[0] - p[0], qb[1] - p[1]), sb) / cr(r, sb)
         t_ac = cr((qc[0] - p[0], qc[1] - p[1]), sc) / cr(r, sc)
         assert t_ab - t_ac == _det3(line(p, r), line(qb, sb), line(qc, sc)) / (cr(r, sb) * cr(r, sc))
+
+
+def _perturbed_witnesses(lts, job, seed: int, per_state: int = 2):
+    """Configurations near the witnesses of split states: each robot moved by a small random rational."""
+    import random
+
+    from gmpy2 import mpq
+
+    from lts2smv.validating.context import coordinate, spot_at
+
+    rng = random.Random(seed)
+    n = job.ctx.geo.n
+    out = []
+    for s, seq in enumerate(lts.sequences):
+        if not seq[-1].startswith("["):
+            continue
+        base = spots_of(job.ctx, lts.witnesses[s])
+        out.append(base)
+        for _ in range(per_state):
+            out.append([spot_at(mpq(coordinate(p)) + mpq(rng.randint(-999, 999), 10 ** rng.randint(3, 6)), n) for p in base])
+    return out
+
+
+def test_refined_transitions_contain_the_brute_force_ones(lemma):
+    """Exact motion with validate's geometry from random configurations and from configurations near
+    every split state's witness: each first change of state it finds is a transition of the LTS."""
+    from refined_brute import brute_rows, job_of, lts_rows, random_configurations
+
+    job = job_of(lemma)
+    configs = random_configurations(job, 150, 5) + _perturbed_witnesses(lemma, job, 9)
+    rows = brute_rows(job, configs)
+    within = {r for r in rows if r[0][-1].startswith("[") and split_sequence(r[0])[0] == split_sequence(r[2])[0]}
+    assert len(within) > 50  # moves that only cross a concurrency are among them
+    missing = rows - lts_rows(lemma)
+    assert not missing, sorted(missing)[:2]

@@ -1,0 +1,63 @@
+"""Independent brute force for refined transitions: exact motion with validate's own geometry.
+
+From a configuration, a robot moving one way passes the sequence changes at validate's exact
+candidates (``validating.certificates``: lines through pivots, window crossings of the others);
+the first piece whose observation differs from the start is the transition's target.
+"""
+from __future__ import annotations
+
+import random
+
+from gmpy2 import mpq
+
+from lts2smv.validating import certificates as vc
+from lts2smv.validating.context import Context, coordinate, random_spot
+from lts2smv.validating.geometry import NonGeneric
+
+
+def job_of(lts) -> vc._Job:
+    return vc._Job(ctx=Context.of(lts), rows=[], certificates=None, actions=lts.actions, sequences=[tuple(q) for q in lts.sequences])
+
+
+def next_sequence(job: vc._Job, spots, robot: int, sign: int):
+    """The sequence just after the first change of state when ``robot`` moves (+1 cw, -1 ccw)."""
+    geo = job.ctx.geo
+    n = geo.n
+    points = [geo.point(s) for s in spots]
+    u0 = mpq(coordinate(spots[robot]))
+    before, _ = vc._change_distances(job, spots, points, robot, u0, sign, mpq(n))
+    start = vc._observe(job, spots, robot, u0)
+    marks = [mpq(0), *before, mpq(n)]
+    for x, y in zip(marks, marks[1:]):
+        seen = vc._observe(job, spots, robot, u0 + sign * (x + y) / 2)
+        if seen != start:
+            return seen
+    return None
+
+
+def brute_rows(job: vc._Job, configurations):
+    """(source sequence, action, target sequence) for every robot and direction from each configuration."""
+    names = job.ctx.names
+    out = set()
+    for spots in configurations:
+        try:
+            start = job.ctx.observe(spots, full=False).sequence
+        except NonGeneric:
+            continue
+        for robot, name in enumerate(names):
+            for sign, word in ((1, "cw"), (-1, "ccw")):
+                target = next_sequence(job, spots, robot, sign)
+                if target is not None:
+                    out.add((start, f"{name}_{word}", target))
+    return out
+
+
+def random_configurations(job: vc._Job, count: int, seed: int):
+    rng = random.Random(seed)
+    k = len(job.ctx.names)
+    return [[random_spot(rng, job.ctx) for _ in range(k)] for _ in range(count)]
+
+
+def lts_rows(lts) -> set:
+    seqs = [tuple(q) for q in lts.sequences]
+    return {(seqs[s], lts.actions[a], seqs[d]) for s, a, d in lts.transitions.tolist()}
