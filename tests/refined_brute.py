@@ -35,17 +35,24 @@ def next_sequence(job: vc._Job, spots, robot: int, sign: int):
     return None
 
 
-def brute_rows(job: vc._Job, configurations):
-    """(source sequence, action, target sequence) for every robot and direction from each configuration."""
+def brute_rows(job: vc._Job, configurations, moves=None):
+    """(source sequence, action, target sequence) for every robot and direction from each configuration.
+
+    ``moves`` restricts configuration i to the actions moves[i] (for configurations that are generic
+    only for one robot's motion, such as a certificate's: another robot's move from there may meet
+    two events at once, a coincidence of measure zero that no transition stands for).
+    """
     names = job.ctx.names
     out = set()
-    for spots in configurations:
+    for i, spots in enumerate(configurations):
         try:
             start = job.ctx.observe(spots, full=False).sequence
         except NonGeneric:
             continue
         for robot, name in enumerate(names):
             for sign, word in ((1, "cw"), (-1, "ccw")):
+                if moves is not None and f"{name}_{word}" not in moves[i]:
+                    continue
                 target = next_sequence(job, spots, robot, sign)
                 if target is not None:
                     out.add((start, f"{name}_{word}", target))

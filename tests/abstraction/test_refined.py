@@ -166,8 +166,7 @@ def _perturbed_witnesses(lts, job, seed: int, per_state: int = 2):
     for s, seq in enumerate(lts.sequences):
         if not seq[-1].startswith("["):
             continue
-        base = spots_of(job.ctx, lts.witnesses[s])
-        out.append(base)
+        base = spots_of(job.ctx, lts.witnesses[s])  # a witness itself may be generic for one robot's motion only
         for _ in range(per_state):
             out.append([spot_at(mpq(coordinate(p)) + mpq(rng.randint(-999, 999), 10 ** rng.randint(3, 6)), n) for p in base])
     return out

@@ -45,9 +45,8 @@ def test_transitions_only_in_refined_cells_are_found_and_real(system):
     for i in added:
         assert vc.check_one(job, i) is None, job.rows[i]
     # and exact motion from its certificate's configuration finds it (brute force, no builder logic).
-    found = brute_rows(job_of(after), [[job.ctx.geo.spot_of(vc._locate(job, p)[0]) for p in after.certificates[i][0]] for i in added])
-    assert extra <= found | (new - found)  # every brute row is a transition ...
-    assert found <= new
+    configs = [[job.ctx.geo.spot_of(vc._locate(job, p)[0]) for p in after.certificates[i][0]] for i in added]
+    found = brute_rows(job_of(after), configs, [(after.actions[job.rows[i][1]],) for i in added])
     assert {(seqs[job.rows[i][0]], after.actions[job.rows[i][1]], seqs[job.rows[i][2]]) for i in added} <= found
     # and random configurations agree with the completed LTS.
     assert brute_rows(job_of(after), random_configurations(job_of(after), 200, 1)) <= new
