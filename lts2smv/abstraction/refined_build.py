@@ -8,32 +8,15 @@ from __future__ import annotations
 import numpy as np
 
 from lts2smv.abstraction.build import BUILTIN_MOVES, actions, bfs_transitions, policy_filter, propositions, with_idle
-from lts2smv.abstraction.certificates import Recorder, point_strings
+from lts2smv.abstraction.certificates import point_strings
 from lts2smv.abstraction.policy import resolve_policy
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import StateLabeler
-from lts2smv.abstraction.refined import RefineRecorder, permuted
-from lts2smv.abstraction.refined_walks import walk_refined_cells
+from lts2smv.abstraction.refined_walks import refined_walk
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.abstraction.space import unique_rows as _unique_rows
-from lts2smv.abstraction.statespace import Walker
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS
-
-
-class _Hook:
-    """The walker's recorder: refined pieces (and plain certificates), permuted roles too."""
-
-    def __init__(self, rec: RefineRecorder):
-        self.rec = rec
-
-    def link(self, *args) -> None:
-        self.rec.link(*args)
-
-    def add_permuted(self, k: int, m: int, mapped: np.ndarray) -> None:
-        if self.rec.certificates is not None:
-            self.rec.certificates.add_permuted(k, m, mapped)
-        permuted(self.rec, k, m, mapped)
 
 
 def bracket(ev: Events, names, config, trio, unseen: bool) -> str:
@@ -56,13 +39,7 @@ def _walk_refined(ev: Events, k: int, config0, certify: bool, progress, complete
     ``complete`` adds the walks from every cell of the refined arrangement (``refined_walks``);
     without them (tests only) refined transitions that need such a cell are missing.
     """
-    walker = Walker(ev, k)
-    rec = RefineRecorder(ev, k, walker.space, Recorder() if certify else None)
-    walker.recorder = _Hook(rec)
-    walker.run(movers=[0], progress=progress)
-    if complete:
-        walk_refined_cells(walker, rec, k)
-    walker.roles.exchange(walker.space, walker.recorder)
+    walker, rec = refined_walk(ev, k, certify, progress, complete)
     space = walker.space
     plain = space.transitions()
     # Every plain state gets its refined identity; unsplit ones keep values ().

@@ -8,7 +8,49 @@ concurrency roots that move with the others' exact positions).
 """
 from __future__ import annotations
 
+import numpy as np
+
+from lts2smv.abstraction.certificates import Recorder
+from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.refined import RefineRecorder, permuted
 from lts2smv.abstraction.refined_cells import refined_box_samples
+from lts2smv.abstraction.statespace import Walker
+
+
+class Hook:
+    """The walker's recorder: refined pieces (and plain certificates), permuted roles too."""
+
+    def __init__(self, rec: RefineRecorder):
+        self.rec = rec
+
+    def link(self, *args) -> None:
+        self.rec.link(*args)
+
+    def add_permuted(self, k: int, m: int, mapped: np.ndarray) -> None:
+        if self.rec.certificates is not None:
+            self.rec.certificates.add_permuted(k, m, mapped)
+        permuted(self.rec, k, m, mapped)
+
+
+def refined_walk(ev: Events, k: int, certify: bool = False, progress=None, complete: bool = True) -> tuple[Walker, RefineRecorder]:
+    """Every plain state and every refined piece of the free system: robot 0's plain walks, the
+    walks from the refined cells (unless ``complete`` is False: tests only), the other robots by
+    exchanging roles."""
+    walker = Walker(ev, k)
+    rec = RefineRecorder(ev, k, walker.space, Recorder() if certify else None)
+    walker.recorder = Hook(rec)
+    walker.run(movers=[0], progress=progress)
+    if complete:
+        walk_refined_cells(walker, rec, k)
+    walker.roles.exchange(walker.space, walker.recorder)
+    return walker, rec
+
+
+def refined_state_count(rec: RefineRecorder, plain: int) -> int:
+    """Refined states of the free system: unsplit plain states once, split ones per value vector."""
+    split = {key for key in rec.ids if rec.triples_of(key[0])}
+    unsplit = sum(1 for x in range(plain) if not rec.triples_of(x))
+    return unsplit + len(split)
 
 
 def split_boxes(rec, space, k: int) -> dict[tuple[int, int], dict[int, set]]:

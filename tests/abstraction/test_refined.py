@@ -184,3 +184,20 @@ def test_refined_transitions_contain_the_brute_force_ones(lemma):
     assert len(within) > 50  # moves that only cross a concurrency are among them
     missing = rows - lts_rows(lemma)
     assert not missing, sorted(missing)[:2]
+
+
+def test_count_refined_matches_the_built_lts(lemma):
+    """``count --refined`` (the free system) against the built LTS: every state is reachable here."""
+    import json
+
+    result = CliRunner().invoke(app, ["count", str(LEMMA1), "-k", "3", "--refined", "--json"])
+    assert result.exit_code == 0, result.output
+    got = json.loads(result.output.strip().splitlines()[-1])
+    plain = {split_sequence(tuple(q))[0] for q in lemma.sequences}
+    assert got["states"] == len(plain) and got["refined_states"] == lemma.num_states
+    assert got["refined_states"] > got["states"]  # the Lemma 1 example has split states
+
+
+def test_count_refined_refuses_four_robots():
+    result = CliRunner().invoke(app, ["count", str(LEMMA1), "-k", "4", "--refined"])
+    assert result.exit_code == 2 and "--refined" in result.output
