@@ -19,26 +19,34 @@ the pivot sees can matter); between consecutive candidates the sequence is const
 Observing ri at the midpoint of every piece between the start and the crossing, and of the
 piece just past the crossing, therefore decides which states ri passes through. (A momentary
 coincidence at a candidate with the same sequence on both sides is not a change of state.)
+The start itself is observed exactly when it is a candidate, else it has its piece's sequence.
+
+Certificates are replayed in groups: all those of one mover with the others at the same
+coordinates share one ``loop.Loop`` (the candidates of the whole boundary and the observation
+of each piece, computed once), which is what makes the replay fast.
 """
 from __future__ import annotations
 
 import os
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Callable
 
 from gmpy2 import mpq
 
 from lts2smv.geometry.exact import parse_number
-from lts2smv.geometry.predicates import Point, cross
+from lts2smv.geometry.predicates import Point
 from lts2smv.lts import LTS
-from lts2smv.validating.context import Context, coordinate, spot_at
-from lts2smv.validating.geometry import ZERO, NonGeneric, Spot
+from lts2smv.validating.context import Context, coordinate
+from lts2smv.validating.geometry import ZERO, Spot
+from lts2smv.validating.loop import Loop, Statics, window_crossings
 from lts2smv.workers import run_chunks
+
+__all__ = ["CertificateReport", "KINDS", "check_certificates", "window_crossings"]
 
 KINDS = ("missing_certificate", "bad_start", "left_early", "wrong_target")
 KEEP = 25
-CHUNK = 500
+CHUNK = 2000  # certificates per chunk of work (whole groups)
 
 
 @dataclass
@@ -78,104 +86,8 @@ class _Job:
     certificates: tuple
     actions: tuple[str, ...]
     sequences: list[tuple[str, ...]]
-    static: dict = field(default_factory=dict)  # edge -> candidates from fixed lines only
-    seen: dict = field(default_factory=dict)  # (pivot, point key) -> the pivot sees the point
+    statics: Statics | None = None  # set by check_certificates
     located: dict = field(default_factory=dict)  # coordinate strings -> (point, spot)
-
-
-def _line_cuts(geo, edge: int, pivot: int, points: Sequence[Point], beyond_only: bool) -> list:
-    """Parameters t in [0, 1) of ``edge`` where the edge point is on the line (pivot, q), q in ``points``.
-
-    ``beyond_only`` keeps only edge points on the far side of the pivot from q (where a window
-    through the pivot ends at q).
-    """
-    vs, n = geo.vertices, geo.n
-    a, b = vs[edge], vs[(edge + 1) % n]
-    ab = b - a
-    p = vs[pivot]
-    out = []
-    for q in points:
-        if q == p:
-            continue
-        d = q - p
-        den = cross(d, ab)
-        if den == 0:
-            continue  # the edge is parallel to (or lies on) the line: nothing changes along it
-        t = -cross(d, a - p) / den
-        if 0 <= t < 1:
-            if beyond_only:
-                x = Point(a.x + ab.x * t, a.y + ab.y * t)
-                if (x.x - p.x) * d.x + (x.y - p.y) * d.y >= 0:
-                    continue
-            out.append(t)
-    return out
-
-
-def _seen_from(job: _Job, pivot: int, q: Point, key) -> bool:
-    """Whether reflex vertex ``pivot`` sees q (closed segment); memoised by ``key``."""
-    hit = job.seen.get((pivot, key))
-    if hit is None:
-        geo = job.ctx.geo
-        hit = geo.visible(geo.vertices[pivot], (pivot, ZERO), q)
-        if len(job.seen) > 200_000:
-            job.seen.clear()
-        job.seen[(pivot, key)] = hit
-    return hit
-
-
-def _static_cuts(job: _Job, edge: int) -> list:
-    """Candidates of an edge that depend on the polygon only (vertices, vertex projections).
-
-    Only points a pivot sees can matter: a window ends at a point the pivot sees, a vertex that
-    blocks or ends a window is seen from the pivot at that moment, and so are its neighbours.
-    """
-    hit = job.static.get(edge)
-    if hit is None:
-        geo = job.ctx.geo
-        cuts = set(s[1] for s in geo.fixed if s[0] == edge)
-        for j in geo.reflex:
-            verts = [v for i, v in enumerate(geo.vertices) if _seen_from(job, j, v, ("v", i))]
-            fixed = [geo.point(s) for s in geo.fixed if s[1] != 0]
-            fixed = [q for s, q in zip([s for s in geo.fixed if s[1] != 0], fixed) if _seen_from(job, j, q, s)]
-            cuts.update(_line_cuts(geo, edge, j, verts, False))
-            cuts.update(_line_cuts(geo, edge, j, fixed, True))
-        hit = sorted(mpq(t) for t in cuts)
-        job.static[edge] = hit
-    return hit
-
-
-def _candidates(job: _Job, edge: int, others: Sequence[tuple[Spot, Point]]) -> list:
-    """All candidates (edge parameters) of ``edge`` for the mover, the other robots fixed.
-
-    ``others`` are the other robots' points and window ends (with their spots): the mover's
-    window can end on one of them, or the mover can stand on one.
-    """
-    geo = job.ctx.geo
-    cuts = set(_static_cuts(job, edge))
-    cuts.update(mpq(s[1]) for s, _ in others if s is not None and s[0] == edge)
-    for j in geo.reflex:
-        seen = [q for s, q in others if _seen_from(job, j, q, s if s is not None else ("x", q.x, q.y))]
-        cuts.update(mpq(t) for t in _line_cuts(geo, edge, j, seen, True))
-    return sorted(cuts)
-
-
-def window_crossings(geo, spots: Sequence[Spot], robot: int) -> list[Point]:
-    """Crossing points of the windows of two distinct robots other than ``robot``."""
-    chords = [c for c in geo.chords(spots) if c.robot != robot]
-    out = []
-    for i, c in enumerate(chords):
-        for d in chords[i + 1:]:
-            if d.robot == c.robot:
-                continue
-            r, t = c.b - c.a, d.b - d.a
-            den = cross(r, t)
-            if den == 0:
-                continue
-            u = cross(d.a - c.a, t) / den
-            v = cross(d.a - c.a, r) / den
-            if 0 < u < 1 and 0 < v < 1:
-                out.append(Point(c.a.x + r.x * u, c.a.y + r.y * u))
-    return out
 
 
 def _locate(job: _Job, text: tuple[str, str]) -> tuple[Point, Spot | None]:
@@ -190,112 +102,141 @@ def _locate(job: _Job, text: tuple[str, str]) -> tuple[Point, Spot | None]:
     return hit
 
 
-def _observe(job: _Job, spots: list[Spot], robot: int, u) -> tuple[str, ...] | None:
-    moved = list(spots)
-    moved[robot] = spot_at(u, job.ctx.geo.n)
-    try:
-        return job.ctx.observe(moved, full=False).sequence
-    except NonGeneric:
-        return None
+def _mover(job: _Job, i: int) -> tuple[int, int]:
+    """(robot, direction +1 clockwise / -1 counterclockwise) of transition i."""
+    name, direction = job.actions[job.rows[i][1]].rsplit("_", 1)
+    return job.ctx.names.index(name), 1 if direction == "cw" else -1
 
 
-def _change_distances(job: _Job, spots: list[Spot], points: list, robot: int, u0, sign: int, goal) -> tuple[list, object]:
-    """Distances along the motion where the mover's sequence may change: the sorted ones before
-    the crossing at ``goal``, and the first one beyond it."""
-    ctx = job.ctx
-    geo, n = ctx.geo, ctx.geo.n
-    dist = lambda u: ((u - u0) * sign) % n  # distance travelled from u0 to boundary coordinate u
-    others = [(s, p) for r, (s, p) in enumerate(zip(spots, points)) if r != robot]
-    for s, _ in list(others):
-        for _, end_spot, end, _, _ in geo.projections(s):
-            others.append((end_spot, end))
-    if ctx.refined:
-        # Refined states also change where the mover's window passes the crossing of two other
-        # robots' windows (three windows concurrent).
-        others.extend((None, x) for x in window_crossings(geo, spots, robot))
-    # Walk the edges from the mover's one in the direction of motion, collecting candidates,
-    # until one lies beyond the crossing.
-    before, beyond = [], None
-    e = int(u0)
-    for step in range(n + 1):
-        for t in _candidates(job, e, others):
-            u = e + t
-            if step == 0 and (u - u0) * sign <= 0:
-                continue  # behind the mover on its own edge
-            d = dist(u)
-            if d < goal:
-                before.append(d)
-            elif d > goal:
-                beyond = d if beyond is None else min(beyond, d)
-        if beyond is not None:
-            break
-        e = (e + sign) % n
-    return sorted(set(before)), beyond
+def _pieces(loop: Loop, u0, sign: int, goal) -> tuple[list[int], int]:
+    """The pieces the mover passes from u0 to the crossing at distance ``goal`` > 0, and the piece just past it."""
+    n, m = loop.n, len(loop.cuts)
+    i0, start_on = loop.index(u0)
+    ug = (u0 + sign * goal) % n
+    j, end_on = loop.index(ug)
+    if sign > 0:
+        first, last, target = i0, (j - 1 if end_on else j), j
+        room = (loop.cuts[(i0 + 1) % m] - u0) % n or n  # from u0 to the end of its piece
+    else:
+        first = i0 - 1 if start_on else i0
+        last, target = j, (j - 1 if end_on else j)
+        room = (u0 - loop.cuts[first % m]) % n or n
+    if goal <= room:
+        count = 1
+    else:
+        count = ((last - first) * sign) % m + 1
+        if count == 1:
+            count = m  # all the way round into the first piece again
+    return [first + sign * c for c in range(count)], target
 
 
-def check_one(job: _Job, i: int) -> tuple[str, dict] | None:
-    """None when certificate i confirms its transition, else (kind, details)."""
+def check_one(job: _Job, i: int, loop: Loop | None = None) -> tuple[str, dict] | None:
+    """None when certificate i confirms its transition, else (kind, details).
+
+    ``loop`` is the loop of i's mover with the others where i's certificate puts them (made here if not given)."""
     src, act, dst = job.rows[i]
     action = job.actions[act]
     if action == "idle":
         return None
     cert = job.certificates[i] if job.certificates is not None else None
-    where = {"transition": [src, action, dst]}
     if cert is None:
-        return "missing_certificate", where
-    ctx = job.ctx
-    n = ctx.geo.n
-    name, direction = action.rsplit("_", 1)
-    robot = ctx.names.index(name)
-    where["robots"], where["crossing"] = [list(p) for p in cert[0]], list(cert[1])
+        return "missing_certificate", {"transition": [src, action, dst]}
+    where = {"transition": [src, action, dst], "robots": [list(p) for p in cert[0]], "crossing": list(cert[1])}
+    if loop is None:
+        loop, reason = _group_loop(job, i)
+        if loop is None:
+            return "bad_start", {**where, "reason": reason}
+    robot, sign = _mover(job, i)
     try:
-        located = [_locate(job, p) for p in (*cert[0], cert[1])]
+        (_, spot), (_, cross_spot) = _locate(job, cert[0][robot]), _locate(job, cert[1])
     except ValueError as err:
         return "bad_start", {**where, "reason": f"bad coordinate ({err})"}
-    points = [p for p, _ in located[:-1]]
-    spots = [s for _, s in located[:-1]]
-    cross_spot = located[-1][1]
-    if any(s is None for s in spots) or cross_spot is None:
+    if spot is None or cross_spot is None:
         return "bad_start", {**where, "reason": "a point is not on the boundary"}
     want, then = job.sequences[src], job.sequences[dst]
-    start = _observe(job, spots, robot, coordinate(spots[robot]))
+    u0, uc = mpq(coordinate(spot)), mpq(coordinate(cross_spot))
+    i0, start_on = loop.index(u0)
+    start = loop.observe(u0) if start_on else loop.state(i0)
     if start != want:
         return "bad_start", {**where, "reason": "the configuration is not in the source state" if start else "the configuration is not generic"}
-    sign = 1 if direction == "cw" else -1
-    u0 = mpq(coordinate(spots[robot]))
-    dist = lambda u: ((u - u0) * sign) % n  # distance travelled from u0 to boundary coordinate u
-    goal = dist(mpq(coordinate(cross_spot)))
-    if goal == 0:
+    if u0 == uc:
         return "left_early", {**where, "reason": "the crossing is the starting point"}
-    before, beyond = _change_distances(job, spots, points, robot, u0, sign, goal)
-    at = lambda d: u0 + sign * d
-    marks = [mpq(0), *before, goal]
-    for x, y in zip(marks, marks[1:]):
-        seen = _observe(job, spots, robot, at((x + y) / 2))
+    pieces, target = _pieces(loop, u0, sign, ((uc - u0) * sign) % loop.n)
+    for p in pieces:
+        seen = loop.state(p)
         if seen != want:
-            return "left_early", {**where, "reason": f"the sequence changes between {float(x):.6g} and {float(y):.6g} edge lengths, before the crossing",
+            return "left_early", {**where, "reason": f"the sequence changes at {float(loop.cuts[p % len(loop.cuts)]):.6g} (boundary coordinate), before the crossing",
                                   "sequence": list(seen) if seen else None}
-    seen = _observe(job, spots, robot, at((goal + beyond) / 2))
+    seen = loop.state(target)
     if seen != then:
         return "wrong_target", {**where, "reason": "just past the crossing the sequence is not the target state's",
                                 "sequence": list(seen) if seen else None}
     return None
 
 
-def _chunk(job: _Job, span: tuple[int, int]) -> tuple[int, dict[str, int], dict[str, list[dict]]]:
-    counts = {k: 0 for k in KINDS}
-    examples: dict[str, list[dict]] = {k: [] for k in KINDS}
-    ok = 0
-    for i in range(*span):
-        bad = check_one(job, i)
-        if bad is None:
-            ok += 1
+def _group_loop(job: _Job, first: int) -> tuple[Loop | None, str]:
+    """The loop of transition ``first``'s mover with the others where its certificate puts them."""
+    robot, _ = _mover(job, first)
+    try:
+        located = [_locate(job, p) for p in job.certificates[first][0]]
+    except ValueError as err:
+        return None, f"bad coordinate ({err})"
+    if any(s is None for r, (_, s) in enumerate(located) if r != robot):
+        return None, "a point is not on the boundary"
+    spots = [s if s is not None else (0, ZERO) for _, s in located]
+    if job.statics is None:
+        job.statics = Statics(job.ctx)
+    return Loop(job.statics, spots, [p for p, _ in located], robot), ""
+
+
+def _chunk(job: _Job, groups: list[list[int]]) -> tuple[int, list[tuple[int, str, dict]]]:
+    """Replay the certificates of some groups (one mover, the others placed alike); the failures by index."""
+    ok, bad = 0, []
+    for members in groups:
+        loop, reason = _group_loop(job, members[0])
+        for i in members:
+            if loop is None:
+                src, act, dst = job.rows[i]
+                found = ("bad_start", {"transition": [src, job.actions[act], dst], "reason": reason})
+            else:
+                found = check_one(job, i, loop)
+            if found is None:
+                ok += 1
+            else:
+                bad.append((i, *found))
+    return ok, bad
+
+
+def _groups(job: _Job) -> tuple[list[list[int]], list[int]]:
+    """Certificates grouped by mover and the others' coordinates (in first-index order), and the
+    transitions without a certificate."""
+    groups: dict[tuple, list[int]] = {}
+    missing = []
+    certs = job.certificates
+    for i, (_, act, _) in enumerate(job.rows):
+        if job.actions[act] == "idle":
             continue
-        kind, detail = bad
-        counts[kind] += 1
-        if len(examples[kind]) < KEEP:
-            examples[kind].append(detail)
-    return ok, counts, examples
+        cert = certs[i] if certs is not None else None
+        if cert is None:
+            missing.append(i)
+            continue
+        robot, _ = _mover(job, i)
+        key = (robot, tuple(p for r, p in enumerate(cert[0]) if r != robot))
+        groups.setdefault(key, []).append(i)
+    return list(groups.values()), missing
+
+
+def _chunks(groups: list[list[int]], size: int) -> list[list[list[int]]]:
+    out, current, count = [], [], 0
+    for g in groups:
+        current.append(g)
+        count += len(g)
+        if count >= size:
+            out.append(current)
+            current, count = [], 0
+    if current:
+        out.append(current)
+    return out
 
 
 def check_certificates(lts: LTS, workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> CertificateReport:
@@ -307,24 +248,29 @@ def check_certificates(lts: LTS, workers: int | None = None, progress: Callable[
         actions=tuple(lts.actions),
         sequences=[tuple(q) for q in lts.sequences],
     )
-    total = len(job.rows)
-    spans = [(lo, min(total, lo + CHUNK)) for lo in range(0, total, CHUNK)]
-    workers = max(1, min(workers or os.cpu_count() or 1, len(spans) or 1))
     start = time.perf_counter()
-    tick = (lambda done, _span: progress(done, len(spans))) if progress else None
-    results = run_chunks(_chunk, spans, job, workers, tick)
+    job.statics = Statics(job.ctx)  # before the workers fork, so that they share it
+    groups, missing = _groups(job)
+    chunks = _chunks(groups, CHUNK)
+    workers = max(1, min(workers or os.cpu_count() or 1, len(chunks) or 1))
+    tick = (lambda done, _chunk: progress(done, len(chunks))) if progress else None
+    results = run_chunks(_chunk, chunks, job, workers, tick)
+    failures = [(i, "missing_certificate", {"transition": [job.rows[i][0], job.actions[job.rows[i][1]], job.rows[i][2]]}) for i in missing]
+    ok = 0
+    for good, bad in results:
+        ok += good
+        failures.extend(bad)
+    failures.sort(key=lambda f: f[0])  # examples in transition order, whatever the chunking
     counts = {k: 0 for k in KINDS}
     examples: dict[str, list[dict]] = {k: [] for k in KINDS}
-    ok = 0
-    for good, c, ex in results:
-        ok += good
-        for k in KINDS:
-            counts[k] += c[k]
-            examples[k].extend(ex[k][: KEEP - len(examples[k])])
+    for _, kind, detail in failures:
+        counts[kind] += 1
+        if len(examples[kind]) < KEEP:
+            examples[kind].append(detail)
     idle = sum(1 for r in job.rows if job.actions[r[1]] == "idle")
     return CertificateReport(
-        transitions=total - idle,
-        confirmed=ok - idle,
+        transitions=len(job.rows) - idle,
+        confirmed=ok,
         counts=counts,
         examples={k: v for k, v in examples.items() if v},
         seconds=time.perf_counter() - start,

@@ -54,13 +54,15 @@ def _crossing(c, d) -> Point | None:
     return Point(c.a.x + r.x * u, c.a.y + r.y * u)
 
 
-def bracket(geo: Boundary, spots: Sequence[Spot], names: Sequence[str], windows: Windows) -> str:
+def bracket(geo: Boundary, spots: Sequence[Spot], names: Sequence[str], windows: Windows, chords: Sequence | None = None) -> str:
     """The bracket token of a triple at a configuration; raises NonGeneric when the windows are concurrent.
 
     ``?`` instead of ``+``/``-`` when the triple is not three pairwise crossing windows with the
     triangle in all or none of the pockets (no refined state of the LTS can match it then).
+    ``chords`` are the robots' windows at ``spots`` when the caller has them already.
     """
-    chords = geo.chords(spots)
+    if chords is None:
+        chords = geo.chords(spots)
     text = " ".join(f"{n}>p{j + 1}" for n, j in windows)
     picked = []
     for name, j in windows:

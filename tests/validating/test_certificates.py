@@ -178,3 +178,36 @@ def test_build_cli_witnesses_flag(tmp_path):
     result = CliRunner().invoke(app, ["build", str(EXAMPLES / "lshape.json"), "-o", str(out), "--witnesses"])
     assert result.exit_code == 0, result.output
     assert read_lts(out).certificates is not None
+
+
+def test_loop_observation_equals_the_full_observation(lshape3):
+    """A loop's fast observation (the others' tokens kept, the mover's merged in) is validate's own."""
+    import random
+
+    from gmpy2 import mpq
+
+    from lts2smv.validating.context import Context, random_spot, spot_at
+    from lts2smv.validating.geometry import NonGeneric
+    from lts2smv.validating.loop import Loop, Statics
+
+    ctx = Context.of(lshape3)
+    statics = Statics(ctx)
+    rng = random.Random(7)
+    compared = nongeneric = 0
+    for _ in range(40):
+        spots = [random_spot(rng, ctx) for _ in range(3)]
+        robot = rng.randrange(3)
+        loop = Loop(statics, spots, [ctx.geo.point(s) for s in spots], robot)
+        # candidates themselves (where non-generic positions lie) and random positions
+        us = [c for c in loop.cuts[::3]] + [mpq(rng.randrange(ctx.geo.n * 1000), 1000) for _ in range(5)]
+        for u in us:
+            moved = list(spots)
+            moved[robot] = spot_at(u, ctx.geo.n)
+            try:
+                want = ctx.observe(moved, full=False).sequence
+            except NonGeneric:
+                want = None
+                nongeneric += 1
+            assert loop.observe(u) == want
+            compared += 1
+    assert compared > 200 and nongeneric > 0
