@@ -87,25 +87,30 @@ class _Job:
     actions: tuple[str, ...]
     sequences: list[tuple[str, ...]]
     statics: Statics | None = None  # set by check_certificates
-    located: dict = field(default_factory=dict)  # coordinate strings -> (point, spot)
+    located: dict = field(default_factory=dict)  # coordinate strings -> (point, spot, coordinate)
+    movers: dict = field(default_factory=dict)  # action id -> (robot, +1 clockwise / -1 counterclockwise)
+    ids: list[int] = field(default_factory=list)  # state -> the id ``ctx.states`` gives its sequence
+
+    def __post_init__(self) -> None:
+        # States are compared by sequence: the loop's observations are looked up in ctx.states.
+        self.ids = [self.ctx.states[q] for q in self.sequences]
+        for a, action in enumerate(self.actions):
+            name, direction = action.rsplit("_", 1) if "_" in action else (action, "")
+            if name in self.ctx.names:
+                self.movers[a] = (self.ctx.names.index(name), 1 if direction == "cw" else -1)
 
 
-def _locate(job: _Job, text: tuple[str, str]) -> tuple[Point, Spot | None]:
-    """The exact point of a coordinate pair and its boundary spot (None off the boundary); memoised."""
+def _locate(job: _Job, text: tuple[str, str]) -> tuple[Point, Spot | None, object]:
+    """The exact point of a coordinate pair, its boundary spot and coordinate (None off the boundary); memoised."""
     hit = job.located.get(text)
     if hit is None:
         p = Point(mpq(parse_number(text[0])), mpq(parse_number(text[1])))
-        hit = (p, job.ctx.geo.spot_of(p))
+        spot = job.ctx.geo.spot_of(p)
+        hit = (p, spot, None if spot is None else mpq(coordinate(spot)))
         if len(job.located) > 200_000:
             job.located.clear()
         job.located[text] = hit
     return hit
-
-
-def _mover(job: _Job, i: int) -> tuple[int, int]:
-    """(robot, direction +1 clockwise / -1 counterclockwise) of transition i."""
-    name, direction = job.actions[job.rows[i][1]].rsplit("_", 1)
-    return job.ctx.names.index(name), 1 if direction == "cw" else -1
 
 
 def _pieces(loop: Loop, u0, sign: int, goal) -> tuple[list[int], int]:
@@ -141,52 +146,61 @@ def check_one(job: _Job, i: int, loop: Loop | None = None) -> tuple[str, dict] |
     cert = job.certificates[i] if job.certificates is not None else None
     if cert is None:
         return "missing_certificate", {"transition": [src, action, dst]}
-    where = {"transition": [src, action, dst], "robots": [list(p) for p in cert[0]], "crossing": list(cert[1])}
     if loop is None:
         loop, reason = _group_loop(job, i)
-        if loop is None:
-            return "bad_start", {**where, "reason": reason}
-    robot, sign = _mover(job, i)
+        bad = ("bad_start", reason, None) if loop is None else _verdict(job, i, loop)
+    else:
+        bad = _verdict(job, i, loop)
+    if bad is None:
+        return None
+    kind, reason, u = bad
+    detail = {"transition": [src, action, dst], "robots": [list(p) for p in cert[0]], "crossing": list(cert[1]), "reason": reason}
+    if u is not None:
+        seen = loop.observe(u)
+        detail["sequence"] = list(seen) if seen else None
+    return kind, detail
+
+
+def _verdict(job: _Job, i: int, loop: Loop) -> tuple[str, str, object] | None:
+    """None when certificate i confirms its transition, else (kind, reason, where the wrong state was seen)."""
+    src, act, dst = job.rows[i]
+    cert = job.certificates[i]
+    robot, sign = job.movers[act]
     try:
-        (_, spot), (_, cross_spot) = _locate(job, cert[0][robot]), _locate(job, cert[1])
+        (_, spot, u0), (_, _, uc) = _locate(job, cert[0][robot]), _locate(job, cert[1])
     except ValueError as err:
-        return "bad_start", {**where, "reason": f"bad coordinate ({err})"}
-    if spot is None or cross_spot is None:
-        return "bad_start", {**where, "reason": "a point is not on the boundary"}
-    want, then = job.sequences[src], job.sequences[dst]
-    u0, uc = mpq(coordinate(spot)), mpq(coordinate(cross_spot))
+        return "bad_start", f"bad coordinate ({err})", None
+    if u0 is None or uc is None:
+        return "bad_start", "a point is not on the boundary", None
     i0, start_on = loop.index(u0)
-    start = loop.observe(u0) if start_on else loop.state(i0)
-    if start != want:
-        return "bad_start", {**where, "reason": "the configuration is not in the source state" if start else "the configuration is not generic"}
+    start = loop.state_at(u0) if start_on else loop.state(i0)
+    src, dst = job.ids[src], job.ids[dst]
+    if start != src:
+        return "bad_start", "the configuration is not in the source state" if start != -2 else "the configuration is not generic", None
     if u0 == uc:
-        return "left_early", {**where, "reason": "the crossing is the starting point"}
+        return "left_early", "the crossing is the starting point", None
     pieces, target = _pieces(loop, u0, sign, ((uc - u0) * sign) % loop.n)
     for p in pieces:
-        seen = loop.state(p)
-        if seen != want:
-            return "left_early", {**where, "reason": f"the sequence changes at {float(loop.cuts[p % len(loop.cuts)]):.6g} (boundary coordinate), before the crossing",
-                                  "sequence": list(seen) if seen else None}
-    seen = loop.state(target)
-    if seen != then:
-        return "wrong_target", {**where, "reason": "just past the crossing the sequence is not the target state's",
-                                "sequence": list(seen) if seen else None}
+        if loop.state(p) != src:
+            return "left_early", f"the sequence changes at {float(loop.cuts[p % len(loop.cuts)]):.6g} (boundary coordinate), before the crossing", loop.midpoint(p)
+    if loop.state(target) != dst:
+        return "wrong_target", "just past the crossing the sequence is not the target state's", loop.midpoint(target)
     return None
 
 
 def _group_loop(job: _Job, first: int) -> tuple[Loop | None, str]:
     """The loop of transition ``first``'s mover with the others where its certificate puts them."""
-    robot, _ = _mover(job, first)
+    robot = job.movers[job.rows[first][1]][0]
     try:
         located = [_locate(job, p) for p in job.certificates[first][0]]
     except ValueError as err:
         return None, f"bad coordinate ({err})"
-    if any(s is None for r, (_, s) in enumerate(located) if r != robot):
+    if any(s is None for r, (_, s, _) in enumerate(located) if r != robot):
         return None, "a point is not on the boundary"
-    spots = [s if s is not None else (0, ZERO) for _, s in located]
+    spots = [s if s is not None else (0, ZERO) for _, s, _ in located]
     if job.statics is None:
         job.statics = Statics(job.ctx)
-    return Loop(job.statics, spots, [p for p, _ in located], robot), ""
+    return Loop(job.statics, spots, [p for p, _, _ in located], robot), ""
 
 
 def _chunk(job: _Job, groups: list[list[int]]) -> tuple[int, list[tuple[int, str, dict]]]:
@@ -198,12 +212,12 @@ def _chunk(job: _Job, groups: list[list[int]]) -> tuple[int, list[tuple[int, str
             if loop is None:
                 src, act, dst = job.rows[i]
                 found = ("bad_start", {"transition": [src, job.actions[act], dst], "reason": reason})
+            elif _verdict(job, i, loop) is None:
+                ok += 1
+                continue
             else:
                 found = check_one(job, i, loop)
-            if found is None:
-                ok += 1
-            else:
-                bad.append((i, *found))
+            bad.append((i, *found))
     return ok, bad
 
 
@@ -220,8 +234,8 @@ def _groups(job: _Job) -> tuple[list[list[int]], list[int]]:
         if cert is None:
             missing.append(i)
             continue
-        robot, _ = _mover(job, i)
-        key = (robot, tuple(p for r, p in enumerate(cert[0]) if r != robot))
+        robot = job.movers[act][0]
+        key = (robot, cert[0][:robot] + cert[0][robot + 1:])
         groups.setdefault(key, []).append(i)
     return list(groups.values()), missing
 

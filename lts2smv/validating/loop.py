@@ -32,6 +32,7 @@ class Statics:
         self.ctx = ctx
         geo = ctx.geo
         self.seen: SeenMemo = {}
+        self.cut_memo: dict = {}  # (pivot, point key) -> line_cuts(pivot, [point], True)
         # (edge, pivot) -> (a - p, b - a): the vectors of the line-edge intersection
         self.vectors = {(e, j): (geo.vertices[e] - geo.vertices[j], geo.vertices[(e + 1) % geo.n] - geo.vertices[e])
                         for e in range(geo.n) for j in geo.reflex}
@@ -73,6 +74,17 @@ class Statics:
                         continue
                     out.append(e + t)
         return out
+
+    def beyond_cuts(self, pivot: int, q: Point, key) -> list:
+        """``line_cuts(pivot, [q], True)`` when the pivot sees q, else []; memoised by ``key``
+        (the other robots stand at the same few places in many certificates)."""
+        hit = self.cut_memo.get((pivot, key))
+        if hit is None:
+            hit = self.line_cuts(pivot, [q], True) if self.sees(pivot, q, key) else []
+            if len(self.cut_memo) > 200_000:
+                self.cut_memo.clear()
+            self.cut_memo[(pivot, key)] = hit
+        return hit
 
     def _fixed_cuts(self) -> list:
         """Candidates that depend on the polygon only: its fixed points and lines to seen vertices/fixed points."""
@@ -151,10 +163,10 @@ class Loop:
         cuts = set(statics.fixed_cuts)
         cuts.update(s[0] + mpq(s[1]) for s, _ in others if isinstance(s, tuple))
         for j in geo.reflex:
-            seen = [q for s, q in others if statics.sees(j, q, s if isinstance(s, tuple) else ("x", q.x, q.y))]
-            cuts.update(statics.line_cuts(j, seen, True))
+            for s, q in others:
+                cuts.update(statics.beyond_cuts(j, q, s if isinstance(s, tuple) else ("x", q.x, q.y)))
         self.cuts = sorted(cuts)
-        self.pieces: dict[int, tuple[str, ...] | None] = {}
+        self.pieces: dict[int, int] = {}
 
     def observe(self, u) -> tuple[str, ...] | None:
         """The sequence with the mover at boundary coordinate u (None when not generic)."""
@@ -168,9 +180,8 @@ class Loop:
             return None
         name = self.ctx.names[self.robot]
         mine = {s: name}
-        chords = []
-        for j, spot, q, side, structural in geo.projections(s):
-            chords.append(chord(self.robot, j, geo.vertices[j], q, side))
+        windows = geo.projections(s)
+        for j, spot, q, side, structural in windows:
             if spot in geo.fixed:
                 if structural:
                     continue
@@ -188,7 +199,7 @@ class Loop:
         if triples:
             spots = list(self.spots)
             spots[self.robot] = s
-            every = self.chords + chords
+            every = self.chords + [chord(self.robot, j, geo.vertices[j], q, side) for j, _, q, side, _ in windows]
             try:
                 sequence = (*sequence, *(bracket(geo, spots, self.ctx.names, w, every) for w in triples))
             except NonGeneric:
@@ -200,17 +211,26 @@ class Loop:
         i = bisect_right(self.cuts, u) - 1
         return i, self.cuts[i] == u
 
-    def state(self, i: int) -> tuple[str, ...] | None:
-        """The observed sequence of piece i (at its midpoint; memoised)."""
+    def state(self, i: int) -> int:
+        """The state id of piece i, observed at its midpoint (memoised): -1 for a sequence that is
+        no state of the LTS, -2 when the piece is not generic."""
         i %= len(self.cuts)
-        if i in self.pieces:
-            return self.pieces[i]
+        hit = self.pieces.get(i)
+        if hit is None:
+            hit = self.pieces[i] = self.state_at(self.midpoint(i))
+        return hit
+
+    def state_at(self, u) -> int:
+        """The state id with the mover at coordinate u (-1: no state, -2: not generic)."""
+        seen = self.observe(u)
+        return -2 if seen is None else self.ctx.states.get(seen, -1)
+
+    def midpoint(self, i: int):
+        i %= len(self.cuts)
         cuts = self.cuts
         lo = cuts[i]
         hi = cuts[i + 1] if i + 1 < len(cuts) else cuts[0] + self.n
-        seen = self.observe((lo + hi) / 2)
-        self.pieces[i] = seen
-        return seen
+        return (lo + hi) / 2
 
     def length(self, i: int):
         """The length of piece i (in edge units)."""
