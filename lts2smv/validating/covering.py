@@ -27,8 +27,8 @@ def chords_of(poly: Polygon, robots: Sequence[Spot]) -> list[Chord]:
 
 
 def covered(poly: Polygon, robots: Sequence[Spot], points: Sequence[Point], chords: Sequence[Chord]) -> bool:
-    """Exact: whether the union of the robots' visibility polygons is all of P."""
-    return uncovered_point(poly, robots, points, chords) is None
+    """Exact: whether the union of the robots' visibility polygons is all of P (no witness point is made)."""
+    return _unseen_piece(poly, robots, points, chords) is None
 
 
 def uncovered_point(poly: Polygon, robots: Sequence[Spot], points: Sequence[Point], chords: Sequence[Chord]) -> Point | None:
@@ -40,6 +40,15 @@ def uncovered_point(poly: Polygon, robots: Sequence[Spot], points: Sequence[Poin
     neighbourhood of m or none of it; the face beside the piece on the pocket side is
     uncovered iff no other robot sees m. Returns a point of that face.
     """
+    found = _unseen_piece(poly, robots, points, chords)
+    if found is None:
+        return None
+    m, ci, width = found
+    return _beside(poly, m, chords[ci], chords, ci, width)
+
+
+def _unseen_piece(poly: Polygon, robots: Sequence[Spot], points: Sequence[Point], chords: Sequence[Chord]) -> tuple[Point, int, Fraction] | None:
+    """(midpoint, window index, piece width) of an interior window piece no other robot sees, or None."""
     k = len(points)
     for ci, c in enumerate(chords):
         d = c.b - c.a
@@ -52,7 +61,7 @@ def uncovered_point(poly: Polygon, robots: Sequence[Spot], points: Sequence[Poin
             blind = {o.robot for o in same_line if on_segment(m, o.a, o.b) and dot(o.normal, c.normal) > 0}
             if any(visible(poly, points[r], robots[r], m) for r in range(k) if r != c.robot and r not in blind):
                 continue
-            return _beside(poly, m, c, chords, ci, t1 - t0)
+            return m, ci, t1 - t0
     return None
 
 
