@@ -23,6 +23,7 @@ def validate_command(
     workers: Optional[int] = typer.Option(None, "--workers", "-j", help="Worker processes (default: all cores)."),
     witness_dir: Optional[Path] = typer.Option(None, "--witness-dir", help="Where to write witness systems (default ./validate-witnesses, only on violations)."),
     policy: str = typer.Option("free", "--policy", help="Policy used when SOURCE is a system file."),
+    batch: int = typer.Option(1, "--batch", help="Draw samples in batches: one random robot takes this many positions, the others stay (faster; every sample still uniform)."),
     certificates: bool = typer.Option(False, "--certificates", help="Replay every transition certificate (from 'lts2smv build --witnesses') instead of sampling."),
 ) -> None:
     """Check that random configurations map to states with the right labels, and motions to transitions."""
@@ -33,6 +34,8 @@ def validate_command(
 
     if samples < 0 or steps < 0:
         raise InputError("--samples and --steps must be 0 or more")
+    if batch < 1:
+        raise InputError(f"--batch {batch}: give at least 1")
     if workers is not None and workers < 1:
         raise InputError(f"--workers {workers}: give at least 1")
     lts = load_lts(source, policy=policy)
@@ -46,7 +49,7 @@ def validate_command(
         def progress(done: int, total: int) -> None:
             bar.update(task, completed=done, total=total)
 
-        report = validate(lts, samples=samples, steps=steps, seed=seed, workers=workers, progress=progress, witness_states=witness_states)
+        report = validate(lts, samples=samples, steps=steps, seed=seed, workers=workers, progress=progress, witness_states=witness_states, batch=batch)
     written: list[Path] = []
     if report.violations:
         written = write_witnesses(lts, report, witness_dir or Path("validate-witnesses"))

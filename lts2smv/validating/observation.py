@@ -77,7 +77,9 @@ def sequence_of(geo: "Boundary", robots: Sequence[Spot], names: Sequence[str]) -
 
 
 def labels_of(geo: "Boundary", robots: Sequence[Spot], names: Sequence[str], chords: Sequence[Chord], covering: bool = True) -> dict[str, bool]:
-    """see_ri_rj for every pair, connectivity and (when ``covering``) covering of robots at the given spots."""
+    """see_ri_rj for every pair, connectivity and (when ``covering``) covering of robots at the given spots.
+
+    Visibility of a pair is memoised in ``geo.memo`` by the two spots (batched samples keep some robots)."""
     points = [geo.point(s) for s in robots]
     labels: dict[str, bool] = {}
     k = len(robots)
@@ -89,9 +91,13 @@ def labels_of(geo: "Boundary", robots: Sequence[Spot], names: Sequence[str], cho
             i = parent[i]
         return i
 
+    memo = geo.memo
     for a in range(k):
         for b in range(a + 1, k):
-            seen = visible(geo, points[a], robots[a], points[b])
+            key = ("see", robots[a], robots[b])
+            seen = memo.get(key)
+            if seen is None:
+                seen = memo[key] = visible(geo, points[a], robots[a], points[b])
             labels[f"see_{names[a]}_{names[b]}"] = seen
             if seen:
                 parent[root(a)] = root(b)

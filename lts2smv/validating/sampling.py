@@ -53,6 +53,33 @@ def sample_chunk(ctx: Context, task: tuple[int, int, int]) -> Tally:
     return tally
 
 
+def batched_chunk(ctx: Context, task: tuple[int, int, int, int]) -> Tally:
+    """``count`` random configurations drawn in batches of ``batch``: in a batch one random robot
+    takes ``batch`` independent uniform positions while the others stay at theirs.
+
+    Every configuration is still uniform (each robot uniform on the boundary by length); the
+    others' windows and mutual visibility are computed once per batch (memoised by spot)."""
+    seed, chunk, count, batch = task
+    rng = random.Random(f"lts2smv-validate:{seed}:batches:{chunk}")
+    tally = Tally()
+    k = len(ctx.names)
+    done = 0
+    while done < count:
+        spots = [random_spot(rng, ctx) for _ in range(k)]
+        mover = rng.randrange(k)
+        for _ in range(min(batch, count - done)):
+            spots[mover] = random_spot(rng, ctx)
+            try:
+                obs = ctx.observe(spots)
+            except NonGeneric:
+                tally.nongeneric += 1
+                continue
+            done += 1
+            tally.samples += 1
+            check_state(ctx, spots, obs, tally)
+    return tally
+
+
 def witness_chunk(ctx: Context, task: tuple[int, int, int]) -> Tally:
     """The LTS's own witness configurations of states ``task[1]``..: same sequence, same labels?"""
     _, first, count = task
@@ -95,18 +122,23 @@ def validate(
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     witness_states: int = 0,
+    batch: int = 1,
 ) -> Report:
     """Check states, labels and (for policy free) transitions of ``lts`` against the geometry.
 
     ``witness_states`` > 0 also checks the LTS's own witness configuration of that many states
     (the first ones, in id order): each must have exactly the state's sequence and labels.
+    ``batch`` > 1 draws the samples in batches (``batched_chunk``): faster, other random draws.
     """
     ctx = Context.of(lts)
     walks = (steps + WALK_STEPS - 1) // WALK_STEPS
     jobs: list[tuple[Callable, tuple[int, int, int]]] = []
     count = min(witness_states, lts.num_states)
     jobs += [(witness_chunk, (0, start, min(SAMPLE_CHUNK, count - start))) for start in range(0, count, SAMPLE_CHUNK)]
-    jobs += [(sample_chunk, t) for t in _tasks(seed, samples, SAMPLE_CHUNK)]
+    if batch > 1:
+        jobs += [(batched_chunk, (*t, batch)) for t in _tasks(seed, samples, SAMPLE_CHUNK)]
+    else:
+        jobs += [(sample_chunk, t) for t in _tasks(seed, samples, SAMPLE_CHUNK)]
     jobs += [(walk_chunk, t) for t in _tasks(seed, walks, WALKS_PER_CHUNK)]
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
     start = time.perf_counter()

@@ -152,6 +152,21 @@ def test_report_is_deterministic_across_workers(quad):
     assert one == two
 
 
+def test_batched_samples_check_the_same_things(quad):
+    """--batch draws other configurations (one robot moves within a batch) but checks them alike."""
+    good = validate(quad, samples=400, steps=0, seed=3, workers=1, batch=8)
+    assert good.violations == 0 and good.samples == 400 and good.states_hit == quad.num_states
+    one = validate(quad, samples=300, steps=0, seed=5, workers=1, batch=8).to_dict()
+    two = validate(quad, samples=300, steps=0, seed=5, workers=2, batch=8).to_dict()
+    for d in (one, two):
+        d.pop("seconds"), d.pop("workers")
+    assert one == two
+    labels = np.array(quad.labels)
+    labels[4, quad.propositions.index("covering")] = False
+    bad = validate(replace(quad, labels=labels), samples=400, steps=0, seed=3, workers=1, batch=8)
+    assert bad.counts["label"] >= 1 and bad.witnesses["label"][0]["state"] == 4
+
+
 def test_dropped_transition_is_caught(quad):
     t = quad.transitions
     keep = np.ones(len(t), dtype=bool)
