@@ -1,10 +1,10 @@
 """Throughput of ``lts2smv validate``: configurations/s (states and labels) and motion steps/s.
 
-    python benchmarks/bench_validate.py [--samples N] [--steps M] [--workers W] [--out FILE]
+    python benchmarks/bench_validate.py [--samples N] [--steps M] [--workers W] [--batch B] [--out FILE]
                                         [--systems FILE ...] [--midpoints NAME:K ...]
 
 Systems: every examples/*.json that builds (the builder is timed separately and not counted),
-or the given files; ``--midpoints fig1b:3`` builds benchmarks/polygons/fig1b.json with k robots
+or the given files (system files are built, LTS files such as ``*.lts.npz`` are read); ``--midpoints fig1b:3`` builds benchmarks/polygons/fig1b.json with k robots
 at the midpoints of event intervals 0, m//3+1, 2m//3+2 (as tests/test_validate_tables.py).
 Writes a Markdown table to benchmarks/results/validate.md (or --out).
 """
@@ -37,11 +37,27 @@ def midpoint_lts(spec: str):
     return build_lts(parse_system({"polygon": polygon, "robots": robots}, name), nudge=True, events=ev)
 
 
+def violation_kinds(*reports) -> str:
+    kinds = {}
+    for r in reports:
+        for k, v in r.counts.items():
+            kinds[k] = kinds.get(k, 0) + v
+    return "".join(f", {k} {v}" for k, v in kinds.items() if v)
+
+
+def peak_mib() -> float:
+    """Peak RSS so far of this process or its largest finished worker, in MiB."""
+    import resource
+
+    return max(resource.getrusage(who).ru_maxrss for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)) / 1024
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=4000)
     parser.add_argument("--steps", type=int, default=4000)
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--batch", type=int, default=1, help="validate(batch=...): samples drawn in batches (one robot moves)")
     parser.add_argument("--systems", nargs="*", default=None)
     parser.add_argument("--midpoints", nargs="*", default=None, metavar="NAME:K")
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "validate.md")
@@ -60,12 +76,12 @@ def main() -> None:
             rows.append(f"| {label} | – | – | – | build failed: {str(err).splitlines()[0][:80]} | | | |")
             continue
         build = time.perf_counter() - t0
-        s = validate(lts, samples=args.samples, steps=0, seed=1, workers=args.workers)
+        s = validate(lts, samples=args.samples, steps=0, seed=1, workers=args.workers, batch=args.batch)
         m = validate(lts, samples=0, steps=args.steps, seed=1, workers=args.workers)
         rows.append(
             f"| {path if isinstance(path, str) else path.name} | {len(lts.polygon)} | {len(lts.names)} | {lts.num_states} | {build:.1f} s "
-            f"| {s.samples / s.seconds:.0f} | {m.steps / m.seconds:.0f} ({m.events} changes) | {s.violations + m.violations} "
-            f"| {s.states_hit}/{lts.num_states} |"
+            f"| {s.samples / s.seconds:.0f} ({s.samples:,} in {s.seconds:.0f} s) | {m.steps / m.seconds:.0f} ({m.events} changes) "
+            f"| {s.violations + m.violations}{violation_kinds(s, m)} | {s.states_hit}/{lts.num_states} | {peak_mib():,.0f} MiB |"
         )
         print(rows[-1], flush=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
@@ -73,11 +89,12 @@ def main() -> None:
         "# validate throughput",
         "",
         f"`python benchmarks/bench_validate.py --samples {args.samples} --steps {args.steps} --workers {args.workers}"
-        + (f" --midpoints {' '.join(args.midpoints)}`" if args.midpoints else "`"),
+        + (f" --batch {args.batch}" if args.batch > 1 else "")
+        + (f" --midpoints {' '.join(args.midpoints)}`" if args.midpoints else f" --systems {' '.join(map(str, args.systems))}`" if args.systems else "`"),
         f"on {platform.python_implementation()} {platform.python_version()}, {os.cpu_count()} cores, load average {load:.1f} at the end.",
         "",
-        "| system | n | k | states | build | configurations/s | motion steps/s | violations | states hit |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| system | n | k | states | build/load | configurations/s | motion steps/s | violations | states hit | peak RSS |",
+        "|---|---|---|---|---|---|---|---|---|---|",
         *rows,
         "",
     ]

@@ -32,6 +32,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
+import numpy as np
 from gmpy2 import mpq
 
 from lts2smv.geometry.exact import parse_number
@@ -39,6 +40,7 @@ from lts2smv.geometry.predicates import Point
 from lts2smv.lts import LTS
 from lts2smv.validating.context import Context, coordinate
 from lts2smv.validating.geometry import ZERO, Spot
+from lts2smv.validating.lean import CertificateTable
 from lts2smv.validating.loop import Loop, Statics, window_crossings
 from lts2smv.workers import run_chunks
 
@@ -82,8 +84,8 @@ class CertificateReport:
 @dataclass
 class _Job:
     ctx: Context
-    rows: list[tuple[int, int, int]]
-    certificates: tuple
+    rows: object  # (T, 3) transition rows: a numpy array or a list of tuples
+    certificates: object  # indexable by row: (robot points, crossing) or None; e.g. a lean.CertificateTable
     actions: tuple[str, ...]
     sequences: list[tuple[str, ...]]
     statics: Statics | None = None  # set by check_certificates
@@ -139,18 +141,18 @@ def check_one(job: _Job, i: int, loop: Loop | None = None) -> tuple[str, dict] |
     """None when certificate i confirms its transition, else (kind, details).
 
     ``loop`` is the loop of i's mover with the others where i's certificate puts them (made here if not given)."""
-    src, act, dst = job.rows[i]
+    src, act, dst = (int(v) for v in job.rows[i])
     action = job.actions[act]
-    if action == "idle":
+    if act not in job.movers:  # idle: not a move
         return None
     cert = job.certificates[i] if job.certificates is not None else None
     if cert is None:
         return "missing_certificate", {"transition": [src, action, dst]}
     if loop is None:
         loop, reason = _group_loop(job, i)
-        bad = ("bad_start", reason, None) if loop is None else _verdict(job, i, loop)
+        bad = ("bad_start", reason, None) if loop is None else _verdict(job, i, (src, act, dst), loop)
     else:
-        bad = _verdict(job, i, loop)
+        bad = _verdict(job, i, (src, act, dst), loop)
     if bad is None:
         return None
     kind, reason, u = bad
@@ -161,9 +163,9 @@ def check_one(job: _Job, i: int, loop: Loop | None = None) -> tuple[str, dict] |
     return kind, detail
 
 
-def _verdict(job: _Job, i: int, loop: Loop) -> tuple[str, str, object] | None:
-    """None when certificate i confirms its transition, else (kind, reason, where the wrong state was seen)."""
-    src, act, dst = job.rows[i]
+def _verdict(job: _Job, i: int, row: tuple[int, int, int], loop: Loop) -> tuple[str, str, object] | None:
+    """None when certificate i (of transition ``row``) confirms it, else (kind, reason, where the wrong state was seen)."""
+    src, act, dst = row
     cert = job.certificates[i]
     robot, sign = job.movers[act]
     try:
@@ -190,7 +192,7 @@ def _verdict(job: _Job, i: int, loop: Loop) -> tuple[str, str, object] | None:
 
 def _group_loop(job: _Job, first: int) -> tuple[Loop | None, str]:
     """The loop of transition ``first``'s mover with the others where its certificate puts them."""
-    robot = job.movers[job.rows[first][1]][0]
+    robot = job.movers[int(job.rows[first][1])][0]
     try:
         located = [_locate(job, p) for p in job.certificates[first][0]]
     except ValueError as err:
@@ -208,36 +210,44 @@ def _chunk(job: _Job, groups: list[list[int]]) -> tuple[int, list[tuple[int, str
     ok, bad = 0, []
     for members in groups:
         loop, reason = _group_loop(job, members[0])
-        for i in members:
+        rows = np.asarray(job.rows)[members].tolist() if isinstance(job.rows, np.ndarray) else [job.rows[i] for i in members]
+        for i, row in zip(members, rows):
             if loop is None:
-                src, act, dst = job.rows[i]
-                found = ("bad_start", {"transition": [src, job.actions[act], dst], "reason": reason})
-            elif _verdict(job, i, loop) is None:
+                src, act, dst = row
+                bad.append((i, "bad_start", {"transition": [src, job.actions[act], dst], "reason": reason}))
+            elif _verdict(job, i, tuple(row), loop) is None:
                 ok += 1
-                continue
             else:
-                found = check_one(job, i, loop)
-            bad.append((i, *found))
+                bad.append((i, *check_one(job, i, loop)))
     return ok, bad
 
 
-def _groups(job: _Job) -> tuple[list[list[int]], list[int]]:
-    """Certificates grouped by mover and the others' coordinates (in first-index order), and the
+def _groups(job: _Job, table: CertificateTable) -> tuple[list[list[int]], list[int]]:
+    """Certificates grouped by mover and the others' coordinates (ordered by key), and the
     transitions without a certificate."""
-    groups: dict[tuple, list[int]] = {}
-    missing = []
-    certs = job.certificates
-    for i, (_, act, _) in enumerate(job.rows):
-        if job.actions[act] == "idle":
-            continue
-        cert = certs[i] if certs is not None else None
-        if cert is None:
-            missing.append(i)
-            continue
-        robot = job.movers[act][0]
-        key = (robot, cert[0][:robot] + cert[0][robot + 1:])
-        groups.setdefault(key, []).append(i)
-    return list(groups.values()), missing
+    rows = np.asarray(job.rows, dtype=np.int64).reshape(-1, 3)
+    k = len(job.ctx.names)
+    robot = np.full(len(job.actions), -1, dtype=np.int64)
+    for a, (r, _) in job.movers.items():
+        robot[a] = r
+    mover = robot[rows[:, 1]]
+    moving = mover >= 0  # idle loops have no certificate to replay
+    ids = table.ids
+    missing = np.flatnonzero(moving & (ids[:, -1] < 0)).tolist()
+    live = np.flatnonzero(moving & (ids[:, -1] >= 0))
+    if len(live) == 0:
+        return [], missing
+    m = mover[live]
+    pts = ids[live, :k].astype(np.int64)
+    cols = np.arange(k)
+    # the others' pair ids in robot order, the mover's column dropped
+    others = np.stack([pts[np.arange(len(live)), np.where(cols[j] < m, j, j + 1)] for j in range(k - 1)], axis=1) if k > 1 else np.zeros((len(live), 0), np.int64)
+    keys = np.concatenate([m[:, None], others], axis=1)
+    _, group = np.unique(keys, axis=0, return_inverse=True)
+    group = group.reshape(-1)
+    order = np.argsort(group, kind="stable")
+    cuts = np.flatnonzero(np.diff(group[order])) + 1
+    return [live[part].tolist() for part in np.split(order, cuts)], missing
 
 
 def _chunks(groups: list[list[int]], size: int) -> list[list[list[int]]]:
@@ -253,23 +263,39 @@ def _chunks(groups: list[list[int]], size: int) -> list[list[list[int]]]:
     return out
 
 
-def check_certificates(lts: LTS, workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> CertificateReport:
-    """Replay every certificate of ``lts``; transitions without one are reported as missing."""
+def table_of(certificates) -> CertificateTable:
+    """The certificate table of an LTS's certificate tuple (None entries: no certificate)."""
+    pairs: dict[tuple[str, str], int] = {}
+    width = next((len(c[0]) + 1 for c in certificates if c is not None), 1)
+    ids = np.full((len(certificates), width), -1, dtype=np.int32)
+    for i, c in enumerate(certificates):
+        if c is not None:
+            ids[i] = [pairs.setdefault(tuple(p), len(pairs)) for p in (*c[0], c[1])]
+    return CertificateTable(tuple(pairs), ids)
+
+
+def check_certificates(lts: LTS, workers: int | None = None, progress: Callable[[int, int], None] | None = None,
+                       certificates: CertificateTable | None = None) -> CertificateReport:
+    """Replay every certificate of ``lts`` (or the given table, aligned with its rows); transitions
+    without one are reported as missing."""
+    table = certificates if certificates is not None else table_of(lts.certificates or [None] * len(lts.transitions))
+    if len(table) != len(lts.transitions):
+        raise ValueError(f"{len(table)} certificates for {len(lts.transitions)} transitions")
     job = _Job(
         ctx=Context.of(lts),
-        rows=[(int(a), int(b), int(c)) for a, b, c in lts.transitions],
-        certificates=lts.certificates,
+        rows=np.asarray(lts.transitions, dtype=np.int64),
+        certificates=table,
         actions=tuple(lts.actions),
-        sequences=[tuple(q) for q in lts.sequences],
+        sequences=lts.sequences,
     )
     start = time.perf_counter()
     job.statics = Statics(job.ctx)  # before the workers fork, so that they share it
-    groups, missing = _groups(job)
+    groups, missing = _groups(job, table)
     chunks = _chunks(groups, CHUNK)
     workers = max(1, min(workers or os.cpu_count() or 1, len(chunks) or 1))
     tick = (lambda done, _chunk: progress(done, len(chunks))) if progress else None
     results = run_chunks(_chunk, chunks, job, workers, tick)
-    failures = [(i, "missing_certificate", {"transition": [job.rows[i][0], job.actions[job.rows[i][1]], job.rows[i][2]]}) for i in missing]
+    failures = [(i, *check_one(job, i)) for i in missing]
     ok = 0
     for good, bad in results:
         ok += good
@@ -281,7 +307,7 @@ def check_certificates(lts: LTS, workers: int | None = None, progress: Callable[
         counts[kind] += 1
         if len(examples[kind]) < KEEP:
             examples[kind].append(detail)
-    idle = sum(1 for r in job.rows if job.actions[r[1]] == "idle")
+    idle = int(np.isin(job.rows[:, 1], [a for a, name in enumerate(job.actions) if a not in job.movers]).sum())
     return CertificateReport(
         transitions=len(job.rows) - idle,
         confirmed=ok,

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Sequence
 
+import numpy as np
 from gmpy2 import mpq
 
 from lts2smv.errors import InputError
@@ -36,6 +37,27 @@ def boundary_of(lts: LTS) -> Boundary:
     return Boundary.of(given)
 
 
+class TransitionSet:
+    """Membership of (source, action, target) in the LTS's transition rows, as one sorted int64
+    array (a Python set of millions of tuples would take gigabytes, copied into every worker)."""
+
+    def __init__(self, rows, num_states: int, num_actions: int) -> None:
+        rows = np.asarray(rows, dtype=np.int64).reshape(-1, 3)
+        self.s, self.a = max(num_states, 1), max(num_actions, 1)
+        self.codes = np.unique((rows[:, 0] * self.a + rows[:, 1]) * self.s + rows[:, 2])
+
+    def __contains__(self, row) -> bool:
+        src, act, dst = row
+        if not (0 <= src < self.s and 0 <= act < self.a and 0 <= dst < self.s):
+            return False
+        code = (src * self.a + act) * self.s + dst
+        i = int(np.searchsorted(self.codes, code))
+        return i < len(self.codes) and int(self.codes[i]) == code
+
+    def __len__(self) -> int:
+        return len(self.codes)
+
+
 # --- the checking context, shared with worker processes -------------------------------------
 @dataclass
 class Context:
@@ -44,7 +66,7 @@ class Context:
     names: tuple[str, ...]
     states: dict[tuple[str, ...], int]
     labels: dict[str, list[bool]]  # proposition -> value per state, for the checked propositions
-    transitions: set[tuple[int, int, int]]
+    transitions: TransitionSet
     actions: dict[str, int]
     check_transitions: bool
     weights: tuple[float, ...] = field(default=())
@@ -62,7 +84,7 @@ class Context:
             names=names,
             states={tuple(q): s for s, q in enumerate(lts.sequences)},
             labels=labels,
-            transitions={(int(a), int(b), int(c)) for a, b, c in lts.transitions},
+            transitions=TransitionSet(lts.transitions, lts.num_states, len(lts.actions)),
             actions={a: i for i, a in enumerate(lts.actions)},
             check_transitions=lts.policy == "free",
             weights=geo.lengths,
