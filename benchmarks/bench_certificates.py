@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT))
 
 from lts2smv.abstraction.build import build_lts  # noqa: E402
 from lts2smv.jsonio import read_json  # noqa: E402
-from lts2smv.lts import read_lts  # noqa: E402
+from lts2smv.validating.lean import read_lean  # noqa: E402
 from lts2smv.system import load_system, parse_system  # noqa: E402
 from lts2smv.validating.certificates import check_certificates  # noqa: E402
 
@@ -64,15 +64,17 @@ def main() -> None:
     rows, unconfirmed = [], []
     for spec in args.specs:
         t0 = time.perf_counter()
+        table = None
         if is_lts_file(spec):
-            lts, built, name = read_lts(spec), None, Path(spec).name
+            (lts, table), built, name = read_lean(spec), None, Path(spec).name
             n, k = len(lts.polygon), len(lts.names)
+            print(f"{name}: read in {time.perf_counter() - t0:.0f} s", flush=True)
         else:
             system = system_of(spec)
             lts = build_lts(system, nudge=True, certify=True)
             built, name = time.perf_counter() - t0, Path(spec).name if ":" not in spec else spec
             n, k = len(system.vertices), len(system.robots)
-        report = check_certificates(lts, workers=args.workers)
+        report = check_certificates(lts, workers=args.workers, certificates=table)
         main_peak, worker_peak = peak_mib()
         bad = ", ".join(f"{k} {v}" for k, v in report.counts.items() if v) or "0"
         build = "–" if built is None else f"{built:.1f} s"

@@ -21,6 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from lts2smv.abstraction.build import load_lts  # noqa: E402
+from lts2smv.validating.lean import read_lean  # noqa: E402
 from lts2smv.validating.sampling import validate  # noqa: E402
 
 
@@ -70,7 +71,12 @@ def main() -> None:
     for path in systems:
         t0 = time.perf_counter()
         try:
-            lts = midpoint_lts(path) if isinstance(path, str) else load_lts(path)
+            if isinstance(path, str):
+                lts = midpoint_lts(path)
+            elif path.suffix == ".npz":
+                lts = read_lean(path)[0]  # big files: interned strings, certificates not kept
+            else:
+                lts = load_lts(path)
         except Exception as err:  # a system the builder refuses is reported, not fatal
             label = path if isinstance(path, str) else path.name
             rows.append(f"| {label} | – | – | – | build failed: {str(err).splitlines()[0][:80]} | | | |")

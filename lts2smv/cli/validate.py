@@ -38,7 +38,12 @@ def validate_command(
         raise InputError(f"--batch {batch}: give at least 1")
     if workers is not None and workers < 1:
         raise InputError(f"--workers {workers}: give at least 1")
-    lts = load_lts(source, policy=policy)
+    if source.suffix == ".npz":
+        from lts2smv.validating.lean import read_lean
+
+        lts = read_lean(source)[0]  # big files: interned strings, certificates not kept
+    else:
+        lts = load_lts(source, policy=policy)
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -77,10 +82,10 @@ def certificates_command(source: Path, policy: str, workers: Optional[int], as_j
 
     if workers is not None and workers < 1:
         raise InputError(f"--workers {workers}: give at least 1")
-    lts = _certified_lts(source, policy)
-    if lts.certificates is None:
+    lts, table = _certified_lts(source, policy)
+    if table is None:
         raise InputError(f"{source}: the LTS has no transition certificates; rebuild it with 'lts2smv build --witnesses'")
-    report = check_certificates(lts, workers=workers)
+    report = check_certificates(lts, workers=workers, certificates=table)
     if as_json:
         typer.echo(json.dumps(report.to_dict(), indent=1, sort_keys=True))
     else:
@@ -95,12 +100,16 @@ def certificates_command(source: Path, policy: str, workers: Optional[int], as_j
 
 
 def _certified_lts(source: Path, policy: str):
-    """An LTS file as it is; a system file built with certificates."""
+    """(LTS, certificates): an LTS file as it is (an NPZ file read lean); a system file built with certificates."""
     from lts2smv.abstraction.build import build_lts, load_lts
     from lts2smv.system import parse_system, read_json
+    from lts2smv.validating.lean import read_lean
 
     if source.suffix != ".npz":
         head = read_json(source)
         if isinstance(head, dict) and "schema" not in head:
-            return build_lts(parse_system(head, str(source)), policy=policy, certify=True)
-    return load_lts(source, policy=policy)
+            lts = build_lts(parse_system(head, str(source)), policy=policy, certify=True)
+            return lts, lts.certificates
+        lts = load_lts(source, policy=policy)
+        return lts, lts.certificates
+    return read_lean(source)
