@@ -211,3 +211,29 @@ def test_loop_observation_equals_the_full_observation(lshape3):
             assert loop.observe(u) == want
             compared += 1
     assert compared > 200 and nongeneric > 0
+
+
+def test_pieces_between_start_and_crossing_by_hand():
+    """The pieces a mover passes, both directions, from inside a piece or from a candidate, with wrap-around."""
+    from bisect import bisect_right
+    from fractions import Fraction as F
+
+    from lts2smv.validating.certificates import _pieces
+
+    class Cuts:  # the part of a Loop that _pieces reads: candidates 0, 1, 2, 3 on a boundary of length 4
+        n, cuts = 4, [F(0), F(1), F(2), F(3)]
+
+        def index(self, u):
+            i = bisect_right(self.cuts, u) - 1
+            return i, self.cuts[i] == u
+
+    loop = Cuts()
+    assert _pieces(loop, F(1, 2), 1, F(3, 2)) == ([0, 1], 2)  # cw to the candidate 2
+    assert _pieces(loop, F(1, 2), 1, F(2)) == ([0, 1, 2], 2)  # cw to inside piece 2
+    assert _pieces(loop, F(5, 2), -1, F(3, 2)) == ([2, 1], 0)  # ccw to the candidate 1
+    assert _pieces(loop, F(2), -1, F(1)) == ([1], 0)  # ccw from a candidate
+    assert _pieces(loop, F(2), 1, F(1)) == ([2], 3)  # cw from a candidate
+    assert _pieces(loop, F(7, 2), 1, F(1)) == ([3, 4], 0)  # cw across p1 (piece 4 is piece 0)
+    assert _pieces(loop, F(1, 2), -1, F(1)) == ([0, -1], 3)  # ccw across p1
+    pieces, target = _pieces(loop, F(1, 2), 1, F(39, 10))  # all the way round into piece 0 again
+    assert [p % 4 for p in pieces] == [0, 1, 2, 3] and target == 0
