@@ -5,7 +5,7 @@ from fractions import Fraction
 from typing import NamedTuple
 
 from lts2smv.geometry.predicates import Point, cross, dot, orient
-from lts2smv.validating.polygon import ZERO, Polygon, Spot, hom_of, line_signs
+from lts2smv.validating.polygon import ZERO, Polygon, Spot, hom_of, line_signs, line_through
 
 
 class Chord(NamedTuple):
@@ -22,22 +22,21 @@ def visible(poly: Polygon, p: Point, spot: Spot | None, q: Point) -> bool:
     """Whether the closed segment pq has no exterior point; p is on the boundary at spot, or interior (None)."""
     if p == q:
         return True
-    d = q - p
+    d = Point(q.x - p.x, q.y - p.y)
     if spot is not None and poly.goes_out(spot, d):
         return False
-    vs, n = poly.vertices, poly.n
-    dd = dot(d, d)
-    sides = line_signs(p, q, poly.hom)
-    hp = hq = None
-    for i in range(n):
-        si, sj = sides[i], sides[(i + 1) % n]
-        if (si > 0 and sj < 0) or (si < 0 and sj > 0):
-            if hp is None:
-                hp, hq = hom_of(p), hom_of(q)
+    vs = poly.vertices
+    dd = d.x * d.x + d.y * d.y
+    hp, hq = hom_of(p), hom_of(q)
+    a, b, c = line_through(hp, hq)
+    sides = [(det > 0) - (det < 0) for det in [a * xv + b * yv + c * wv for xv, yv, wv in poly.hom]]
+    for i, (si, sj) in enumerate(zip(sides, sides[1:] + sides[:1])):
+        if si * sj < 0:  # the edge's ends are strictly on both sides of the line pq
             if poly.edge_side(i, hp) * poly.edge_side(i, hq) < 0:
                 return False
         elif si == 0:
-            along = dot(vs[i] - p, d)
+            v = vs[i]
+            along = (v.x - p.x) * d.x + (v.y - p.y) * d.y
             if 0 < along < dd and poly.goes_out((i, ZERO), d):
                 return False
     return True
