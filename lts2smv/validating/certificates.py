@@ -275,10 +275,11 @@ def table_of(certificates) -> CertificateTable:
 
 
 def check_certificates(lts: LTS, workers: int | None = None, progress: Callable[[int, int], None] | None = None,
-                       certificates: CertificateTable | None = None) -> CertificateReport:
-    """Replay every certificate of ``lts`` (or the given table, aligned with its rows); transitions
-    without one are reported as missing."""
-    table = certificates if certificates is not None else table_of(lts.certificates or [None] * len(lts.transitions))
+                       certificates=None) -> CertificateReport:
+    """Replay every certificate of ``lts`` (or the given ones, aligned with its rows: a
+    ``CertificateTable`` or a tuple like ``LTS.certificates``); transitions without one are reported as missing."""
+    given = certificates if certificates is not None else lts.certificates
+    table = given if isinstance(given, CertificateTable) else table_of(given or [None] * len(lts.transitions))
     if len(table) != len(lts.transitions):
         raise ValueError(f"{len(table)} certificates for {len(lts.transitions)} transitions")
     job = _Job(
