@@ -55,6 +55,12 @@ def peak_mib() -> tuple[float, float]:
     return (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024)
 
 
+def cpu_seconds() -> float:
+    """User + system CPU of this process and its finished children (the pool workers) so far."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("specs", nargs="+")
@@ -74,12 +80,15 @@ def main() -> None:
             lts = build_lts(system, nudge=True, certify=True)
             built, name = time.perf_counter() - t0, Path(spec).name if ":" not in spec else spec
             n, k = len(system.vertices), len(system.robots)
+        cpu0 = cpu_seconds()
         report = check_certificates(lts, workers=args.workers, certificates=table)
+        cpu = cpu_seconds() - cpu0
         main_peak, worker_peak = peak_mib()
         bad = ", ".join(f"{k} {v}" for k, v in report.counts.items() if v) or "0"
         build = "–" if built is None else f"{built:.1f} s"
         rows.append(f"| {name} | {n} | {k} | {lts.num_states:,} | {report.transitions:,} | {build} "
-                    f"| {report.confirmed:,} | {bad} | {report.seconds:.1f} s | {report.rate:,.0f} | {main_peak:,.0f} / {worker_peak:,.0f} MiB |")
+                    f"| {report.confirmed:,} | {bad} | {report.seconds:.1f} s | {report.rate:,.0f} | {cpu:.1f} s | {report.transitions / max(cpu, 1e-9):,.0f} "
+                    f"| {main_peak:,.0f} / {worker_peak:,.0f} MiB |")
         print(rows[-1], flush=True)
         for kind, examples in report.examples.items():
             for ex in examples[:5]:
@@ -95,10 +104,12 @@ def main() -> None:
         "",
         "Build = `build_lts(..., certify=True)` (the free LTS with one certificate per transition);",
         "replay = `check_certificates` (what `lts2smv validate --certificates` runs) on the given workers;",
-        "peak RSS = main process / largest worker, after that system's replay (build included for built systems).",
+        "replay CPU = user + system time of the main process and the workers during the replay (the machine is shared,",
+        "so transitions per CPU second is the load-independent figure); peak RSS = main process / largest worker,",
+        "after that system's replay (build included for built systems).",
         "",
-        "| system | n | k | states | transitions | build | confirmed | violations | replay | transitions/s | peak RSS |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| system | n | k | states | transitions | build | confirmed | violations | replay (wall) | transitions/s | replay CPU | transitions/CPU s | peak RSS |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         *rows,
         "",
         *(["Unconfirmed transitions (up to five per kind and system):", "", *unconfirmed, ""] if unconfirmed else ["Every transition confirmed.", ""]),
