@@ -87,7 +87,7 @@ def main() -> None:
         rows.append(
             f"| {path if isinstance(path, str) else path.name} | {len(lts.polygon)} | {len(lts.names)} | {lts.num_states} | {build:.1f} s "
             f"| {s.samples / s.seconds:.0f} ({s.samples:,} in {s.seconds:.0f} s) | {m.steps / m.seconds:.0f} ({m.events} changes) "
-            f"| {s.violations + m.violations}{violation_kinds(s, m)} | {s.states_hit}/{lts.num_states} | {peak_mib():,.0f} MiB |"
+            f"| {s.violations}{violation_kinds(s)} / {m.violations}{violation_kinds(m)} | {s.states_hit}/{lts.num_states} | {peak_mib():,.0f} MiB |"
         )
         print(rows[-1], flush=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
@@ -99,7 +99,7 @@ def main() -> None:
         + (f" --midpoints {' '.join(args.midpoints)}`" if args.midpoints else f" --systems {' '.join(map(str, args.systems))}`" if args.systems else "`"),
         f"on {platform.python_implementation()} {platform.python_version()}, {os.cpu_count()} cores, load average {load:.1f} at the end.",
         "",
-        "| system | n | k | states | build/load | configurations/s | motion steps/s | violations | states hit | peak RSS |",
+        "| system | n | k | states | build/load | configurations/s | motion steps/s | violations (samples / motion) | states hit (samples) | peak RSS |",
         "|---|---|---|---|---|---|---|---|---|---|",
         *rows,
         "",
