@@ -5,10 +5,11 @@ Whether robot i sees robot j, and which of their pockets meet, depends only on t
 are computed once per distinct cell and gathered; connectivity is a table over the see bits.
 Covering needs the state's own geometry only where every pair has meeting pockets (otherwise
 no choice of one pocket per robot can share a point), so only those states are labelled one
-at a time, exactly as ``StateLabeler.labels`` does.
+at a time, exactly as ``StateLabeler.labels`` does (in two forked workers when there are many).
 """
 from __future__ import annotations
 
+import os
 from typing import Sequence
 
 import numpy as np
@@ -16,6 +17,7 @@ import numpy as np
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import StateLabeler, see_graph_connected
 from lts2smv.abstraction.space import pair_slots
+from lts2smv.workers import run_chunks
 
 
 def _connected_table(k: int, slots: Sequence[tuple[int, int]]) -> np.ndarray:
@@ -85,11 +87,34 @@ def label_matrix(ev: Events, k: int, matrix: np.ndarray, witness_of) -> tuple[np
     if k == 2:
         rows[open_rows, 1] = False
         return rows, []
-    for r in open_rows.tolist():
-        w = witness_of(r)
-        meets = {s: cells.meets[p][cells.cell_of[r, p]] for p, s in enumerate(slots)}
-        covering, why = labeler._covering([int(a) for a in matrix[r, :k]], w, meets)
-        rows[r, 1] = covering
+    chunks = _chunks(len(open_rows))
+    context = (ev, k, matrix, open_rows, cells.meets, cells.cell_of, witness_of)
+    results = run_chunks(_covering_rows, chunks, context, min(2, os.cpu_count() or 1) if len(chunks) > 1 else 1)
+    for (lo, hi), (covering, why) in zip(chunks, results):
+        rows[open_rows[lo:hi], 1] = covering
+        unsure.extend(why)
+    return rows, unsure
+
+
+def _chunks(n: int, size: int = 100_000, least: int = 200_000) -> list[tuple[int, int]]:
+    """Ranges of the states labelled one at a time: one piece when few, else pieces for two workers."""
+    if n < least:
+        return [(0, n)]
+    return [(lo, min(n, lo + size)) for lo in range(0, n, size)]
+
+
+def _covering_rows(context: tuple, task: tuple[int, int]) -> tuple[np.ndarray, list]:
+    """Covering of open_rows[lo:hi] state by state (in a worker that shares the context)."""
+    ev, k, matrix, open_rows, meets_of, cell_of, witness_of = context
+    lo, hi = task
+    labeler = StateLabeler(ev, k)
+    slots = pair_slots(k)
+    out = np.zeros(hi - lo, dtype=bool)
+    unsure = []
+    for n, r in enumerate(open_rows[lo:hi].tolist()):
+        meets = {s: meets_of[p][cell_of[r, p]] for p, s in enumerate(slots)}
+        covering, why = labeler._covering([int(a) for a in matrix[r, :k]], witness_of(r), meets)
+        out[n] = covering
         if why:
             unsure.append((r, why[0]))
-    return rows, unsure
+    return out, unsure

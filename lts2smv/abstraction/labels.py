@@ -14,6 +14,8 @@ from fractions import Fraction
 from itertools import product
 from typing import NamedTuple, Sequence
 
+from gmpy2 import mpq
+
 from lts2smv.abstraction.events import Events
 from lts2smv.geometry.predicates import Point, cross
 
@@ -32,7 +34,7 @@ def _inside(x: Fraction, arc: Arc) -> bool:
 
 def _linear_pieces(arc: Arc, total: Fraction) -> list[Arc]:
     s, e = arc
-    return [(s, e)] if s < e else [(s, total), (Fraction(0), e)]
+    return [(s, e)] if s < e else [(s, total), (0, e)]
 
 
 def _overlap(p: Arc, q: Arc) -> bool:
@@ -197,7 +199,7 @@ class StateLabeler:
     def __init__(self, ev: Events, k: int):
         self.ev = ev
         self.k = k
-        self.total = Fraction(ev.n)
+        self.total = mpq(ev.n)  # gmpy2 rationals: the arcs are mpq, so comparisons stay in C
         self.slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
         self._pairs: dict = {}
         self._has_pockets = [bool(p) for p in ev.pockets]
@@ -269,7 +271,7 @@ class StateLabeler:
                 mv = movers[pocket.mover]
                 end = mv.edge + mv.map(t)
             else:
-                end = pocket.fixed[0] + pocket.fixed[1]
+                end = mpq(pocket.fixed[0] + pocket.fixed[1])
             out.append((end, start) if _inside(here, (start, end)) else (start, end))
         return out
 

@@ -87,3 +87,19 @@ def test_sequence_columns_equal_per_state_texts(polygon, k):
     assert len(set(fast)) == len(fast)  # distinct states have distinct sequences
     # some state has two robots' movers in one gap (the merge path is exercised) unless k = 1
     assert k == 1 or any(len(text._segments(key)) < sum(len(text._gaps(r, key[r])) for r in range(k)) for key in space.keys)
+
+
+def test_label_matrix_in_worker_chunks_equals_one_piece(monkeypatch):
+    """The per-state covering part split over two forked workers gives the same rows and unsure list."""
+    from lts2smv.abstraction import labelarray
+
+    _, ev = spread_system(LEMMA1, 3)
+    space = Walker(ev, 3).run()
+    matrix = key_matrix(space.keys, len(space.keys[0]))
+    whole, whole_unsure = label_matrix(ev, 3, matrix, lambda r: space.witness[r])
+    real = labelarray._chunks
+    monkeypatch.setattr(labelarray, "_chunks", lambda n: real(n, size=max(1, n // 7), least=0))
+    assert len(labelarray._chunks(len(matrix))) > 2
+    split, split_unsure = label_matrix(ev, 3, matrix, lambda r: space.witness[r])
+    assert np.array_equal(split, whole)
+    assert split_unsure == whole_unsure and whole_unsure
