@@ -84,7 +84,7 @@ def payload(space, k: int) -> ShardData:
     """The walked part of a shard's Space as arrays (witnesses by index into distinct values)."""
     n = len(space.keys)
     width = k + k * (k - 1) // 2
-    keys = np.array(space.keys, dtype=np.int64).reshape(n, width)
+    keys = space.key_matrix().reshape(n, width)
     table: dict[tuple[type, Number], int] = {}
     witness = np.empty((n, k), dtype=np.int64)
     for s, wit in enumerate(space.witness):

@@ -180,14 +180,11 @@ def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[
         data, _ = read_shard(folder / shard_name(i), plan.expect(i))
         if data.keys.size and not set(data.keys[:, 1].tolist()) <= set(intervals):
             raise ShardFileError(f"{shard_name(i)} holds states outside its intervals")
-        offset = len(space.keys)
-        keys = list(map(tuple, data.keys.tolist()))
         values = data.values
-        space.keys.extend(keys)
-        space.witness.extend(tuple(values[j] for j in row) for row in data.witness.tolist())
-        space.index.update(zip(keys, range(offset, offset + len(keys))))
-        if len(space.index) != len(space.keys):
-            raise ShardFileError(f"{shard_name(i)} repeats states of earlier shards")
+        try:
+            offset = space.extend(data.keys, [tuple(values[j] for j in row) for row in data.witness.tolist()])
+        except ValueError:
+            raise ShardFileError(f"{shard_name(i)} repeats states of earlier shards") from None
         rows = data.rows
         space.src.frombytes((rows[:, 0] + offset).astype(np.int64).tobytes())
         space.act.frombytes(rows[:, 1].astype(np.int64).tobytes())

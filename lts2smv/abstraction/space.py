@@ -90,6 +90,13 @@ class KeyList(SequenceABC):
             return [self._store.key(j) for j in range(*i.indices(len(self)))]
         return self._store.key(i if i >= 0 else i + len(self))
 
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SequenceABC) or isinstance(other, (str, bytes)):
+            return NotImplemented
+        return len(self) == len(other) and all(x == tuple(y) for x, y in zip(self, other))
+
+    __hash__ = None  # type: ignore[assignment]
+
 
 class KeyIndex(MappingABC):
     """``space.index``: key -> id."""
@@ -135,6 +142,17 @@ class Space:
     def key_matrix(self) -> np.ndarray:
         """All keys in id order as an (n, k + pairs) int64 matrix."""
         return self.store.matrix()
+
+    def extend(self, matrix: np.ndarray, witnesses) -> int:
+        """Append new states (key rows) with their witnesses; the first new id. ValueError on a key already here."""
+        offset = len(self.store)
+        for row, wit in zip(matrix.tolist(), witnesses):
+            if not self.store.add(tuple(row))[1]:
+                raise ValueError(f"state {tuple(row)} is already in the space")
+            self.witness.append(wit)
+        if len(self.witness) != len(self.store):
+            raise ValueError("one witness per state is needed")
+        return offset
 
     def walked_rows(self) -> np.ndarray:
         if not len(self.src):
