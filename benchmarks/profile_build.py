@@ -2,7 +2,9 @@
 
     python benchmarks/profile_build.py SYSTEM.json OUT.lts.npz [--cprofile N]
 
-Each stage's function is wrapped with a CPU-time counter (cProfile's per-call overhead
+Each stage's function is wrapped with a CPU-time counter; the sequence and witness texts are
+timed in a pass of their own before the writer (which makes them again, so "write" includes them).
+(cProfile's per-call overhead
 distorts Python-heavy stages several times, so it is only an option, for the N top functions).
 """
 from __future__ import annotations
@@ -29,7 +31,7 @@ def _wrap(owner, name: str, label: str, spent: dict) -> None:
 
 def main(argv: list[str]) -> None:
     import lts2smv.abstraction.build as build
-    from lts2smv.abstraction import seqarray, space, statespace, statetext, symmetry
+    from lts2smv.abstraction import space, statespace, symmetry
     from lts2smv import lts as lts_module
     from lts2smv.system import load_system
 
@@ -49,14 +51,17 @@ def main(argv: list[str]) -> None:
     _wrap(build, "_assemble", "assemble", spent)
     _wrap(lts_module, "write_npz", "write", spent)
     _wrap(lts_module, "write_json", "write", spent)
-    _wrap(seqarray.SequenceColumns, "texts", "  sequences text", spent)
-    _wrap(statetext.StateText, "witness_json", "  witnesses text", spent)
     system = load_system(system_file)
     prof = cProfile.Profile(time.process_time) if top else None
     start = time.process_time()
     if prof:
         prof.enable()
     lts = build.build_lts(system, nudge=True)
+    for label, rows in (("  sequences text", lts.sequences), ("  witnesses text", lts.witnesses)):
+        begin = time.process_time()
+        for _ in rows.texts():
+            pass
+        spent[label] = time.process_time() - begin  # a pass of its own, before the writer's (which repeats it)
     (lts_module.write_npz if out.suffix == ".npz" else lts_module.write_json)(lts, out)
     if prof:
         prof.disable()

@@ -24,12 +24,29 @@ def _sorted_rows(transitions) -> tuple[np.ndarray, np.ndarray]:
     trans = np.asarray(transitions, dtype=np.int64).reshape(-1, 3)
     picked = np.arange(len(trans))
     if len(trans):
-        order = np.lexsort((trans[:, 2], trans[:, 1], trans[:, 0]))
-        trans, picked = trans[order], picked[order]
-        keep = np.ones(len(trans), dtype=bool)
-        keep[1:] = np.any(trans[1:] != trans[:-1], axis=1)
+        code = _row_codes(trans)
+        if code is not None:  # one stable sort of int64 codes: the lexsort's order, several times faster
+            order = np.argsort(code, kind="stable")
+            code = code[order]
+            keep = np.concatenate(([True], code[1:] != code[:-1]))
+            trans, picked = trans[order], picked[order]
+        else:
+            order = np.lexsort((trans[:, 2], trans[:, 1], trans[:, 0]))
+            trans, picked = trans[order], picked[order]
+            keep = np.ones(len(trans), dtype=bool)
+            keep[1:] = np.any(trans[1:] != trans[:-1], axis=1)
         trans, picked = trans[keep], picked[keep]
     return trans, picked
+
+
+def _row_codes(trans: np.ndarray) -> np.ndarray | None:
+    """(src * A + act) * D + dst per row, ordered like the rows, or None if that could overflow."""
+    if trans.min() < 0:
+        return None
+    acts, dsts = int(trans[:, 1].max()) + 1, int(trans[:, 2].max()) + 1
+    if (int(trans[:, 0].max()) + 1) * acts * dsts >= 1 << 62:
+        return None
+    return (trans[:, 0] * acts + trans[:, 1]) * dsts + trans[:, 2]
 
 
 def _frozen(array: np.ndarray, dtype) -> np.ndarray:

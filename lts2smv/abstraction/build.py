@@ -17,7 +17,6 @@ from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, enabled_moves, resolve_policy
 from lts2smv.abstraction.reach import reachable
-from lts2smv.abstraction.seqarray import SequenceColumns
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.space import Space, pair_slots
 from lts2smv.abstraction.statespace import Walker
@@ -306,7 +305,6 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
     key_rows = matrix[:, :k].astype(np.int32)
     edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     text = StateText(ev, names)
-    columns = SequenceColumns(text)
     keys, params = space.keys, space.witness
 
     def sequence(i: int) -> tuple[str, ...]:
@@ -330,7 +328,7 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
         policy=policy,
         actions=acts,
         propositions=propositions(names),
-        sequences=TextRows(n, sequence, sequence_json, lambda lo, hi: columns.texts(matrix[lo:hi])),
+        sequences=TextRows(n, sequence, sequence_json),
         labels=labels,
         robot_edges=edge_of[key_rows],
         robot_intervals=key_rows,

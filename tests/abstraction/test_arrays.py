@@ -72,23 +72,6 @@ def test_lookup_refuses_a_missing_key():
         lookup(known, np.array([10], dtype=np.int64))
 
 
-@pytest.mark.parametrize("polygon, k", [(LSHAPE, 1), (LSHAPE, 2), (LSHAPE, 4), (UPOLY, 3), (fig("fig1b"), 3), (fig("fig1d"), 2)])
-def test_sequence_columns_equal_per_state_texts(polygon, k):
-    from lts2smv.abstraction.seqarray import SequenceColumns
-    from lts2smv.abstraction.statetext import StateText
-
-    system, ev = spread_system(polygon, k)
-    space = Walker(ev, k).run()
-    matrix = key_matrix(space.keys, len(space.keys[0]))
-    fast = SequenceColumns(StateText(ev, system.names)).texts(matrix)
-    text = StateText(ev, system.names)
-    slow = [text.sequence_json(key) for key in space.keys]
-    assert fast == slow
-    assert len(set(fast)) == len(fast)  # distinct states have distinct sequences
-    # some state has two robots' movers in one gap (the merge path is exercised) unless k = 1
-    assert k == 1 or any(len(text._segments(key)) < sum(len(text._gaps(r, key[r])) for r in range(k)) for key in space.keys)
-
-
 def test_label_matrix_in_worker_chunks_equals_one_piece(monkeypatch):
     """The per-state covering part split over two forked workers gives the same rows and unsure list."""
     from lts2smv.abstraction import labelarray
