@@ -144,17 +144,6 @@ class Space:
         """All keys in id order as an (n, k + pairs) int64 matrix."""
         return self.store.matrix()
 
-    def extend(self, matrix: np.ndarray, witnesses) -> int:
-        """Append new states (key rows) with their witnesses; the first new id. ValueError on a key already here."""
-        offset = len(self.store)
-        for row, wit in zip(matrix.tolist(), witnesses):
-            if not self.store.add(tuple(row))[1]:
-                raise ValueError(f"state {tuple(row)} is already in the space")
-            self.witness.append(wit)
-        if len(self.witness) != len(self.store):
-            raise ValueError("one witness per state is needed")
-        return offset
-
     def walked_rows(self) -> np.ndarray:
         if not len(self.src):
             return np.zeros((0, 3), np.int64)
