@@ -1,6 +1,6 @@
 """`lts2smv build` output byte for byte against files built before the builder's array rewrite.
 
-The files in tests/golden/lts were written by the per-state builder (tuples, dict lookups,
+The files in tests/golden_lts were written by the per-state builder (tuples, dict lookups,
 StateLabeler per state) before keys, role exchange, labels and sorting moved to integer
 arrays; the same input must still give the same bytes.
 """
@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 from lts2smv.cli.app import app
 from repo_paths import EXAMPLES
 
-GOLDEN = Path(__file__).resolve().parents[1] / "golden" / "lts"
+GOLDEN = Path(__file__).resolve().parents[1] / "golden_lts"
 
 
 @pytest.mark.parametrize("system, golden, extra", [
