@@ -18,7 +18,8 @@ def unique_rows(rows: np.ndarray, n: int) -> np.ndarray:
         return rows.reshape(0, 3)
     acts = int(rows[:, 1].max()) + 1
     code = (rows[:, 0] * acts + rows[:, 1]) * n + rows[:, 2]
-    code = np.unique(code)
+    code = np.sort(code)  # np.unique without return_* takes a hash path, many times slower on big arrays
+    code = code[np.concatenate(([True], code[1:] != code[:-1]))]
     dst = code % n
     rest = code // n
     return np.stack([rest // acts, rest % acts, dst], axis=1)
@@ -89,6 +90,13 @@ class KeyList(SequenceABC):
         if isinstance(i, slice):
             return [self._store.key(j) for j in range(*i.indices(len(self)))]
         return self._store.key(i if i >= 0 else i + len(self))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SequenceABC) or isinstance(other, (str, bytes)):
+            return NotImplemented
+        return len(self) == len(other) and all(x == tuple(y) for x, y in zip(self, other))
+
+    __hash__ = None  # type: ignore[assignment]
 
 
 class KeyIndex(MappingABC):
