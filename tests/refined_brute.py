@@ -1,7 +1,7 @@
 """Independent brute force for refined transitions: exact motion with validate's own geometry.
 
 From a configuration, a robot moving one way passes the sequence changes at validate's exact
-candidates (``validating.certificates``: lines through pivots, window crossings of the others);
+candidates (``validating.loop``: lines through pivots, window crossings of the others);
 the first piece whose observation differs from the start is the transition's target.
 """
 from __future__ import annotations
@@ -13,6 +13,7 @@ from gmpy2 import mpq
 from lts2smv.validating import certificates as vc
 from lts2smv.validating.context import Context, coordinate, random_spot
 from lts2smv.validating.geometry import NonGeneric
+from lts2smv.validating.loop import Loop, Statics
 
 
 def job_of(lts) -> vc._Job:
@@ -21,15 +22,16 @@ def job_of(lts) -> vc._Job:
 
 def next_sequence(job: vc._Job, spots, robot: int, sign: int):
     """The sequence just after the first change of state when ``robot`` moves (+1 cw, -1 ccw)."""
+    if job.statics is None:
+        job.statics = Statics(job.ctx)
     geo = job.ctx.geo
-    n = geo.n
-    points = [geo.point(s) for s in spots]
+    loop = Loop(job.statics, spots, [geo.point(s) for s in spots], robot)
     u0 = mpq(coordinate(spots[robot]))
-    before, _ = vc._change_distances(job, spots, points, robot, u0, sign, mpq(n))
-    start = vc._observe(job, spots, robot, u0)
-    marks = [mpq(0), *before, mpq(n)]
-    for x, y in zip(marks, marks[1:]):
-        seen = vc._observe(job, spots, robot, u0 + sign * (x + y) / 2)
+    start = loop.observe(u0)
+    i, on = loop.index(u0)
+    first = i - 1 if (on and sign < 0) else i
+    for c in range(len(loop.cuts) + 1):
+        seen = loop.observe(loop.midpoint(first + sign * c))
         if seen != start:
             return seen
     return None
