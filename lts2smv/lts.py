@@ -358,8 +358,8 @@ def _read_json(path: Path, source: str) -> tuple[dict, dict, list, list]:
     return (head, *json_tables(head))
 
 
-def _lts_of(head: dict, arrays: dict, sequences: list, witnesses: list) -> LTS:
-    """The LTS of a read file, after checking every shape and index."""
+def lts_of_parts(head: dict, arrays: dict, sequences: list, witnesses: list, with_certificates: bool = True) -> LTS:
+    """The LTS of a read file, after checking every shape and index (shared by every reader)."""
     from lts2smv.lts_schema import LtsFileError, certificates_of, check_arrays
 
     system = head["system"]
@@ -379,7 +379,8 @@ def _lts_of(head: dict, arrays: dict, sequences: list, witnesses: list) -> LTS:
         sequences=tuple(tuple(q) for q in sequences),
         witnesses=tuple(tuple(tuple(p) for p in w) for w in witnesses),
         initial=int(head["initial"]),
-        certificates=certificates_of(head.get("certificates"), len(system["names"]), len(arrays["transitions"])),
+        certificates=certificates_of(head.get("certificates"), len(system["names"]), len(arrays["transitions"]))
+        if with_certificates else None,
         **arrays,
     )
 
@@ -394,7 +395,7 @@ def read_lts(path: Path | str) -> LTS:
     path = Path(path)
     source = str(path)
     try:
-        return _lts_of(*(_read_npz if path.suffix == ".npz" else _read_json)(path, source))
+        return lts_of_parts(*(_read_npz if path.suffix == ".npz" else _read_json)(path, source))
     except LtsFileError as err:
         raise InputError(f"{path}: not a readable lts2smv LTS file ({err}); rebuild it with 'lts2smv build'") from None
     except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, zipfile.BadZipFile) as err:

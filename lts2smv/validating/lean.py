@@ -6,7 +6,7 @@ million certificates) that needs about 10 GB. Here the header is walked one list
 time (``json.JSONDecoder.raw_decode``), every token and coordinate string is interned, and the
 certificates become a ``CertificateTable``: the distinct coordinate pairs once, and an integer
 array of pair ids per transition (shared by forked workers without copying). The same checks as
-``read_lts`` run on shapes and indices (``lts_schema.check_header``/``check_arrays``).
+``read_lts`` run on shapes and indices (``lts_schema.check_header``, ``lts.lts_of_parts``).
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from typing import Callable
 import numpy as np
 
 from lts2smv.errors import InputError
-from lts2smv.lts import LTS, SCHEMA, read_lts
+from lts2smv.lts import LTS, SCHEMA, lts_of_parts, read_lts
 
 _SPACE = re.compile(r"[ \t\n\r]*")
 _LISTS = ("sequences", "witnesses", "certificates")
@@ -115,7 +115,7 @@ def _walk(text: str, on_item: dict[str, Callable[[object], None]], out: dict) ->
 def read_lean(path: Path | str) -> tuple[LTS, CertificateTable | None]:
     """The LTS of an NPZ file (without its certificates) and its certificate table; JSON files go
     through ``read_lts``. One InputError line on a damaged file."""
-    from lts2smv.lts_schema import LtsFileError, check_arrays, check_header
+    from lts2smv.lts_schema import LtsFileError, check_header
 
     path = Path(path)
     if path.suffix != ".npz":
@@ -156,11 +156,8 @@ def read_lean(path: Path | str) -> tuple[LTS, CertificateTable | None]:
             del text
             check_header(head, str(path), SCHEMA)
             arrays = {k: data[k] for k in ("labels", "robot_edges", "robot_intervals", "transitions")}
-        system = head["system"]
-        k = len(system["names"])
-        check_arrays(len(sequences), k, len(system["polygon"]), len(head["actions"]), len(head["propositions"]),
-                     head["initial"], arrays["labels"], arrays["robot_edges"], arrays["robot_intervals"], arrays["transitions"],
-                     sequences, witnesses)
+        k = len(head["system"]["names"])
+        lts = lts_of_parts(head, arrays, sequences, witnesses, with_certificates=False)
         rows = len(arrays["transitions"])
         table = None
         if "certificates" in head:
@@ -169,18 +166,6 @@ def read_lean(path: Path | str) -> tuple[LTS, CertificateTable | None]:
             ids = np.frombuffer(flat, dtype=np.int32).reshape(rows, k + 1).copy()
             del flat
             table = CertificateTable(tuple(intern.points), ids)
-        lts = LTS(
-            polygon=tuple(tuple(p) for p in system["polygon"]),
-            robots=tuple(tuple(r) for r in system["robots"]),
-            names=tuple(system["names"]),
-            policy=system["policy"],
-            actions=tuple(head["actions"]),
-            propositions=tuple(head["propositions"]),
-            sequences=tuple(sequences),
-            witnesses=tuple(witnesses),
-            initial=int(head["initial"]),
-            **arrays,
-        )
         if not np.array_equal(lts.transitions, np.asarray(arrays["transitions"]).reshape(-1, 3)):
             raise LtsFileError("the transition rows are not sorted and distinct, as lts2smv writes them")
         return lts, table
