@@ -191,7 +191,7 @@ def build_lts(
     trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
     labels, unsure = state_labels(space, ev, k, order)
     labels[:, -1] = dead
-    if unsure and k == 3:
+    if unsure and k in (3, 4):
         from lts2smv.abstraction.refined_build import build_refined
 
         return build_refined(system, ev, policy, tuple(zip(intervals0, params0)), certify, warn, progress)

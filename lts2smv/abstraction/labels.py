@@ -333,7 +333,7 @@ class StateLabeler:
         arcs = [self._arcs(a, t) for a, t in zip(intervals, params)]
         triples = [(i, j, l) for i in range(k) for j in range(i + 1, k) for l in range(j + 1, k)]
         status: dict = {}
-        unsure: list = []
+        unsure: dict = {}  # undecided triples of the choices no decided triple rules out, in order found
 
         def verdict(choice) -> bool:
             """True when this choice's pockets share a point; records undecided triples."""
@@ -349,8 +349,8 @@ class StateLabeler:
                     open_triples.append(key)
             if not open_triples:
                 return True
-            rs, pockets = open_triples[0]
-            unsure.append(tuple((r, self.ev.pockets[intervals[r]][x].pivot) for r, x in zip(rs, pockets)))
+            for rs, pockets in open_triples:  # every one: the choice meets iff all of them do
+                unsure.setdefault(tuple((r, self.ev.pockets[intervals[r]][x].pivot) for r, x in zip(rs, pockets)))
             return False
 
         def search(choice: tuple) -> bool:
@@ -364,4 +364,4 @@ class StateLabeler:
 
         if search(()):
             return False, ()
-        return True, tuple(unsure)
+        return True, tuple(unsure)  # the dict's keys

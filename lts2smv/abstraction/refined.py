@@ -20,7 +20,7 @@ import numpy as np
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import Chord, StateLabeler, _chord_points, _det3, _triangle_inside, _window_line
 
-Triple = tuple[int, int, int]  # pocket index of each robot (robots 0, 1, 2) in its interval
+Triple = tuple[tuple[int, int], ...]  # (robot, pocket index in its interval) of three robots, in robot order
 Config = tuple[tuple[int, Fraction], ...]
 
 
@@ -46,7 +46,7 @@ class RefineRecorder:
             lab = self.labeler.labels(key[:k], self.space.witness[x], key[k:])
             out = []
             for trio in lab.unsure:
-                out.append(tuple(_pocket_index(self.ev, key[r], pivot) for r, pivot in trio))
+                out.append(tuple((r, _pocket_index(self.ev, key[r], pivot)) for r, pivot in trio))
             hit = tuple(out)
             self.triples[x] = hit
         return hit
@@ -106,6 +106,8 @@ class RefineRecorder:
         a, t0 = start
         roots = set()
         for trio in triples:
+            if m not in (r for r, _ in trio):
+                continue  # the walker is not in this triple: its value is constant along the walk
             r = concurrency_root(self.ev, base, m, a, trio)
             if r is not None:
                 roots.add(r)
@@ -137,6 +139,11 @@ def _pocket_index(ev: Events, interval: int, pivot: int) -> int:
     raise ValueError(f"no pocket through p{pivot + 1} in interval {interval}")
 
 
+def robots_of(trio) -> Triple:
+    """((robot, pocket index), ...) of a triple; three bare pocket indices mean robots 0, 1, 2."""
+    return tuple((r, x) if isinstance(x, int) else x for r, x in enumerate(trio))
+
+
 def concurrency_root(ev: Events, base: Sequence[tuple[int, Fraction]], m: int, a: int, trio: Triple) -> Fraction | None:
     """The edge parameter of robot m (in interval a, others at ``base``) where the triple's windows meet.
 
@@ -144,10 +151,9 @@ def concurrency_root(ev: Events, base: Sequence[tuple[int, Fraction]], m: int, a
     """
     def det(t: Fraction) -> Fraction:
         lines = []
-        for r, (b, s) in enumerate(base):
-            if r == m:
-                b, s = a, t
-            lines.append(_window_line(ev, b, trio[r], s))
+        for r, x in robots_of(trio):
+            b, s = (a, t) if r == m else base[r]
+            lines.append(_window_line(ev, b, x, s))
         return _det3(*lines)
 
     d0, d1 = det(Fraction(0)), det(Fraction(1))
@@ -159,7 +165,8 @@ def concurrency_root(ev: Events, base: Sequence[tuple[int, Fraction]], m: int, a
 def triangle_unseen(labeler: StateLabeler, config: Config, trio: Triple) -> bool:
     """Whether the small triangle of the triple's windows lies in all three pockets (else in none)."""
     chords = []
-    for r, ((a, t), idx) in enumerate(zip(config, trio)):
+    for r, idx in robots_of(trio):
+        a, t = config[r]
         arc = labeler._arcs(a, t)[idx]
         chords.append(Chord(arc, _chord_points(labeler.ev, a, t, idx, arc)))
     inside = _triangle_inside(*chords)

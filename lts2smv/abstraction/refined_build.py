@@ -12,6 +12,7 @@ from lts2smv.abstraction.certificates import point_strings
 from lts2smv.abstraction.policy import resolve_policy
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import StateLabeler
+from lts2smv.abstraction.refined import robots_of
 from lts2smv.abstraction.refined_walks import refined_walk
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.abstraction.space import unique_rows as _unique_rows
@@ -21,8 +22,18 @@ from lts2smv.lts import LTS
 
 def bracket(ev: Events, names, config, trio, unseen: bool) -> str:
     """``[r1>p9 r2>p6 r3>p3: +]``: the triple's windows, + when their triangle is in all three pockets."""
-    windows = " ".join(f"{names[r]}>p{ev.pockets[a][idx].pivot + 1}" for r, ((a, _), idx) in enumerate(zip(config, trio)))
+    windows = " ".join(f"{names[r]}>p{ev.pockets[config[r][0]][idx].pivot + 1}" for r, idx in robots_of(trio))
     return f"[{windows}: {'+' if unseen else '-'}]"
+
+
+def _covering(labeler: StateLabeler, cfg, bits, triples, values) -> bool:
+    """Covering of a split state: with three robots uncovered iff some split triple is unseen; with
+    four, decided per choice of pockets (``refined4.covering_from_values``)."""
+    if labeler.k == 3:
+        return not any(values)
+    from lts2smv.abstraction.refined4 import covering_from_values
+
+    return covering_from_values(labeler, [a for a, _ in cfg], [t for _, t in cfg], bits, dict(zip(triples, values)))
 
 
 def _allowed_for(policy: str, names, ev: Events, acts, view_of):
@@ -76,6 +87,14 @@ def _label_rows(old_of: list[int], labels_of, k: int, n_props: int, dead: np.nda
 def _certificates(rec, ev: Events, trans: np.ndarray, old_of: list[int], idle: int) -> tuple:
     """One certificate per transition row (None for idle loops), in the order of ``trans``."""
     certificates = []
+    strings: dict = {}  # point strings of (edge, parameter), shared by the many rows of one walk
+
+    def point(edge, t):
+        hit = strings.get((edge, t))
+        if hit is None:
+            hit = strings[(edge, t)] = point_strings(ev, edge, t)
+        return hit
+
     for s, a, d in LTS.sorted_rows(trans).tolist():
         if a == idle:
             certificates.append(None)
@@ -85,7 +104,7 @@ def _certificates(rec, ev: Events, trans: np.ndarray, old_of: list[int], idle: i
         if hit is None:
             hit = rec.certificates.found[(rec.keys[src][0], a, rec.keys[dst][0])]
         config, (edge, u) = hit
-        certificates.append((tuple(point_strings(ev, ev.intervals[b].edge, t) for b, t in config), point_strings(ev, edge, u)))
+        certificates.append((tuple(point(ev.intervals[b].edge, t) for b, t in config), point(edge, u)))
     return _aligned(tuple(certificates), trans)
 
 
@@ -104,7 +123,7 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         cfg = rec.configs[rid]
         lab = labeler.labels([a for a, _ in cfg], [t for _, t in cfg], space.keys[x][k:])
         if values or lab.unsure:
-            lab = lab._replace(covering=not any(values), unsure=())
+            lab = lab._replace(covering=_covering(labeler, cfg, space.keys[x][k:], rec.triples_of(x), values), unsure=())
         return lab
 
     def view_of(rid: int):

@@ -17,6 +17,7 @@ from typing import Iterable, Iterator, Mapping
 from flint import fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly
 
 from lts2smv.abstraction.arrangement import Geometry
+from lts2smv.abstraction.refined import robots_of
 from lts2smv.geometry.algebraic import samples_between_roots, to_fmpq
 from lts2smv.geometry.mobius import Mobius
 from lts2smv.geometry.quadratic import Quad
@@ -57,7 +58,7 @@ def _to2(p: fmpq_mpoly) -> fmpq_mpoly:
 def concurrency_parts(geo: Geometry, intervals: tuple[int, int, int], trio: Triple) -> tuple[fmpq_mpoly, fmpq_mpoly]:
     """(A, B) with D(t, s, u) = A(s, u) t + B(s, u): the triple's concurrency determinant."""
     t, s, u = CTX3.gens()
-    d = _det3(*(_line(geo, a, x, v) for a, x, v in zip(intervals, trio, (t, s, u))))
+    d = _det3(*(_line(geo, a, x, v) for a, (_, x), v in zip(intervals, robots_of(trio), (t, s, u))))
     return _to2(d.derivative("t")), _to2(d.subs({"t": 0}))
 
 

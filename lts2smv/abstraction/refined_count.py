@@ -13,12 +13,12 @@ from lts2smv.errors import InputError
 
 
 def count_refined(ev: Events, k: int, progress=None) -> tuple[int, int]:
-    """(sequences, refined states) of k <= 3 robots; with fewer than three they are equal."""
+    """(sequences, refined states) of k <= 4 robots; with fewer than three they are equal."""
     if k < 3:
         n = count_states(ev, k)
         return n, n
-    if k > 3:
-        raise InputError(f"-k {k}: refined states are counted for 1 to 3 robots")
+    if k > 4:
+        raise InputError(f"-k {k}: refined states are counted for 1 to 4 robots")
     walker, rec = refined_walk(ev, k, progress=progress)
     plain = len(walker.space.keys)
     return plain, refined_state_count(rec, plain)

@@ -65,6 +65,10 @@ def split_boxes(rec, space, k: int) -> dict[tuple[int, int], dict[int, set]]:
 
 def walk_refined_cells(walker, rec, k: int) -> int:
     """Walk robot 0 from every refined cell of every split box; the number of walks."""
+    if k == 4:
+        from lts2smv.abstraction.refined4 import walk_refined_cells4
+
+        return walk_refined_cells4(walker, rec)
     if k != 3:
         return 0
     walks = 0

@@ -113,7 +113,7 @@ def count(
     system_file: Path = typer.Argument(..., help="robot system JSON (only the polygon is used)"),
     k: int = typer.Option(..., "-k", help="number of robots"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
-    refined: bool = typer.Option(False, "--refined", help="also count the refined states (k <= 3; walks the whole free system, as build does)"),
+    refined: bool = typer.Option(False, "--refined", help="also count the refined states (k <= 4; walks the whole free system, as build does)"),
 ) -> None:
     """Number of states of the free system with K labelled robots."""
     from lts2smv.abstraction.count import count_states, progress_total
@@ -127,15 +127,15 @@ def count(
     start = time.perf_counter()
     ev = compute_events(system)
     workers = 1 if k == 1 else min(2, os.cpu_count() or 1)
-    if refined and k > 3:
-        raise InputError(f"-k {k}: --refined counts refined states for 1 to 3 robots; drop --refined or give -k 3 or less")
+    if refined and k > 4:
+        raise InputError(f"-k {k}: --refined counts refined states for 1 to 4 robots; drop --refined or give -k 4 or less")
     with progress_bar(f"counting k={k}", progress_total(ev, k)) as advance:
         states = count_states(ev, k, workers=workers, progress=advance)
     extra = {}
     if refined:
         from lts2smv.abstraction.refined_count import count_refined
 
-        with progress_bar(f"walking k={k} for refined states", len(ev.intervals) if k == 3 else 0) as advance:
+        with progress_bar(f"walking k={k} for refined states", len(ev.intervals) if k in (3, 4) else 0) as advance:
             walked, extra["refined_states"] = count_refined(ev, k, progress=advance)
         if walked != states:
             raise AssertionError(f"the walk found {walked} sequences, the cluster count {states}")

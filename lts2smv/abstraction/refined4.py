@@ -1,0 +1,234 @@
+"""Four robots: covering of a split state from its triple values, and the refined cells of three fixed robots.
+
+With k = 4 a plain state can hold several split triples, some without robot 0 (docs/refinement.md,
+"Four robots"). Covering is false iff some choice of pairwise meeting pockets, one per robot, has all
+four of its triples meeting (Helly); a decided triple meets or not by the sequence, a split one iff its
+value is ``+``.
+
+Completeness: robot 0 walks with robots 1, 2, 3 fixed at (s1, s2, s3) in a box of intervals
+(b1, b2, b3). Its refined walk is decided by the order of its plain cuts and of the roots t = -B/A of
+the split triples that contain it (A, B bilinear in the two fixed robots of the triple), and by the
+signs of the concurrency determinants of the split triples of the three fixed robots (trilinear, no
+t). ``box_polys`` returns the polynomials in (s1, s2, s3) whose arrangement decides all of it; a
+sample of each open cell of that arrangement is walked (``box_samples``).
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Iterable, Iterator, Mapping, Sequence
+
+from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx
+
+from lts2smv.abstraction.arrangement import Geometry
+from lts2smv.abstraction.labels import StateLabeler
+from lts2smv.abstraction.refined import robots_of
+from lts2smv.abstraction.refined_cells import _det3, _line, _mobius_curve, _quad_poly, _root_meets
+from lts2smv.geometry.algebraic import to_fmpq
+
+CTX4 = fmpq_mpoly_ctx.get(("t", "s1", "s2", "s3"))
+CTX3 = fmpq_mpoly_ctx.get(("s1", "s2", "s3"))
+Triple = tuple[tuple[int, int], ...]
+Box = tuple[tuple[Fraction, Fraction], ...]
+
+
+# -- covering from the values of the split triples ----------------------------------------------
+def covering_from_values(labeler: StateLabeler, intervals: Sequence[int], params: Sequence, bits: Sequence[int],
+                         values: Mapping[Triple, bool]) -> bool:
+    """Covering of a state of k >= 4 robots: its plain facts (pairs, decided triples) and, for each
+    split triple ((robot, pocket index) x 3), whether its triangle is unseen (``values``)."""
+    k = labeler.k
+    meets = {}
+    for n, (i, j) in enumerate(labeler.slots):
+        meets[(i, j)] = labeler._pair(intervals[i], intervals[j], bits[n], params[i], params[j])[1]
+    if not all(labeler._has_pockets[a] for a in intervals):
+        return True
+    arcs = [labeler._arcs(a, t) for a, t in zip(intervals, params)]
+    triples = [(i, j, l) for i in range(k) for j in range(i + 1, k) for l in range(j + 1, k)]
+    status: dict = {}
+
+    def meets_all(choice) -> bool:
+        for rs in triples:
+            pockets = tuple(choice[r] for r in rs)
+            key = (rs, pockets)
+            hit = status.get(key)
+            if hit is None:
+                hit = labeler._triple(rs, pockets, intervals, params, arcs)
+                if hit == "unsure":
+                    hit = "meet" if values[tuple(zip(rs, pockets))] else "no"
+                status[key] = hit
+            if hit == "no":
+                return False
+        return True
+
+    def search(choice: tuple) -> bool:
+        r = len(choice)
+        if r == k:
+            return meets_all(choice)
+        return any(all((choice[i], x) in meets[(i, r)] for i in range(r)) and search(choice + (x,))
+                   for x in range(len(arcs[r])))
+
+    return not search(())
+
+
+# -- the refined arrangement of three fixed robots ------------------------------------------------
+def _concurrency(geo: Geometry, intervals: Sequence[int], trio: Triple) -> fmpq_mpoly:
+    """The triple's concurrency determinant in (t, s1, s2, s3): robot r at its own variable."""
+    gens = CTX4.gens()
+    return _det3(*(_line(geo, intervals[r], x, gens[r]) for r, x in robots_of(trio)))
+
+
+def _free_of_t(p: fmpq_mpoly) -> fmpq_mpoly:
+    """A polynomial of CTX4 without t, in CTX3."""
+    out = {}
+    for (i, *rest), c in p.to_dict().items():
+        if i:
+            raise ValueError("t remains")
+        out[tuple(rest)] = c
+    return CTX3.from_dict(out) if out else CTX3.from_dict({(0, 0, 0): 0})
+
+
+def _denominator(f, x: fmpq_mpoly) -> fmpq_mpoly:
+    """The denominator b0 + b1 x of a Moebius map of x: its sign orients the curve y = f(x)."""
+    return to_fmpq(f.b0) + to_fmpq(f.b1) * x
+
+
+def _center(q, x: fmpq_mpoly) -> fmpq_mpoly:
+    """x - a for a quadratic number a + b sqrt d: with (x - a)^2 - b^2 d it places x against both conjugates."""
+    return x - to_fmpq(q.a)
+
+
+def box_polys(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]],
+              orient: bool = False) -> tuple[list[fmpq_mpoly], Box]:
+    """The polynomials in (s1, s2, s3) of the refined arrangement of the box ``boxes`` = (b1, b2, b3),
+    and the box; groups: robot 0's interval -> its split triples there.
+
+    ``orient`` adds the polynomials whose signs, with the others', place every cut and root of robot 0
+    (the Moebius maps' denominators, the centres of quadratic constants): then robot 0's refined walk
+    is a function of the sign vector of the list (see ``distinct_walks``).
+
+    Plain: each pair's curves (``Geometry.curves``) and each robot's constants. Per interval a of
+    robot 0: for each split triple with robot 0 (D = A t + B): A = 0, the root at a's ends, the root
+    at each plain cut of robot 0 (a threshold of one fixed robot), the root at each other root;
+    for each split triple of robots 1, 2, 3: D = 0.
+    """
+    ev = geo.ev
+    gens = CTX3.gens()
+    polys: list[fmpq_mpoly] = []
+    for i in range(3):
+        for j in range(i + 1, 3):
+            maps = geo.curves(boxes[i], boxes[j])
+            polys += [_mobius_curve(f, gens[i], gens[j]) for f in maps]
+            polys += [_denominator(f, gens[i]) for f in maps] if orient else []
+        polys += [_quad_poly(q, gens[i]) for q in geo.constants(boxes[i])]
+        polys += [_center(q, gens[i]) for q in geo.constants(boxes[i]) if not q.is_rational] if orient else []
+    for a in sorted(groups):
+        iv = ev.intervals[a]
+        where = (a, *boxes)
+        cuts = [(geo.threshold_map(A, B), gens[i]) for i in range(3) for A, B in geo.mover_pairs(a, boxes[i])]
+        polys += [_denominator(f, x) for f, x in cuts] if orient else []
+        parts = []
+        for trio in sorted(set(groups[a])):
+            d = _concurrency(geo, where, trio)
+            if 0 in (r for r, _ in robots_of(trio)):
+                parts.append((_free_of_t(d.derivative("t")), _free_of_t(d.subs({"t": 0}))))
+            else:
+                polys.append(_free_of_t(d))
+        for n, (A, B) in enumerate(parts):
+            polys += [A, B + A * to_fmpq(iv.lo), B + A * to_fmpq(iv.hi)]
+            polys += [_root_meets(A, B, f, x) for f, x in cuts]
+            polys += [B * A2 - B2 * A for A2, B2 in parts[n + 1:]]
+    box = tuple((ev.intervals[b].lo, ev.intervals[b].hi) for b in boxes)
+    return _distinct(polys), box
+
+
+def _distinct(polys: Iterable[fmpq_mpoly]) -> list[fmpq_mpoly]:
+    """Non-constant polynomials, each once (monic), in a fixed order."""
+    seen: dict[str, fmpq_mpoly] = {}
+    for p in polys:
+        if p.is_zero() or p.is_constant():
+            continue
+        p = p / p.leading_coefficient()
+        seen.setdefault(str(p), p)
+    return [seen[k] for k in sorted(seen)]
+
+
+def _sign_vector(polys: Sequence[fmpq_mpoly], point) -> tuple[int, ...]:
+    at = [fmpq(int(Fraction(v).numerator), int(Fraction(v).denominator)) for v in point]
+    out = []
+    for p in polys:
+        v = p(*at)
+        out.append((v > 0) - (v < 0))
+    return tuple(out)
+
+
+def distinct_walks(polys: Sequence[fmpq_mpoly], samples: Iterable[tuple]) -> list[tuple]:
+    """The first sample of each sign vector of the oriented polynomials (``box_polys(orient=True)``).
+
+    Robot 0's walk is decided by the order of its cuts and roots and the signs of the fixed robots'
+    split determinants; every one of those comparisons is the sign of a polynomial of the list (the
+    oriented curve's sign times its denominator's), so samples with one sign vector walk alike.
+    """
+    seen: dict[tuple, tuple] = {}
+    for point in samples:
+        seen.setdefault(_sign_vector(polys, point), point)
+    return list(seen.values())
+
+
+def grid_samples(polys: Sequence[fmpq_mpoly], box: Box, n: int) -> Iterator[tuple[Fraction, ...]]:
+    """Stand-in sampler: the points of an n^3 exact grid strictly inside the box that lie on no curve.
+
+    Not complete (a cell thinner than the grid is missed); used until an exact cylindrical sampler
+    of three parameters is available (``geometry.cylindrical``).
+    """
+    axes = [[lo + (hi - lo) * Fraction(i, n + 1) for i in range(1, n + 1)] for lo, hi in box]
+    for x in axes[0]:
+        for y in axes[1]:
+            for z in axes[2]:
+                at = [fmpq(int(v.numerator), int(v.denominator)) for v in (x, y, z)]
+                if all(p(*at) != 0 for p in polys):
+                    yield x, y, z
+
+
+def _sampler():
+    """The exact open-cell sampler of geometry.cylindrical when present, else None."""
+    try:
+        from lts2smv.geometry.cylindrical import open_cell_samples
+    except ImportError:
+        return None
+    return open_cell_samples
+
+
+GRID = 8  # points per axis of the stand-in grid
+
+
+def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]]) -> list[tuple]:
+    """A sample of every open cell of the box's refined arrangement (the exact sampler), or of the
+    stand-in grid's cells when the exact sampler is not installed."""
+    polys, box = box_polys(geo, boxes, groups)
+    if not polys:
+        return [tuple((lo + hi) / 2 for lo, hi in box)]
+    oriented, _ = box_polys(geo, boxes, groups, orient=True)
+    sampler = _sampler()
+    samples = sampler(polys, box) if sampler is not None else grid_samples(polys, box, GRID)
+    return distinct_walks(oriented, samples)
+
+
+def split_boxes4(rec, space) -> dict[tuple[int, int, int], dict[int, set]]:
+    """(b1, b2, b3) -> {robot 0's interval: its split triples}, over the split plain states."""
+    boxes: dict = {}
+    for x, key in enumerate(space.keys):
+        trios = rec.triples_of(x)
+        if trios:
+            boxes.setdefault((key[1], key[2], key[3]), {}).setdefault(key[0], set()).update(trios)
+    return boxes
+
+
+def walk_refined_cells4(walker, rec) -> int:
+    """Walk robot 0 from every refined cell of every split box of three fixed robots; the number of walks."""
+    walks = 0
+    for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):
+        for s1, s2, s3 in box_samples(walker.geo, boxes, groups):
+            walker._walked.clear()  # walk the quiet intervals from this sample too
+            walker.walk(0, {1: (boxes[0], s1), 2: (boxes[1], s2), 3: (boxes[2], s3)})
+            walks += 1
+    return walks
