@@ -198,6 +198,6 @@ def test_count_refined_matches_the_built_lts(lemma):
     assert got["refined_states"] > got["states"]  # the Lemma 1 example has split states
 
 
-def test_count_refined_refuses_four_robots():
-    result = CliRunner().invoke(app, ["count", str(LEMMA1), "-k", "4", "--refined"])
+def test_count_refined_refuses_five_robots():
+    result = CliRunner().invoke(app, ["count", str(LEMMA1), "-k", "5", "--refined"])
     assert result.exit_code == 2 and "--refined" in result.output
