@@ -284,8 +284,11 @@ def _header_chunks(lts: LTS) -> Iterator[bytes]:
         if batch:
             yield (("" if first else ",") + ",".join(batch)).encode()
     if lts.certificates is not None:
-        yield b'],"certificates":' + _dump([_certificate_json(c) for c in lts.certificates]).encode() + b"}"
-        return
+        yield b'],"certificates":['
+        certs = lts.certificates
+        for lo in range(0, len(certs), 10_000):
+            texts = ",".join(_dump(_certificate_json(c)) for c in certs[lo:lo + 10_000])
+            yield (("," if lo else "") + texts).encode()
     yield b"]}"
 
 

@@ -8,7 +8,7 @@ the sample of the arc it stands on and the cut between that arc and the next.
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -60,6 +60,20 @@ def point_strings(ev: Events, edge: int, t: Fraction) -> tuple[str, str]:
     return (format_number(p.x), format_number(p.y))
 
 
+def point_texts(ev: Events) -> Callable[[int, Fraction], tuple[str, str]]:
+    """``point_strings`` with one shared result per distinct (edge, parameter): walks reuse few points."""
+    cache: dict[tuple[int, Fraction], tuple[str, str]] = {}
+
+    def point(edge: int, t: Fraction) -> tuple[str, str]:
+        key = (edge, t)
+        hit = cache.get(key)
+        if hit is None:
+            hit = cache[key] = point_strings(ev, edge, t)
+        return hit
+
+    return point
+
+
 def for_rows(ev: Events, recorder: Recorder, rows: np.ndarray, old_of: Sequence[int], idle: int) -> tuple:
     """Certificates aligned with the LTS's transition rows (new ids); None for ``idle`` loops.
 
@@ -67,11 +81,11 @@ def for_rows(ev: Events, recorder: Recorder, rows: np.ndarray, old_of: Sequence[
     """
     out = []
     found = recorder.found
+    point = point_texts(ev)
     for src, act, dst in rows.tolist():
         if act == idle:
             out.append(None)
             continue
         config, (edge, u) = found[(old_of[src], act, old_of[dst])]
-        robots = tuple(point_strings(ev, ev.intervals[a].edge, t) for a, t in config)
-        out.append((robots, point_strings(ev, edge, u)))
+        out.append((tuple(point(ev.intervals[a].edge, t) for a, t in config), point(edge, u)))
     return tuple(out)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from lts2smv.abstraction.build import BUILTIN_MOVES, actions, bfs_transitions, policy_filter, propositions, with_idle
-from lts2smv.abstraction.certificates import point_strings
+from lts2smv.abstraction.certificates import point_strings, point_texts
 from lts2smv.abstraction.policy import resolve_policy
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import StateLabeler
@@ -73,10 +73,11 @@ def _label_rows(old_of: list[int], labels_of, k: int, n_props: int, dead: np.nda
     return labels
 
 
-def _certificates(rec, ev: Events, trans: np.ndarray, old_of: list[int], idle: int) -> tuple:
-    """One certificate per transition row (None for idle loops), in the order of ``trans``."""
+def _certificates(rec, ev: Events, rows: np.ndarray, old_of: list[int], idle: int) -> tuple:
+    """One certificate per transition row (None for idle loops), in the order of ``rows``."""
+    point = point_texts(ev)
     certificates = []
-    for s, a, d in LTS.sorted_rows(trans).tolist():
+    for s, a, d in rows.tolist():
         if a == idle:
             certificates.append(None)
             continue
@@ -85,8 +86,8 @@ def _certificates(rec, ev: Events, trans: np.ndarray, old_of: list[int], idle: i
         if hit is None:
             hit = rec.certificates.found[(rec.keys[src][0], a, rec.keys[dst][0])]
         config, (edge, u) = hit
-        certificates.append((tuple(point_strings(ev, ev.intervals[b].edge, t) for b, t in config), point_strings(ev, edge, u)))
-    return _aligned(tuple(certificates), trans)
+        certificates.append((tuple(point(ev.intervals[b].edge, t) for b, t in config), point(edge, u)))
+    return tuple(certificates)
 
 
 def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None,
@@ -124,6 +125,7 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
     order, parts, dead = bfs_transitions(start, rows, offsets, _allowed_for(policy, names, ev, acts, view_of), n_ref)
     idle = len(acts)
     trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
+    trans = LTS.sorted_rows(trans)  # the LTS keeps its rows sorted; the certificates follow them
     props = propositions(names)
     old_of = order.tolist()
     intervals = np.array([[a for a, _ in rec.configs[rid]] for rid in old_of], dtype=np.int32).reshape(len(old_of), k)
@@ -144,10 +146,3 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         transitions=trans,
         certificates=_certificates(rec, ev, trans, old_of, idle) if certify else None,
     )
-
-
-def _aligned(certificates: tuple, trans: np.ndarray) -> tuple:
-    """Certificates were made for the sorted rows; put them in the order of ``trans``."""
-    rows = LTS.sorted_rows(trans).tolist()
-    by_row = {tuple(r): c for r, c in zip(rows, certificates)}
-    return tuple(by_row[tuple(r)] for r in trans.tolist())
