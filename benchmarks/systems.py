@@ -14,17 +14,12 @@ ROOT = Path(__file__).resolve().parent.parent
 def midpoint_system(name: str, k: int) -> dict:
     """benchmarks/polygons/NAME.json with k robots at the midpoints of spread-out event intervals."""
     from lts2smv.abstraction.events import compute_events
+    from lts2smv.abstraction.placement import midpoint_robots, spread_intervals
     from lts2smv.system import parse_system
 
     polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
     ev = compute_events(parse_system({"polygon": polygon}, name, require_robots=False))
-    m = len(ev.intervals)
-    robots = []
-    for r in range(k):
-        iv = ev.intervals[((r * m) // k + r) % m]
-        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
-        robots.append([str(p.x), str(p.y)])
-    return {"polygon": polygon, "robots": robots}
+    return {"polygon": polygon, "robots": midpoint_robots(ev, spread_intervals(len(ev.intervals), k))}
 
 
 def thirds_system(name: str, k: int):
@@ -32,17 +27,12 @@ def thirds_system(name: str, k: int):
     midpoints of the event intervals 0, m/3 + 1 and 2m/3 + 2 (the validate, certificate, algorithm
     and synthesis benchmarks' systems)."""
     from lts2smv.abstraction.events import compute_events
+    from lts2smv.abstraction.placement import midpoint_robots, thirds_intervals
     from lts2smv.system import parse_system
 
     polygon = json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
     ev = compute_events(parse_system({"polygon": polygon}, name, require_robots=False))
-    m = len(ev.intervals)
-    robots = []
-    for i in (0, m // 3 + 1, 2 * m // 3 + 2)[:k]:
-        iv = ev.intervals[i]
-        p = ev.point_at(iv.edge, (iv.lo + iv.hi) / 2)
-        robots.append([str(p.x), str(p.y)])
-    return polygon, robots, ev
+    return polygon, midpoint_robots(ev, thirds_intervals(len(ev.intervals), k)), ev
 
 
 if __name__ == "__main__":
