@@ -22,6 +22,7 @@ from lts2smv.lts import LTS
 from lts2smv.exporting.render import generate
 from lts2smv.algorithms.product import Product
 from lts2smv.algorithms.skeleton import product_lts
+from lts2smv.sorting import unique_sorted
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,7 +83,7 @@ def prob_text(num: int, den: int) -> str:
 
 
 def _prob_strings(r: Rows) -> np.ndarray:
-    uniq = np.unique(r.nums)
+    uniq = unique_sorted(r.nums)
     table = {int(u): prob_text(int(u), r.denominator) for u in uniq.tolist()}
     return table
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from lts2smv.lts import LTS
+from lts2smv.sorting import unique_sorted
 
 
 def _spans(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
@@ -44,7 +45,7 @@ class _Graph:
         frontier = np.flatnonzero(seen)
         while len(frontier):
             succ = self.dst[_spans(self.fwd[frontier], self.fwd[frontier + 1])]
-            succ = np.unique(succ[inside[succ] & ~seen[succ]])
+            succ = unique_sorted(succ[inside[succ] & ~seen[succ]])
             seen[succ] = True
             frontier = succ
         return seen
@@ -55,7 +56,7 @@ class _Graph:
         frontier = np.flatnonzero(seen)
         while len(frontier):
             pred = self.rev_src[_spans(self.rev[frontier], self.rev[frontier + 1])]
-            pred = np.unique(pred[inside[pred] & ~seen[pred]])
+            pred = unique_sorted(pred[inside[pred] & ~seen[pred]])
             seen[pred] = True
             frontier = pred
         return seen

@@ -10,6 +10,7 @@ from lts2smv.lts import LTS
 from lts2smv.exporting.formulas import to_nusmv
 from lts2smv.properties import Property, display
 from lts2smv.exporting.common import Names, comment, require_total, state_slices, wrap_terms, names_for, runs
+from lts2smv.sorting import unique_sorted
 
 
 def _word(width: int, value: int) -> str:
@@ -60,7 +61,7 @@ def _nusmv_rows(lts: LTS, names: Names, width: int) -> Iterator[str]:
 
 def _nusmv_observable(values: np.ndarray, width: int, n: int) -> list[tuple[list[str], int]]:
     """``case`` branches (condition lines, value) of an integer observable, by value."""
-    return [(_nusmv_set(values == v, width, n), int(v)) for v in np.unique(values).tolist()]
+    return [(_nusmv_set(values == v, width, n), int(v)) for v in unique_sorted(values).tolist()]
 
 
 def nusmv_specs(properties: Sequence[Property], names: Names, translate: bool = True) -> list[dict]:

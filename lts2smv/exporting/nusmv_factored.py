@@ -13,6 +13,7 @@ from lts2smv.properties import Property
 from lts2smv.choices import Encoding, choose
 from lts2smv.exporting.common import Names, comment, require_total, names_for
 from lts2smv.exporting.nusmv import fair_moves, nusmv_specs
+from lts2smv.sorting import unique_sorted
 
 
 AUTO_KINDS = 64  # auto picks factored up to max(64, transitions/20) transition kinds
@@ -211,7 +212,7 @@ def nusmv_factored_context(lts: LTS, properties: Sequence[Property] = (), fair: 
     observables = []
     for r in range(k):
         values = lts.robot_edges[:, r]
-        branches = [(_split_lines(writer.expr(values == v)), int(v)) for v in np.unique(values).tolist()]
+        branches = [(_split_lines(writer.expr(values == v)), int(v)) for v in unique_sorted(values).tolist()]
         observables.append({"name": names.edges[r], "branches": branches})
     return {
         "header": comment(f"lts2smv: {n} states, {len(lts.transitions)} transitions, robots {', '.join(lts.names)}, policy {lts.policy}"),

@@ -17,6 +17,7 @@ from lts2smv.exporting.prism import prism_set
 from lts2smv.exporting.identifiers import identifier_map
 from lts2smv.lts import LTS
 from lts2smv.exporting.render import generate
+from lts2smv.sorting import unique_sorted
 
 OPEN_FORMATS = ("nusmv", "prism-lang")
 STAY = "stay"
@@ -93,7 +94,7 @@ def _smv_set(mask: np.ndarray, n: int) -> list[str]:
 
 
 def _branches(values: np.ndarray, n: int, as_set) -> list[tuple[list[str], int]]:
-    return [(as_set(values == v, n), int(v)) for v in np.unique(values).tolist()]
+    return [(as_set(values == v, n), int(v)) for v in unique_sorted(values).tolist()]
 
 
 def _possible(lts: LTS) -> list[np.ndarray]:
@@ -113,7 +114,7 @@ def _smv_rows(lts: LTS, names: OpenNames) -> Iterator[str]:
     for s in range(lts.num_states):
         rows = trans[starts[s]:starts[s + 1]]
         terms = []
-        for a in np.unique(rows[:, 1]).tolist():
+        for a in unique_sorted(rows[:, 1]).tolist():
             dst = rows[rows[:, 1] == a, 2].tolist()
             target = f"next(state) = {dst[0]}" if len(dst) == 1 else f"next(state) in {{{', '.join(map(str, dst))}}}"
             terms.append(f"move = {names.moves[a]} & {target}")

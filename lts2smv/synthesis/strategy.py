@@ -9,6 +9,7 @@ import numpy as np
 from lts2smv.lts import LTS
 from lts2smv.synthesis.game import NO_CHOICE, Game, attractor, buchi, first_choice, game_of, safe_choices, safety
 from lts2smv.synthesis.goals import Goal, evaluate
+from lts2smv.sorting import unique_sorted
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,7 +86,7 @@ def reachable_under(lts: LTS, strategy: Strategy) -> np.ndarray:
             nxt = played[inside[played[:, 0]], 2]
         else:
             nxt = np.concatenate([played[starts[s]:starts[s + 1], 2] for s in frontier.tolist()])
-        nxt = np.unique(nxt)
+        nxt = unique_sorted(nxt)
         nxt = nxt[~seen[nxt]]
         seen[nxt] = True
         frontier = nxt

@@ -19,6 +19,7 @@ from lts2smv.geometry.predicates import Point, signed_area2
 from lts2smv.lts import LTS
 from lts2smv.validating.geometry import Boundary, Observation, Spot
 from lts2smv.validating.refined import bracket, refinements
+from lts2smv.sorting import unique_sorted
 
 PRIME = 2147483647  # positions are k / PRIME: never dyadic, rarely an event point
 KEEP = 25  # witnesses kept per violation kind
@@ -44,7 +45,7 @@ class TransitionSet:
     def __init__(self, rows, num_states: int, num_actions: int) -> None:
         rows = np.asarray(rows, dtype=np.int64).reshape(-1, 3)
         self.s, self.a = max(num_states, 1), max(num_actions, 1)
-        self.codes = np.unique((rows[:, 0] * self.a + rows[:, 1]) * self.s + rows[:, 2])
+        self.codes = unique_sorted((rows[:, 0] * self.a + rows[:, 1]) * self.s + rows[:, 2])
 
     def __contains__(self, row) -> bool:
         src, act, dst = row
