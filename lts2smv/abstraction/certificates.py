@@ -7,6 +7,7 @@ the sample of the arc it stands on and the cut between that arc and the next.
 """
 from __future__ import annotations
 
+from array import array
 from fractions import Fraction
 from typing import Callable, Sequence
 
@@ -17,42 +18,82 @@ from lts2smv.geometry.exact import format_number
 
 Config = tuple[tuple[int, Fraction], ...]  # (interval, parameter) per robot
 Crossing = tuple[int, Fraction]  # (edge, parameter in [0, 1])
-Record = tuple[Config, Crossing]
 
 
 class Recorder:
-    """Keeps the first certificate found for each raw transition (src, action, dst) of a walk."""
+    """Keeps the first certificate found for each raw transition (src, action, dst) of a walk.
+
+    A record is one int32 row: src, action, dst, the crossing's id, then every robot's interval
+    and parameter id (exact values in tables of distinct ones, which walks reuse). The first
+    record of each transition wins, as a dict that never overwrites would keep it.
+    """
 
     def __init__(self) -> None:
-        self.found: dict[tuple[int, int, int], Record] = {}
+        self._rows = array("i")
+        self._width = 0
+        self._param_ids: dict[Fraction, int] = {}
+        self.params: list[Fraction] = []
+        self._crossing_ids: dict[Crossing, int] = {}
+        self.crossings: list[Crossing] = []
+        self._index: tuple[np.ndarray, np.ndarray, int, int] | None = None
+
+    @staticmethod
+    def _id(table: dict, values: list, value) -> int:
+        hit = table.get(value)
+        if hit is None:
+            hit = table[value] = len(values)
+            values.append(value)
+        return hit
 
     def link(self, m: int, intervals: Sequence[int], params: Sequence[Fraction], x: int, y: int,
              before: tuple[int, Fraction], after: tuple[int, Fraction], crossing: Crossing) -> None:
         """Robot m's arc x (sample ``before``) is followed clockwise by arc y (sample ``after``)."""
-        found = self.found
-        cw = (x, 2 * m, y)
-        if cw not in found:
-            found[cw] = (_config(intervals, params, m, before), crossing)
-        ccw = (y, 2 * m + 1, x)
-        if ccw not in found:
-            found[ccw] = (_config(intervals, params, m, after), crossing)
+        self._width = 4 + 2 * len(intervals)
+        ids = [self._id(self._param_ids, self.params, t) for t in params]
+        c = self._id(self._crossing_ids, self.crossings, crossing)
+        for src, act, dst, (a, t) in ((x, 2 * m, y, before), (y, 2 * m + 1, x, after)):
+            ivs, pids = list(intervals), list(ids)
+            ivs[m], pids[m] = a, self._id(self._param_ids, self.params, t)
+            self._rows.extend((src, act, dst, c, *ivs, *pids))
+        self._index = None
 
     def add_permuted(self, k: int, m: int, mapped: np.ndarray) -> None:
         """Certificates of robot m's moves: robot 0's, with the roles of robots 0 and m exchanged."""
-        found = self.found
-        mine = [(key, rec) for key, rec in found.items() if key[1] < 2]
-        for (x, a, y), (config, crossing) in mine:
-            key = (int(mapped[x]), a + 2 * m, int(mapped[y]))
-            if key not in found:
-                swapped = list(config)
-                swapped[0], swapped[m] = swapped[m], swapped[0]
-                found[key] = (tuple(swapped), crossing)
+        rows = self._table()
+        mine = rows[rows[:, 1] < 2]  # a copy: the array can grow once the view is gone
+        del rows
+        mine[:, 0], mine[:, 2] = mapped[mine[:, 0]], mapped[mine[:, 2]]
+        mine[:, 1] += 2 * m
+        for base in (4, 4 + k):
+            mine[:, [base, base + m]] = mine[:, [base + m, base]]
+        self._rows.frombytes(np.ascontiguousarray(mine, dtype=np.int32).tobytes())
+        self._index = None
 
+    def _table(self) -> np.ndarray:
+        return np.frombuffer(self._rows, dtype=np.int32).reshape(-1, max(self._width, 1))
 
-def _config(intervals: Sequence[int], params: Sequence[Fraction], m: int, mover: tuple[int, Fraction]) -> Config:
-    out = list(zip(intervals, params))
-    out[m] = mover
-    return tuple(out)
+    def lookup(self, rows: np.ndarray) -> np.ndarray:
+        """The first record (a row as described above) of each (src, action, dst) row."""
+        if self._index is None:
+            table = self._table().astype(np.int64)
+            n = int(table[:, [0, 2]].max()) + 1 if len(table) else 1
+            acts = int(table[:, 1].max()) + 1 if len(table) else 1
+            code = (table[:, 0] * acts + table[:, 1]) * n + table[:, 2]
+            del table
+            order = np.argsort(code, kind="stable")
+            code = code[order]
+            first = np.concatenate(([True], code[1:] != code[:-1]))
+            self._index = (code[first], order[first], acts, n)
+        codes, at, acts, n = self._index
+        rows = np.asarray(rows, dtype=np.int64).reshape(-1, 3)
+        if not len(rows):
+            return np.zeros((0, self._width), dtype=np.int32)
+        want = (rows[:, 0] * acts + rows[:, 1]) * n + rows[:, 2]
+        pos = np.minimum(np.searchsorted(codes, want), max(len(codes) - 1, 0))
+        bad = (rows[:, 0] >= n) | (rows[:, 2] >= n) | (rows[:, 1] >= acts)
+        if len(codes) == 0 or bool(np.any(bad | (codes[pos] != want))):
+            raise KeyError("a transition without a certificate")
+        return self._table()[at[pos]]
 
 
 def point_strings(ev: Events, edge: int, t: Fraction) -> tuple[str, str]:
@@ -79,13 +120,33 @@ def for_rows(ev: Events, recorder: Recorder, rows: np.ndarray, old_of: Sequence[
 
     Each is ``(robots, crossing)``: the robots' exact coordinates and the crossing point, as strings.
     """
-    out = []
-    found = recorder.found
-    point = point_texts(ev)
-    for src, act, dst in rows.tolist():
-        if act == idle:
-            out.append(None)
-            continue
-        config, (edge, u) = found[(old_of[src], act, old_of[dst])]
-        out.append((tuple(point(ev.intervals[a].edge, t) for a, t in config), point(edge, u)))
+    rows = np.asarray(rows, dtype=np.int64).reshape(-1, 3)
+    moving = rows[:, 1] != idle
+    old = np.asarray(old_of, dtype=np.int64)
+    records = recorder.lookup(np.stack([old[rows[moving, 0]], rows[moving, 1], old[rows[moving, 2]]], axis=1))
+    out: list = [None] * len(rows)
+    for at, text in zip(np.flatnonzero(moving).tolist(), certificate_texts(ev, recorder, records)):
+        out[at] = text
     return tuple(out)
+
+
+def certificate_texts(ev: Events, recorder: Recorder, records: np.ndarray) -> list:
+    """``(robot point texts, crossing point text)`` per record of ``recorder.lookup``, texts shared."""
+    point = point_texts(ev)
+    k = (records.shape[1] - 4) // 2
+    params, crossings = recorder.params, recorder.crossings
+    robot_of: dict[tuple[int, int], tuple[str, str]] = {}
+    crossing_of: dict[int, tuple[str, str]] = {}
+    out = []
+    for row in records.tolist():
+        robots = []
+        for a, pid in zip(row[4:4 + k], row[4 + k:]):
+            hit = robot_of.get((a, pid))
+            if hit is None:
+                hit = robot_of[(a, pid)] = point(ev.intervals[a].edge, params[pid])
+            robots.append(hit)
+        cross = crossing_of.get(row[3])
+        if cross is None:
+            cross = crossing_of[row[3]] = point(*crossings[row[3]])
+        out.append((tuple(robots), cross))
+    return out

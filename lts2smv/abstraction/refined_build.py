@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from lts2smv.abstraction.build import BUILTIN_MOVES, actions, bfs_transitions, policy_filter, propositions, with_idle
-from lts2smv.abstraction.certificates import point_strings, point_texts
+from lts2smv.abstraction.certificates import certificate_texts, point_strings, point_texts
 from lts2smv.abstraction.policy import resolve_policy
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import StateLabeler
@@ -74,20 +74,31 @@ def _label_rows(old_of: list[int], labels_of, k: int, n_props: int, dead: np.nda
 
 
 def _certificates(rec, ev: Events, rows: np.ndarray, old_of: list[int], idle: int) -> tuple:
-    """One certificate per transition row (None for idle loops), in the order of ``rows``."""
-    point = point_texts(ev)
-    certificates = []
-    for s, a, d in rows.tolist():
+    """One certificate per transition row (None for idle loops), in the order of ``rows``.
+
+    A row between refined states has its own record; the others have the plain walk's.
+    """
+    plain = rec.certificates
+    out: list = [None] * len(rows)
+    pending = []  # (row position, plain row) of rows certified by the plain walk
+    refined = []  # (row position, configuration, crossing)
+    for n, (s, a, d) in enumerate(rows.tolist()):
         if a == idle:
-            certificates.append(None)
             continue
         src, dst = old_of[s], old_of[d]
         hit = rec.found.get((src, a, dst))
         if hit is None:
-            hit = rec.certificates.found[(rec.keys[src][0], a, rec.keys[dst][0])]
-        config, (edge, u) = hit
-        certificates.append((tuple(point(ev.intervals[b].edge, t) for b, t in config), point(edge, u)))
-    return tuple(certificates)
+            pending.append((n, (rec.keys[src][0], a, rec.keys[dst][0])))
+        else:
+            refined.append((n, hit))
+    if pending:
+        records = plain.lookup(np.array([r for _, r in pending], dtype=np.int64))
+        for (n, _), text in zip(pending, certificate_texts(ev, plain, records)):
+            out[n] = text
+    point = point_texts(ev)
+    for n, (config, (edge, u)) in refined:
+        out[n] = (tuple(point(ev.intervals[b].edge, t) for b, t in config), point(edge, u))
+    return tuple(out)
 
 
 def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None,
