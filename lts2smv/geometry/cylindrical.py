@@ -1,0 +1,241 @@
+"""Rational samples of every open cell of a polynomial arrangement in a box (open cylindrical decomposition).
+
+``open_cell_samples(polys, box)`` returns, for polynomials in n variables (n = 1, 2, 3, any n works)
+and an open rational box, one rational point in every open sector of an open cylindrical algebraic
+decomposition of the box adapted to the polynomials. Every connected open region of the box minus the
+zero sets holds at least one of them (proof below), so every sign pattern that holds on an open set is
+met. All decisions are exact: flint's multivariate factorisation, resultants and discriminants over Q,
+and the certified real root isolation of ``geometry.algebraic``.
+
+Projection (variables x_1 .. x_n in the context's order; x_n is eliminated first). Let F be the
+distinct irreducible factors with main variable x_n (positive degree in x_n). The projection is
+
+    lc(f), disc(f) (degree >= 2), f(x', lo_n), f(x', hi_n)   for f in F;   res(f, g)   for f != g in F,
+
+all with respect to x_n, together with the given polynomials free of x_n. It is the open-CAD
+projection (leading coefficients, discriminants and pairwise resultants: A. Strzebonski, "Solving
+systems of strict polynomial inequalities", J. Symbolic Comput. 29 (2000); the reduced McCallum
+projection without the other coefficients) plus the two box sides. Why it suffices: on a connected
+open set C of the lower box where none of these vanishes, every f has constant degree (lc != 0) and
+simple roots (disc != 0), so by the implicit function theorem its real roots are continuous, in
+constant number (a real root can only leave the real line by meeting another), never meet those of
+another g (res != 0) nor the box sides (f(x', lo_n) f(x', hi_n) != 0): the part of the box above C
+minus the zero sets is the disjoint union of the open sectors between consecutive roots, each
+connected and sign-invariant. Each projection polynomial is not identically zero (f irreducible hence
+square-free in x_n over Q(x'); distinct irreducibles have no common factor; f(x', lo_n) == 0 would
+make f = x_n - lo_n, which has no zero in the open box and is dropped), so the union of the lower open
+cells is dense and every open region above meets some sector, which then lies inside it. Nullification
+cannot occur: a lifting point is in an open cell, where lc(f) != 0, so no f vanishes on its fibre.
+
+Speed: factors that certainly have no zero in the closed box (an exact interval bound around the box
+centre) are dropped at every level; factorisations, resultants and discriminants are cached.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Iterable, Sequence
+
+from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly, fmpz_mpoly
+
+from lts2smv.geometry.algebraic import real_roots_in, simplest_between
+
+Box = Sequence[tuple]
+_CACHE_LIMIT = 200_000
+_factor_cache: dict[tuple, tuple] = {}
+_op_cache: dict[tuple, fmpq_mpoly] = {}
+
+
+def _q(x) -> fmpq:
+    """An exact rational (int, Fraction, gmpy2.mpq or fmpq) as fmpq."""
+    if isinstance(x, fmpq):
+        return x
+    f = Fraction(x) if not hasattr(x, "numerator") else x
+    return fmpq(int(f.numerator), int(f.denominator))
+
+
+def _fraction(x) -> Fraction:
+    return Fraction(int(x.numerator), int(x.denominator))
+
+
+def _put(cache: dict, key, value):
+    if len(cache) >= _CACHE_LIMIT:
+        cache.clear()
+    cache[key] = value
+    return value
+
+
+def _to_q(p, ctx: fmpq_mpoly_ctx) -> fmpq_mpoly:
+    """The polynomial in the rational context ``ctx`` (integer polynomials are converted)."""
+    if isinstance(p, fmpq_mpoly):
+        return p
+    if isinstance(p, fmpz_mpoly):
+        return ctx.from_dict({e: fmpq(int(c)) for e, c in p.to_dict().items()})
+    raise TypeError(f"not a flint multivariate polynomial: {p!r}")
+
+
+def _key(ctx: fmpq_mpoly_ctx, p: fmpq_mpoly) -> tuple:
+    return (ctx.names(), str(p))
+
+
+def _main(p: fmpq_mpoly) -> int:
+    """The index of the highest variable p depends on (-1 for a constant)."""
+    degs = p.degrees()
+    return max((i for i, d in enumerate(degs) if d > 0), default=-1)
+
+
+def _factors(ctx: fmpq_mpoly_ctx, p: fmpq_mpoly) -> tuple[fmpq_mpoly, ...]:
+    """The distinct irreducible non-constant factors of p, each made monic (flint's term order)."""
+    key = _key(ctx, p)
+    hit = _factor_cache.get(key)
+    if hit is not None:
+        return hit
+    out = []
+    if not p.is_constant():
+        for f, _ in p.factor()[1]:
+            if not f.is_constant():
+                out.append(f / f.leading_coefficient())
+    return _put(_factor_cache, key, tuple(out))
+
+
+def _coefficients(p: fmpq_mpoly, k: int, nvars: int) -> dict[int, dict]:
+    """p as a polynomial in x_k: degree -> {exponents with x_k's set to 0: coefficient}."""
+    out: dict[int, dict] = {}
+    for e, c in p.to_dict().items():
+        out.setdefault(e[k], {})[e[:k] + (0,) + e[k + 1:]] = c
+    return out
+
+
+def _lead(ctx, p: fmpq_mpoly, k: int) -> fmpq_mpoly:
+    cs = _coefficients(p, k, ctx.nvars())
+    return ctx.from_dict(cs[max(cs)])
+
+
+def _cached(ctx, op: str, p: fmpq_mpoly, k: int, extra=None) -> fmpq_mpoly:
+    key = (ctx.names(), op, k, str(p), str(extra))
+    hit = _op_cache.get(key)
+    if hit is not None:
+        return hit
+    name = ctx.names()[k]
+    if op == "disc":
+        value = p.discriminant(name)
+    elif op == "res":
+        value = p.resultant(extra, name)
+    elif op == "side":
+        value = p.subs({name: extra})
+    else:
+        value = _lead(ctx, p, k)
+    return _put(_op_cache, key, value)
+
+
+def _surely_nonzero(ctx, p: fmpq_mpoly, box: Sequence[tuple[fmpq, fmpq]]) -> bool:
+    """True if p certainly has no zero in the closed box: |p - p(centre)| <= sum |coefficients| < |p(centre)|."""
+    gens = ctx.gens()
+    centre = [(lo + hi) / 2 for lo, hi in box]
+    shifted = p.compose(*(c + (hi - lo) / 2 * g for c, (lo, hi), g in zip(centre, box, gens)))
+    const = fmpq(0)
+    rest = fmpq(0)
+    for e, c in shifted.to_dict().items():
+        if any(e):
+            rest += abs(c)
+        else:
+            const = abs(c)
+    return rest < const
+
+
+def _projection(ctx, fs: Sequence[fmpq_mpoly], k: int, lo: fmpq, hi: fmpq) -> list[fmpq_mpoly]:
+    """The open-CAD projection of the factors fs (main variable x_k) with the box sides x_k = lo, hi."""
+    out = []
+    for n, f in enumerate(fs):
+        out.append(_cached(ctx, "lead", f, k))
+        if f.degrees()[k] >= 2:
+            out.append(_cached(ctx, "disc", f, k))
+        out.append(_cached(ctx, "side", f, k, lo))
+        out.append(_cached(ctx, "side", f, k, hi))
+        for g in fs[n + 1:]:
+            out.append(_cached(ctx, "res", f, k, g))
+    return out
+
+
+def _order(f: fmpq_mpoly) -> tuple:
+    return (f.total_degree(), str(f))
+
+
+def _levels(ctx, polys: Iterable[fmpq_mpoly], box: Sequence[tuple[fmpq, fmpq]]) -> list[list[fmpq_mpoly]]:
+    """levels[k]: the irreducible factors with main variable x_k that may vanish in the box."""
+    n = ctx.nvars()
+    pending: dict[int, dict[str, fmpq_mpoly]] = {k: {} for k in range(n)}
+
+    def add(p: fmpq_mpoly) -> None:
+        if p.is_zero():
+            raise AssertionError("a projection polynomial vanishes identically")
+        for f in _factors(ctx, p):
+            pending[_main(f)].setdefault(str(f), f)
+
+    for p in polys:
+        add(p)
+    levels: list[list[fmpq_mpoly]] = [[] for _ in range(n)]
+    for k in range(n - 1, -1, -1):
+        fs = sorted(pending[k].values(), key=_order)
+        fs = [f for f in fs if not _surely_nonzero(ctx, f, box)]
+        levels[k] = fs
+        if k:
+            for p in _projection(ctx, fs, k, *box[k]):
+                add(p)
+    return levels
+
+
+def _univariate(p: fmpq_mpoly, k: int) -> fmpq_poly:
+    """A polynomial in x_k alone as fmpq_poly."""
+    coeffs: dict[int, fmpq] = {}
+    for e, c in p.to_dict().items():
+        coeffs[e[k]] = c
+    return fmpq_poly([coeffs.get(j, 0) for j in range(max(coeffs, default=0) + 1)])
+
+
+def _between(polys: Sequence[fmpq_poly], lo: fmpq, hi: fmpq) -> list[Fraction]:
+    """The simplest rational in each open piece of (lo, hi) cut at the polynomials' real roots, in order.
+
+    Certified isolating intervals of every degree (not the quadratic fast path, whose samples have
+    large denominators that would grow the lifted coefficients)."""
+    lo_f, hi_f = _fraction(lo), _fraction(hi)
+    ends = [lo_f]
+    if polys:
+        for l, u in real_roots_in(polys, lo_f, hi_f):
+            ends += [l, u]
+    ends.append(hi_f)
+    return [_fraction(simplest_between(ends[i], ends[i + 1])) for i in range(0, len(ends), 2)]
+
+
+def open_cell_samples(polys: Iterable, box: Box) -> list[tuple[Fraction, ...]]:
+    """Rational points strictly inside the open box, one in every open cell of the polynomials' open CAD.
+
+    polys: flint fmpq_mpoly / fmpz_mpoly of one context (n variables); box: n pairs (lo, hi), lo < hi.
+    Every connected open region of the box minus the zero sets holds a sample; no sample is on a zero
+    set. Order: lexicographic in (x_1, .., x_n), no duplicates.
+    """
+    polys = list(polys)
+    if not polys:
+        raise ValueError("no polynomials: the context (number of variables) is unknown")
+    names = polys[0].context().names()
+    if any(p.context().names() != names for p in polys):
+        raise ValueError("the polynomials are not in one context")
+    ctx = fmpq_mpoly_ctx.get(names)
+    if len(box) != ctx.nvars():
+        raise ValueError(f"box has {len(box)} intervals for {ctx.nvars()} variables")
+    qbox = [(_q(lo), _q(hi)) for lo, hi in box]
+    if any(not lo < hi for lo, hi in qbox):
+        raise ValueError("empty box interval")
+    qpolys = [_to_q(p, ctx) for p in polys]
+    if any(p.is_zero() for p in qpolys):
+        raise ValueError("the zero polynomial vanishes on the whole box")
+    levels = _levels(ctx, qpolys, qbox)
+    samples: list[tuple[Fraction, ...]] = [()]
+    for k, fs in enumerate(levels):
+        names_k = names[:k]
+        lifted = []
+        for point in samples:
+            at = {name: _q(v) for name, v in zip(names_k, point)}
+            slices = [_univariate(f.subs(at) if at else f, k) for f in fs]
+            lifted.extend(point + (x,) for x in _between(slices, *qbox[k]))
+        samples = lifted
+    return samples
