@@ -33,11 +33,12 @@ centre) are dropped at every level; factorisations, resultants and discriminants
 from __future__ import annotations
 
 from fractions import Fraction
+from math import floor
 from typing import Iterable, Sequence
 
-from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly, fmpz_mpoly
-
-from lts2smv.geometry.algebraic import real_roots_in, simplest_between
+import flint
+from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly, fmpz_mpoly, fmpz_poly
+from gmpy2 import mpq
 
 Box = Sequence[tuple]
 _CACHE_LIMIT = 200_000
@@ -142,6 +143,11 @@ def _surely_nonzero(ctx, p: fmpq_mpoly, box: Sequence[tuple[fmpq, fmpq]]) -> boo
     return rest < const
 
 
+def _on_a_side(ctx, f: fmpq_mpoly, k: int, lo: fmpq, hi: fmpq) -> bool:
+    """f is x_k - lo or x_k - hi (up to a constant): no zero in the open box."""
+    return f.degrees()[k] == 1 and any(_cached(ctx, "side", f, k, end).is_zero() for end in (lo, hi))
+
+
 def _projection(ctx, fs: Sequence[fmpq_mpoly], k: int, lo: fmpq, hi: fmpq) -> list[fmpq_mpoly]:
     """The open-CAD projection of the factors fs (main variable x_k) with the box sides x_k = lo, hi."""
     out = []
@@ -176,7 +182,7 @@ def _levels(ctx, polys: Iterable[fmpq_mpoly], box: Sequence[tuple[fmpq, fmpq]]) 
     levels: list[list[fmpq_mpoly]] = [[] for _ in range(n)]
     for k in range(n - 1, -1, -1):
         fs = sorted(pending[k].values(), key=_order)
-        fs = [f for f in fs if not _surely_nonzero(ctx, f, box)]
+        fs = [f for f in fs if not _on_a_side(ctx, f, k, *box[k]) and not _surely_nonzero(ctx, f, box)]
         levels[k] = fs
         if k:
             for p in _projection(ctx, fs, k, *box[k]):
@@ -184,26 +190,109 @@ def _levels(ctx, polys: Iterable[fmpq_mpoly], box: Sequence[tuple[fmpq, fmpq]]) 
     return levels
 
 
-def _univariate(p: fmpq_mpoly, k: int) -> fmpq_poly:
-    """A polynomial in x_k alone as fmpq_poly."""
-    coeffs: dict[int, fmpq] = {}
-    for e, c in p.to_dict().items():
-        coeffs[e[k]] = c
-    return fmpq_poly([coeffs.get(j, 0) for j in range(max(coeffs, default=0) + 1)])
+def _coefficient_polys(ctx, f: fmpq_mpoly, k: int) -> list[fmpq_mpoly]:
+    """f's coefficients as a polynomial in x_k (each free of x_k), lowest degree first."""
+    cs = _coefficients(f, k, ctx.nvars())
+    zero = ctx.from_dict({})
+    return [ctx.from_dict(cs[j]) if j in cs else zero for j in range(max(cs) + 1)]
 
 
-def _between(polys: Sequence[fmpq_poly], lo: fmpq, hi: fmpq) -> list[Fraction]:
-    """The simplest rational in each open piece of (lo, hi) cut at the polynomials' real roots, in order.
+def _pow2(m, e) -> mpq:
+    m, e = int(m), int(e)
+    return mpq(m << e) if e >= 0 else mpq(m, 1 << -e)
 
-    Certified isolating intervals of every degree (not the quadratic fast path, whose samples have
+
+def _ball(z) -> tuple[mpq, mpq]:
+    """Exact rational bounds of a real arb ball."""
+    mid, rad = _pow2(*z.mid().man_exp()), _pow2(*z.rad().man_exp())
+    return mid - rad, mid + rad
+
+
+def _roots_in(p: fmpz_poly, lo: mpq, hi: mpq, prec: int) -> list[tuple[mpq, mpq]] | None:
+    """Isolating intervals (l, u) inside (lo, hi) of the real roots of the square-free p there, or None
+    if a ball still touches an end at this precision. Degree 1: the exact root (l == u)."""
+    if p.degree() == 1:
+        c0, c1 = (int(c) for c in p.coeffs())
+        r = mpq(-c0, c1)
+        return [(r, r)] if lo < r < hi else []
+    old = flint.ctx.prec
+    flint.ctx.prec = prec
+    try:
+        roots = p.complex_roots()
+    finally:
+        flint.ctx.prec = old
+    out = []
+    for z, mult in roots:
+        if mult != 1:
+            raise AssertionError("a slice at a cell sample has a multiple root")
+        if z.imag.is_zero():
+            l, u = _ball(z.real)
+            if u < lo or l > hi:
+                continue
+            if not (lo < l and u < hi):
+                return None
+            out.append((l, u))
+    return out
+
+
+def _isolate(slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[tuple[mpq, mpq]]:
+    """Disjoint sorted isolating intervals of the real roots in (lo, hi) of square-free, pairwise coprime slices.
+
+    At a cell sample the slices have simple roots, none shared, none at lo or hi (the projection);
+    these are checked exactly, so precision refinement always ends."""
+    ends = (fmpq(int(lo.numerator), int(lo.denominator)), fmpq(int(hi.numerator), int(hi.denominator)))
+    for p in slices:
+        if p.degree() >= 1 and (p(ends[0]) == 0 or p(ends[1]) == 0):
+            raise AssertionError("a slice vanishes at a box side at a cell sample")
+    prec = {n: 64 for n, p in enumerate(slices) if p.degree() >= 1}
+    found: dict[int, list] = {}
+    while True:
+        for n in prec:
+            if n not in found:
+                boxes = _roots_in(slices[n], lo, hi, prec[n])
+                while boxes is None:
+                    prec[n] *= 2
+                    boxes = _roots_in(slices[n], lo, hi, prec[n])
+                found[n] = boxes
+        tagged = sorted((l, u, n) for n, boxes in found.items() for l, u in boxes)
+        clash = {n for a, b in zip(tagged, tagged[1:]) if not a[1] < b[0] for n in (a[2], b[2])}
+        if not clash:
+            return [(l, u) for l, u, _ in tagged]
+        for n in clash:
+            if slices[n].degree() >= 2:
+                prec[n] *= 2
+                del found[n]
+
+
+def _simplest(x: mpq, y: mpq) -> mpq:
+    """The rational with the smallest denominator strictly between x < y (continued fractions)."""
+    if x < 0 < y:
+        return mpq(0)
+    if y <= 0:
+        return -_simplest(-y, -x)
+    n = floor(x)
+    if n + 1 < y:
+        return mpq(n + 1)
+    if x == n:
+        return n + mpq(1, floor(1 / (y - n)) + 1)
+    return n + 1 / _simplest(1 / (y - n), 1 / (x - n))
+
+
+def _between(slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[mpq]:
+    """The simplest rational in each open piece of (lo, hi) cut at the slices' real roots, in order.
+
+    Certified isolating intervals (not the quadratic fast path of geometry.algebraic, whose samples have
     large denominators that would grow the lifted coefficients)."""
-    lo_f, hi_f = _fraction(lo), _fraction(hi)
-    ends = [lo_f]
-    if polys:
-        for l, u in real_roots_in(polys, lo_f, hi_f):
-            ends += [l, u]
-    ends.append(hi_f)
-    return [_fraction(simplest_between(ends[i], ends[i + 1])) for i in range(0, len(ends), 2)]
+    ends = [lo]
+    for l, u in _isolate(slices, lo, hi):
+        ends += [l, u]
+    ends.append(hi)
+    out = []
+    for i in range(0, len(ends), 2):
+        q = _simplest(ends[i], ends[i + 1])
+        assert ends[i] < q < ends[i + 1]
+        out.append(q)
+    return out
 
 
 def open_cell_samples(polys: Iterable, box: Box) -> list[tuple[Fraction, ...]]:
@@ -229,13 +318,16 @@ def open_cell_samples(polys: Iterable, box: Box) -> list[tuple[Fraction, ...]]:
     if any(p.is_zero() for p in qpolys):
         raise ValueError("the zero polynomial vanishes on the whole box")
     levels = _levels(ctx, qpolys, qbox)
-    samples: list[tuple[Fraction, ...]] = [()]
+    n = ctx.nvars()
+    mbox = [(mpq(int(lo.p), int(lo.q)), mpq(int(hi.p), int(hi.q))) for lo, hi in qbox]
+    samples: list[tuple] = [()]
     for k, fs in enumerate(levels):
-        names_k = names[:k]
+        coeffs = [_coefficient_polys(ctx, f, k) for f in fs]
+        pad = (fmpq(0),) * (n - k)
         lifted = []
         for point in samples:
-            at = {name: _q(v) for name, v in zip(names_k, point)}
-            slices = [_univariate(f.subs(at) if at else f, k) for f in fs]
-            lifted.extend(point + (x,) for x in _between(slices, *qbox[k]))
+            at = tuple(fmpq(int(v.numerator), int(v.denominator)) for v in point) + pad
+            slices = [fmpq_poly([c(*at) for c in cs]).numer() for cs in coeffs]
+            lifted.extend(point + (x,) for x in _between(slices, *mbox[k]))
         samples = lifted
-    return samples
+    return [tuple(Fraction(int(v.numerator), int(v.denominator)) for v in point) for point in samples]
