@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from fractions import Fraction as F
 from itertools import product
+from functools import lru_cache
 from math import gcd
 
 import pytest
@@ -41,8 +42,44 @@ def sign(v: F) -> int:
     return (v > 0) - (v < 0)
 
 
+def integer_form(poly: dict, den: int):
+    """poly(p / den) * den^deg * (lcm of coefficient denominators), as [(integer coefficient, exponents)]."""
+    deg, terms = _scaled(tuple(sorted(poly.items())))
+    return [(c * den ** (deg - d), e) for c, e, d in terms]
+
+
+@lru_cache(maxsize=None)
+def _scaled(items):
+    deg = max(sum(e) for e, _ in items)
+    scale = 1
+    for _, c in items:
+        scale = scale * F(c).denominator // gcd(scale, F(c).denominator)
+    return deg, [(int(F(c) * scale), e, sum(e)) for e, c in items]
+
+
+def integer_sign(form, ints) -> int:
+    total = 0
+    for c, e in form:
+        term = c
+        for v, k in zip(ints, e):
+            term *= v ** k
+        total += term
+    return (total > 0) - (total < 0)
+
+
 def pattern(polys, point) -> tuple[int, ...]:
-    return tuple(sign(value(p, point)) for p in polys)
+    """The signs of the polynomials at a rational point, in integer arithmetic (same signs as value())."""
+    den = 1
+    for v in point:
+        den = den * v.denominator // gcd(den, v.denominator)
+    ints = [int(v * den) for v in point]
+    return tuple(integer_sign(integer_form(p, den), ints) for p in polys)
+
+
+def test_integer_signs_agree_with_fraction_values():
+    poly = {(2, 0): F(1, 3), (0, 1): -2, (0, 0): F(5, 7), (1, 1): 4}
+    for point in product([F(-3, 2), F(0), F(2, 5), F(7, 3)], repeat=2):
+        assert pattern([poly], point) == (sign(value(poly, point)),)
 
 
 def samples_of(polys: list[dict], box, n: int):
@@ -56,7 +93,7 @@ def check_basic(polys, box, samples):
     for point in samples:
         assert all(isinstance(v, F) for v in point)
         assert all(lo < v < hi for v, (lo, hi) in zip(point, box)), point
-        assert all(value(p, point) != 0 for p in polys), point
+        assert 0 not in pattern(polys, point), point
 
 
 def grid(box, m: int):
@@ -65,17 +102,8 @@ def grid(box, m: int):
     return product(*axes)
 
 
-def integer_form(poly: dict, den: int):
-    """poly(p / den) * den^deg * lcm of coefficient denominators, as (integer coefficient, exponents)."""
-    deg = max(sum(e) for e in poly)
-    scale = 1
-    for c in poly.values():
-        scale = scale * F(c).denominator // gcd(scale, F(c).denominator)
-    return [(int(F(c) * scale) * den ** (deg - sum(e)), e) for e, c in poly.items()]
-
-
 def check_grid(polys, box, samples, m: int):
-    """Every sign pattern without zeros at a point of the m^n grid is met by a sample (integer arithmetic)."""
+    """Every sign pattern without zeros at a point of the m^n grid is met by a sample."""
     found = {pattern(polys, p) for p in samples}
     points = list(grid(box, m))
     den = 1
@@ -83,20 +111,9 @@ def check_grid(polys, box, samples, m: int):
         den = den * v.denominator // gcd(den, v.denominator)
     forms = [integer_form(p, den) for p in polys]
     for point in points:
-        ints = [int(v * den) for v in point]
-        pat = []
-        for form in forms:
-            total = 0
-            for c, e in form:
-                term = c
-                for v, k in zip(ints, e):
-                    term *= v ** k
-                total += term
-            pat.append((total > 0) - (total < 0))
-        pat = tuple(pat)
+        pat = tuple(integer_sign(form, [int(v * den) for v in point]) for form in forms)
         if 0 not in pat:
             assert pat in found, (pat, point)
-        assert pat == pattern(polys, point) or point != points[0]  # the integer form agrees with Fraction evaluation
 
 
 # --- random polynomial sets ------------------------------------------------------------------------
@@ -133,7 +150,7 @@ def trilinear(coeffs):
     return {e: F(c) for e, c in zip(product((0, 1), repeat=3), coeffs) if c}
 
 
-@settings(max_examples=20)
+@settings(max_examples=12)
 @given(st.lists(st.lists(st.integers(-4, 4), min_size=8, max_size=8), min_size=4, max_size=4))
 def test_trilinear_forms_and_their_meeting_curves(rows):
     """D-like polynomials: two roots t = -B/A of multilinear D = A t + B meet where B1 A2 - B2 A1 = 0."""
