@@ -42,6 +42,7 @@ from gmpy2 import mpq
 
 Box = Sequence[tuple]
 _CACHE_LIMIT = 200_000
+_MAX_PREC = 1 << 16  # bits; distinct simple roots of these slices separate far earlier
 _factor_cache: dict[tuple, tuple] = {}
 _op_cache: dict[tuple, fmpq_mpoly] = {}
 
@@ -252,6 +253,8 @@ def _isolate(slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[tuple[mpq, m
                 boxes = _roots_in(slices[n], lo, hi, prec[n])
                 while boxes is None:
                     prec[n] *= 2
+                    if prec[n] > _MAX_PREC:
+                        raise AssertionError("a slice root at a box side at a cell sample")
                     boxes = _roots_in(slices[n], lo, hi, prec[n])
                 found[n] = boxes
         tagged = sorted((l, u, n) for n, boxes in found.items() for l, u in boxes)
@@ -262,6 +265,8 @@ def _isolate(slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[tuple[mpq, m
             if slices[n].degree() >= 2:
                 prec[n] *= 2
                 del found[n]
+        if not any(slices[n].degree() >= 2 for n in clash) or max(prec.values()) > _MAX_PREC:
+            raise AssertionError("two slices at a cell sample share a root")
 
 
 def _simplest(x: mpq, y: mpq) -> mpq:
