@@ -293,3 +293,26 @@ def test_bad_input():
         open_cell_samples([x], [(1, 1), (0, 1)])
     with pytest.raises(ValueError):
         open_cell_samples([x, ctx_of(3).gens()[0]], [(0, 1), (0, 1)])
+
+
+@settings(max_examples=15)
+@given(st.lists(st.lists(st.integers(-4, 4), min_size=4, max_size=4), min_size=4, max_size=4))
+def test_two_parameters_meets_every_cell_of_the_refined_cells_sampler(rows):
+    """n = 2: every sign pattern met by abstraction.refined_cells' sampler (D-like bilinear curves) is met here."""
+    from lts2smv.abstraction.refined_cells import CTX2, cell_samples
+
+    s, u = CTX2.gens()
+    a1, b1, a2, b2 = (r[0] + r[1] * s + r[2] * u + r[3] * s * u for r in rows)
+    curves = [c for c in (a1, b1 + a1, b2 - a2, b1 * a2 - b2 * a1) if not c.is_constant()]
+    if not curves:
+        return
+    box = ((F(0), F(1)), (F(-1, 2), F(3, 2)))
+    theirs = list(cell_samples(curves, *box[0], *box[1]))
+    polys = [{tuple(map(int, e)): F(int(c.p), int(c.q)) for e, c in p.to_dict().items()} for p in curves]
+    ours = samples_of(polys, box, 2)
+    check_basic(polys, box, ours)
+    found = {pattern(polys, p) for p in ours}
+    for point in theirs:
+        pat = pattern(polys, tuple(F(int(v.numerator), int(v.denominator)) for v in point))
+        if 0 not in pat:
+            assert pat in found, (pat, point)
