@@ -10,7 +10,8 @@ Completeness: robot 0 walks with robots 1, 2, 3 fixed at (s1, s2, s3) in a box o
 the split triples that contain it (A, B bilinear in the two fixed robots of the triple), and by the
 signs of the concurrency determinants of the split triples of the three fixed robots (trilinear, no
 t). ``box_polys`` returns the polynomials in (s1, s2, s3) whose arrangement decides all of it; a
-sample of each open cell of that arrangement is walked (``box_samples``).
+sample of each open cell of that arrangement (``geometry.cylindrical``, exact open cylindrical
+decomposition) is walked, one per sign vector (``box_samples``).
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.abstraction.refined import robots_of
 from lts2smv.abstraction.refined_cells import _det3, _line, _mobius_curve, _quad_poly, _root_meets
 from lts2smv.geometry.algebraic import to_fmpq
+from lts2smv.geometry.cylindrical import open_cell_samples
 
 CTX4 = fmpq_mpoly_ctx.get(("t", "s1", "s2", "s3"))
 CTX3 = fmpq_mpoly_ctx.get(("s1", "s2", "s3"))
@@ -175,11 +177,8 @@ def distinct_walks(polys: Sequence[fmpq_mpoly], samples: Iterable[tuple]) -> lis
 
 
 def grid_samples(polys: Sequence[fmpq_mpoly], box: Box, n: int) -> Iterator[tuple[Fraction, ...]]:
-    """Stand-in sampler: the points of an n^3 exact grid strictly inside the box that lie on no curve.
-
-    Not complete (a cell thinner than the grid is missed); used until an exact cylindrical sampler
-    of three parameters is available (``geometry.cylindrical``).
-    """
+    """The points of an n^3 exact grid strictly inside the box that lie on no curve (tests only:
+    a grid is not complete, a cell thinner than its spacing is missed)."""
     axes = [[lo + (hi - lo) * Fraction(i, n + 1) for i in range(1, n + 1)] for lo, hi in box]
     for x in axes[0]:
         for y in axes[1]:
@@ -189,28 +188,14 @@ def grid_samples(polys: Sequence[fmpq_mpoly], box: Box, n: int) -> Iterator[tupl
                     yield x, y, z
 
 
-def _sampler():
-    """The exact open-cell sampler of geometry.cylindrical when present, else None."""
-    try:
-        from lts2smv.geometry.cylindrical import open_cell_samples
-    except ImportError:
-        return None
-    return open_cell_samples
-
-
-GRID = 8  # points per axis of the stand-in grid
-
-
 def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]]) -> list[tuple]:
-    """A sample of every open cell of the box's refined arrangement (the exact sampler), or of the
-    stand-in grid's cells when the exact sampler is not installed."""
+    """A sample of every open cell of the box's refined arrangement (``geometry.cylindrical``), one per
+    oriented sign vector."""
     polys, box = box_polys(geo, boxes, groups)
     if not polys:
         return [tuple((lo + hi) / 2 for lo, hi in box)]
     oriented, _ = box_polys(geo, boxes, groups, orient=True)
-    sampler = _sampler()
-    samples = sampler(polys, box) if sampler is not None else grid_samples(polys, box, GRID)
-    return distinct_walks(oriented, samples)
+    return distinct_walks(oriented, open_cell_samples(polys, box))
 
 
 def split_boxes4(rec, space) -> dict[tuple[int, int, int], dict[int, set]]:

@@ -20,7 +20,7 @@ from typer.testing import CliRunner
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.labels import StateLabeler, _det3, _window_line, configuration_labels
 from lts2smv.abstraction.refined import _pocket_index, triangle_unseen
-from lts2smv.abstraction.refined4 import box_polys, covering_from_values, distinct_walks, grid_samples
+from lts2smv.abstraction.refined4 import box_polys, covering_from_values, grid_samples
 from lts2smv.abstraction.arrangement import Geometry
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.cli import app
@@ -125,9 +125,11 @@ def test_every_undecided_triple_is_reported_and_values_decide_covering(star):
     assert len({cov for _, cov in flipped}) == 2  # both coverings occur among split configurations
 
 
-def test_refined_box_samples_meet_every_sign_vector_of_a_finer_grid(star):
-    """The deduplicated samples of a split box keep one point of each oriented sign vector that a
-    finer exact grid meets (so walks are only dropped where they repeat one)."""
+def test_refined_box_samples_meet_every_sign_vector_of_a_dense_grid(star):
+    """The samples walked in a split box (exact open cells, one per oriented sign vector) meet every
+    oriented sign vector that a dense exact grid meets, and lie on no curve."""
+    from lts2smv.abstraction.refined4 import _sign_vector, box_samples
+
     geo = Geometry(star.ev)
     intervals, params = star.config([_point(p) for p in SPLIT[0]])
     key = star.walker.key_of(intervals, params)
@@ -137,11 +139,11 @@ def test_refined_box_samples_meet_every_sign_vector_of_a_finer_grid(star):
     polys, box = box_polys(geo, boxes, groups)
     oriented, _ = box_polys(geo, boxes, groups, orient=True)
     assert any(p.degrees()[1] and p.degrees()[2] for p in polys)  # a split triple of r2, r3, r4 (no r1)
-    coarse = distinct_walks(oriented, grid_samples(polys, box, 8))
-    fine = distinct_walks(oriented, grid_samples(polys, box, 13))
-    from lts2smv.abstraction.refined4 import _sign_vector
-
-    assert {_sign_vector(oriented, p) for p in fine} <= {_sign_vector(oriented, p) for p in coarse}
+    walked = box_samples(geo, boxes, groups)
+    got = [_sign_vector(oriented, p) for p in walked]
+    assert len(set(got)) == len(got) and all(0 not in v for v in got)
+    grid = {_sign_vector(oriented, p) for p in grid_samples(oriented, box, 13)}
+    assert grid and grid <= set(got)
 
 
 # -- the built LTS (slow: about two minutes with certificates) ----------------------------------
