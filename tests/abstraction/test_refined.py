@@ -200,4 +200,4 @@ def test_count_refined_matches_the_built_lts(lemma):
 
 def test_count_refined_refuses_five_robots():
     result = CliRunner().invoke(app, ["count", str(LEMMA1), "-k", "5", "--refined"])
-    assert result.exit_code == 2 and "--refined" in result.output
+    assert result.exit_code == 2 and "1 to 4 robots" in result.output
