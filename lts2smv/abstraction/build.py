@@ -245,8 +245,12 @@ def with_idle(parts: list, dead: np.ndarray, idle: int, policy: str, warn) -> tu
     if len(dead_ids):
         parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
         if warn:
-            warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
+            warn(idle_warning(len(dead_ids), policy))
     return (np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)), dead_ids
+
+
+def idle_warning(count: int, policy: str) -> str:
+    return f"{count} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'"
 
 
 def _state_view_of(space: Space, ev: Events, k: int) -> Callable:

@@ -21,6 +21,7 @@ from lts2smv.abstraction.shard_files import ShardFileError, shard_name, valid_sh
 from lts2smv.abstraction.shards import MANIFEST, ShardJob, ShardPlan, merge_shards, plan_shards, run_shard
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.errors import ShardError
+from lts2smv.lts import LTS
 from lts2smv.system import RobotSystem
 
 CONNECT_TIMEOUT = 5  # seconds to reach an existing scheduler
@@ -126,40 +127,75 @@ def run_jobs(client, jobs: Sequence[ShardJob], on_done: Callable[[dict], None], 
     return done
 
 
+def run_missing_shards(system: RobotSystem, ev: Events, n: int, folder: Path, keep: bool, scheduler: str | None,
+                       workers: int | None, on_shard: Callable[[dict], None] | None, task: Callable[[ShardJob], dict],
+                       figures: list | None, on_plan: Callable[[int, int], None] | None) -> ShardPlan:
+    """Plan the shards, check (or start) the folder and run the shards still missing on Dask; the plan."""
+    check_shard_count(n, len(ev.intervals), len(system.robots))
+    plan = plan_shards(system, ev, n)
+    todo = prepare_folder(folder, plan, system)
+    if on_plan:
+        on_plan(len(plan.shards), len(todo))
+    if todo:
+        jobs = [ShardJob(system, plan.build, i, plan.shards[i], str((folder / shard_name(i)).resolve())) for i in todo]
+        count = workers or os.cpu_count() or 1
+        with dask_client(scheduler, min(count, len(jobs))) as client:
+            resume = (f"rerun the same command to resume (the complete shards in {folder} are kept)" if keep else
+                      "rerun with --shard-dir DIR to keep complete shards for a resume")
+            got = run_jobs(client, jobs, on_shard or (lambda _f: None), resume, task)
+        if figures is not None:
+            figures.extend(got)
+    return plan
+
+
 def sharded_walk(system: RobotSystem, n: int, folder: Path, keep: bool = True, scheduler: str | None = None,
                  workers: int | None = None, on_shard: Callable[[dict], None] | None = None,
                  on_merge: Callable[[int], None] | None = None, task: Callable[[ShardJob], dict] = run_shard,
                  figures: list | None = None, on_plan: Callable[[int, int], None] | None = None) -> Callable[[Events, int, object], Walker]:
-    """The ``walk`` hook of ``build_lts`` for a sharded build: run the missing shards, then merge.
+    """The ``walk`` hook of ``build_lts`` for a sharded build: run the missing shards, then merge into one Space.
 
-    The shard folder is kept and reused (resume) unless ``keep`` is false (a temporary folder:
-    removed afterwards, also on failure). Each finished shard's figures go to ``on_shard`` and
-    are appended to ``figures``; ``on_plan(shards, still to compute)`` is called once before.
+    (The in-memory merge, for policies other than the built-in ones; ``sharded_build`` is the
+    low-memory one.) The shard folder is kept and reused (resume) unless ``keep`` is false (a
+    temporary folder: removed afterwards, also on failure). Each finished shard's figures go to
+    ``on_shard`` and are appended to ``figures``; ``on_plan(shards, still to compute)`` is called once before.
     """
 
     def walk(ev: Events, k: int, _progress) -> Walker:
-        check_shard_count(n, len(ev.intervals), k)
-        plan = plan_shards(system, ev, n)
-        place = folder
         try:
-            todo = prepare_folder(place, plan, system)
-            if on_plan:
-                on_plan(len(plan.shards), len(todo))
-            if todo:
-                jobs = [ShardJob(system, plan.build, i, plan.shards[i], str((place / shard_name(i)).resolve())) for i in todo]
-                count = workers or os.cpu_count() or 1
-                with dask_client(scheduler, min(count, len(jobs))) as client:
-                    resume = (f"rerun the same command to resume (the complete shards in {place} are kept)" if keep else
-                              "rerun with --shard-dir DIR to keep complete shards for a resume")
-                    got = run_jobs(client, jobs, on_shard or (lambda _f: None), resume, task)
-                if figures is not None:
-                    figures.extend(got)
+            plan = run_missing_shards(system, ev, n, folder, keep, scheduler, workers, on_shard, task, figures, on_plan)
             try:
-                return merge_shards(ev, plan, place, on_merge)
+                return merge_shards(ev, plan, folder, on_merge)
             except ShardFileError as err:
-                raise ShardError(f"--shard-dir {place}: {err}; rerun the same command to recompute that shard") from None
+                raise ShardError(f"--shard-dir {folder}: {err}; rerun the same command to recompute that shard") from None
         finally:
             if not keep:
-                shutil.rmtree(place, ignore_errors=True)
+                shutil.rmtree(folder, ignore_errors=True)
 
     return walk
+
+
+def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: bool = True, scheduler: str | None = None,
+                  workers: int | None = None, policy: str = "free", nudge: bool = False,
+                  warn: Callable[[str], None] | None = None, on_shard: Callable[[dict], None] | None = None,
+                  on_merge: Callable[[int], None] | None = None, task: Callable[[ShardJob], dict] = run_shard,
+                  figures: list | None = None, on_plan: Callable[[int, int], None] | None = None) -> LTS:
+    """The LTS of a sharded build under a built-in policy: shards on Dask, then the low-memory merge.
+
+    Same folder handling and callbacks as ``sharded_walk``; the LTS's big arrays are memory-mapped
+    temporary files (already unlinked, so removing the folder does not touch them).
+    """
+    from lts2smv.abstraction.refined_build import build_refined
+    from lts2smv.abstraction.shard_merge import merged_lts
+
+    def refined(config0) -> LTS:
+        return build_refined(system, ev, policy, config0, False, warn, None)
+
+    try:
+        plan = run_missing_shards(system, ev, n, folder, keep, scheduler, workers, on_shard, task, figures, on_plan)
+        try:
+            return merged_lts(system, ev, plan, folder, policy, nudge, warn, on_merge, refined)
+        except ShardFileError as err:
+            raise ShardError(f"--shard-dir {folder}: {err}; rerun the same command to recompute that shard") from None
+    finally:
+        if not keep:
+            shutil.rmtree(folder, ignore_errors=True)

@@ -6,8 +6,12 @@ A shard file (``shard-NNNN.npz``, uncompressed) holds
 - ``witness``: int64, per state the index of each robot's parameter in ``values``;
 - ``values``: the distinct parameters as ASCII lines ``numerator/denominator type`` (exact);
 - ``rows``: int64 (src, act, dst) in local ids, in the order the walks recorded them;
+- ``labels``, ``unsure``, ``why`` (optional, made on the worker): the label rows of the walked
+  states (as ``label_matrix`` gives them), the local ids of the states whose covering is unsure
+  and, per such state, its first triple of windows as (robot, pivot) pairs (-1 padded);
 - ``meta``: JSON with the build id, the shard's number and intervals, the counts and the
-  SHA-256 of the four arrays (shapes included), so a truncated or altered file is detected.
+  SHA-256 of the four walk arrays (shapes included) and of the label arrays, so a truncated or
+  altered file is detected.
 
 Files are written to a temporary name and renamed, so a killed worker leaves no half file
 under the shard's name.
@@ -30,6 +34,7 @@ Number = Fraction | type(mpq())
 
 FORMAT = 1
 ARRAYS = ("keys", "witness", "values", "rows")
+LABEL_ARRAYS = ("labels", "unsure", "why")
 
 
 class ShardFileError(Exception):
@@ -44,16 +49,19 @@ class ShardData:
     witness: np.ndarray
     values: tuple[Number, ...]
     rows: np.ndarray
+    labels: np.ndarray | None = None
+    unsure: np.ndarray | None = None
+    why: np.ndarray | None = None
 
 
 def shard_name(i: int) -> str:
     return f"shard-{i:04d}.npz"
 
 
-def checksum(arrays: dict[str, np.ndarray]) -> str:
+def checksum(arrays: dict[str, np.ndarray], names: Sequence[str] = ARRAYS) -> str:
     """SHA-256 over the arrays in a fixed order, each preceded by its dtype and shape."""
     h = hashlib.sha256()
-    for name in ARRAYS:
+    for name in names:
         a = np.ascontiguousarray(arrays[name])
         h.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
         h.update(a.tobytes())
@@ -102,6 +110,10 @@ def write_shard(path: Path, data: ShardData, meta: dict) -> dict:
     arrays = {"keys": data.keys, "witness": data.witness, "values": encode_values(data.values), "rows": data.rows}
     meta = dict(meta, format=FORMAT, states=int(len(data.keys)), rows=int(len(data.rows)),
                 values=len(data.values), sha256=checksum(arrays))
+    if data.labels is not None:
+        extra = {"labels": data.labels, "unsure": data.unsure, "why": data.why}
+        meta["labels_sha256"] = checksum(extra, LABEL_ARRAYS)
+        arrays.update(extra)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with open(tmp, "wb") as handle:
@@ -132,6 +144,7 @@ def read_shard(path: Path, expect: dict) -> tuple[ShardData, dict]:
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(z["meta"].tobytes())
             arrays = {name: z[name] for name in ARRAYS}
+            extra = {name: z[name] for name in LABEL_ARRAYS} if "labels" in z.files else None
     except FileNotFoundError:
         raise ShardFileError(f"{path.name} is missing") from None
     except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as err:
@@ -143,11 +156,14 @@ def read_shard(path: Path, expect: dict) -> tuple[ShardData, dict]:
         raise ShardFileError(f"{path.name} has format {meta.get('format')!r}, expected {FORMAT}")
     if checksum(arrays) != meta.get("sha256"):
         raise ShardFileError(f"{path.name} fails its SHA-256 checksum")
+    if (extra is None) != ("labels_sha256" not in meta) or (extra is not None and checksum(extra, LABEL_ARRAYS) != meta["labels_sha256"]):
+        raise ShardFileError(f"{path.name} fails the SHA-256 checksum of its labels")
     try:
         values = decode_values(arrays["values"])
     except (ValueError, KeyError, UnicodeDecodeError):
         raise ShardFileError(f"{path.name} has unreadable parameters") from None
-    data = ShardData(arrays["keys"], arrays["witness"], values, arrays["rows"])
+    data = ShardData(arrays["keys"], arrays["witness"], values, arrays["rows"], *(extra[name] for name in LABEL_ARRAYS)) if extra \
+        else ShardData(arrays["keys"], arrays["witness"], values, arrays["rows"])
     n = len(data.keys)
     counts = {"states": n, "rows": len(data.rows), "values": len(data.values)}
     for field, got in counts.items():
@@ -155,6 +171,9 @@ def read_shard(path: Path, expect: dict) -> tuple[ShardData, dict]:
             raise ShardFileError(f"{path.name} holds {got} {field}, its meta says {meta.get(field)}")
     if len(data.witness) != n or (data.witness.size and data.witness.max() >= len(values)) or (data.rows.size and (data.rows[:, [0, 2]].min() < 0 or data.rows[:, [0, 2]].max() >= n)):
         raise ShardFileError(f"{path.name} is inconsistent (witness rows or transition ids out of range)")
+    if extra is not None and (len(data.labels) != n or len(data.why) != len(data.unsure)
+                              or (data.unsure.size and (data.unsure.min() < 0 or data.unsure.max() >= n))):
+        raise ShardFileError(f"{path.name} is inconsistent (label rows or unsure ids out of range)")
     return data, meta
 
 

@@ -20,7 +20,7 @@ import json
 import os
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -30,6 +30,7 @@ import lts2smv
 from lts2smv.abstraction import cells
 from lts2smv.abstraction.arrangement import Geometry
 from lts2smv.abstraction.events import Events, compute_events
+from lts2smv.abstraction.shard_labels import shard_labels
 from lts2smv.abstraction.shard_files import ShardFileError, payload, read_shard, shard_name, write_shard
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.geometry.exact import format_number
@@ -161,7 +162,11 @@ def run_shard(job: ShardJob) -> dict:
         k = len(job.system.robots)
         walker = Walker(ev, k)
         space = walker.run(only=job.intervals)
-        meta = write_shard(Path(job.path), payload(space, k),
+        data = payload(space, k)
+        witness = space.witness
+        labels, unsure, why = shard_labels(ev, k, data.keys, witness.__getitem__)
+        data = replace(data, labels=labels, unsure=unsure, why=why)
+        meta = write_shard(Path(job.path), data,
                            {"build": job.build, "shard": job.index, "intervals": list(job.intervals)})
     return {"shard": job.index, "intervals": list(job.intervals), "states": meta["states"], "rows": meta["rows"], "sha256": meta["sha256"],
             "seconds": time.perf_counter() - start, "cpu": time.process_time() - cpu, "peak_rss": rss.peak,

@@ -6,8 +6,8 @@ from pathlib import Path
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from lts2smv.abstraction.build import build_lts
-from lts2smv.abstraction.dask_shards import check_shard_count, sharded_walk
+from lts2smv.abstraction.build import BUILTIN_MOVES, build_lts
+from lts2smv.abstraction.dask_shards import check_shard_count, sharded_build, sharded_walk
 from lts2smv.abstraction.events import Events
 from lts2smv.cli.app import warn
 from lts2smv.cli.core import _stderr
@@ -54,6 +54,10 @@ def sharded_lts(system: RobotSystem, ev: Events, output: Path, shards: int, sche
         def on_merge(n: int) -> None:
             bar.update(merged, advance=n, visible=True)
 
-        walk = sharded_walk(system, shards, folder, keep=shard_dir is not None, scheduler=scheduler, workers=workers,
+        keep = shard_dir is not None
+        if policy in BUILTIN_MOVES:  # the low-memory merge (docs/scale.md)
+            return sharded_build(system, ev, shards, folder, keep=keep, scheduler=scheduler, workers=workers, policy=policy,
+                                 nudge=nudge, warn=warn, on_shard=on_shard, on_merge=on_merge, on_plan=on_plan)
+        walk = sharded_walk(system, shards, folder, keep=keep, scheduler=scheduler, workers=workers,
                             on_shard=on_shard, on_merge=on_merge, on_plan=on_plan)
         return build_lts(system, policy=policy, nudge=nudge, warn=warn, events=ev, walk=walk)

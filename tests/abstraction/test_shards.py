@@ -231,7 +231,7 @@ def test_resume_recomputes_only_missing_and_corrupt_shards(tmp_path, scheduler):
     (folder / shard_name(1)).unlink()
     corrupt = folder / shard_name(3)
     raw = bytearray(corrupt.read_bytes())
-    raw[-200] ^= 0xFF
+    raw[len(raw) // 2] ^= 0xFF  # inside the arrays (the zip's CRC or the checksum catches it)
     corrupt.write_bytes(bytes(raw))
     stamps[shard_name(3)] = corrupt.stat().st_mtime_ns
     time.sleep(0.01)

@@ -1,0 +1,380 @@
+"""The low-memory merge of a sharded build: global ids, transitions and labels shard by shard, on disk.
+
+The single-process build numbers the walked states by first occurrence in interval-b order,
+and the shards hold disjoint, contiguous ranges of b: so a state's id is its shard's offset
+plus its id in the shard, and no id is decided by the driver. What the driver needs globally
+is a lookup from key to id, for the other robots' moves (robot 0's moves with the roles
+exchanged): the packed key codes of all states, sorted once (8 bytes per state) with their
+ids (4 or 8 bytes per state). Then, one shard at a time, every walked row and its role images
+become int64 row codes, appended to one bucket file per source shard; each bucket, sorted and
+deduplicated, is the next stretch of the sorted transition table (on disk). The reachable part,
+the renumbered transitions (sorted chunk by chunk of new ids) and the LTS arrays are memory
+mapped, and the writers stream the sequences and witnesses from the keys and witness indices.
+
+The result is byte-identical to ``build_lts`` without shards (tests/abstraction/test_shards.py).
+Held in memory for the whole merge: the sorted codes and their ids (12-16 bytes per state),
+``new_id`` and the order (16 bytes per state) and the labels (one byte per proposition);
+everything else is one shard or bucket at a time or memory-mapped temporary files.
+"""
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from lts2smv.abstraction.build import (BUILTIN_MOVES, _undetermined, idle_warning, initial_configuration)
+from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, permute_matrix
+from lts2smv.abstraction.labelarray import label_matrix
+from lts2smv.abstraction.shard_files import ShardFileError, read_meta, read_shard, shard_name
+from lts2smv.abstraction.shard_labels import shard_labels, why_trio
+from lts2smv.abstraction.space import unique_rows
+from lts2smv.abstraction.statespace import Walker
+from lts2smv.abstraction.statetext import StateText
+from lts2smv.geometry.exact import format_number
+from lts2smv.lts import LTS, TextRows
+from lts2smv.naming import actions, propositions
+from lts2smv.system import RobotSystem
+
+CHUNK = 1 << 19  # states per step of the search and of the renumbering
+
+
+class Scratch:
+    """Memory-mapped temporary arrays in one folder (unlinked at once: they vanish with the process)."""
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+
+    def array(self, dtype, shape) -> np.ndarray:
+        size = int(np.prod(shape)) * np.dtype(dtype).itemsize
+        if size == 0:
+            return np.zeros(shape, dtype)
+        handle = tempfile.TemporaryFile(dir=self.folder, prefix=".merge-")
+        handle.truncate(size)
+        return np.memmap(handle, dtype=dtype, mode="r+", shape=shape)
+
+    def file(self):
+        return tempfile.TemporaryFile(dir=self.folder, prefix=".merge-")
+
+
+def key_coder(ev: Events, k: int) -> KeyCodes:
+    """Codes wide enough for every key of the system (any interval, any pair bits)."""
+    comparisons = max((len(v) for v in ev.comparisons.values()), default=0)
+    pairs = k * (k - 1) // 2
+    widest = np.array([[len(ev.intervals) - 1] * k + [(1 << comparisons) - 1] * pairs], np.int64)
+    return KeyCodes(widest, k)
+
+
+class IdLookup:
+    """Key code -> global id, by binary search in the sorted codes of all states."""
+
+    def __init__(self, codes: np.ndarray):
+        self.sorter = np.argsort(codes, kind="stable")
+        self.ordered = codes[self.sorter]
+        if len(codes) < 1 << 31:
+            self.sorter = self.sorter.astype(np.int32)
+
+    def repeated(self) -> tuple[int, int] | None:
+        """Two ids of one key, if some key is held twice."""
+        same = np.flatnonzero(self.ordered[1:] == self.ordered[:-1])
+        if not len(same):
+            return None
+        return int(self.sorter[same[0]]), int(self.sorter[same[0] + 1])
+
+    def ids(self, queries: np.ndarray) -> np.ndarray:
+        pos = np.searchsorted(self.ordered, queries)
+        pos[pos == len(self.ordered)] = 0
+        if len(queries) and not np.array_equal(self.ordered[pos], queries):
+            raise ShardFileError("a state's image under a role exchange is in no shard (a shard is missing states)")
+        return self.sorter[pos].astype(np.int64)
+
+
+class Merged:
+    """The walked free space of all shards, on disk: keys, witness indices, labels, sorted transitions."""
+
+    def __init__(self, ev: Events, k: int, plan, folder: Path, scratch: Scratch, progress=None):
+        self.ev, self.k, self.plan, self.folder = ev, k, plan, folder
+        metas = [read_meta(folder / shard_name(i)) for i in range(len(plan.shards))]
+        sizes = [int(m.get("states", -1)) for m in metas]
+        self.offsets = np.concatenate(([0], np.cumsum(sizes))).astype(np.int64)
+        self.n = n = int(self.offsets[-1])
+        self.width = k + k * (k - 1) // 2
+        self.acts = 2 * k
+        self.coder = key_coder(ev, k)
+        self.keys = scratch.array(_key_dtype(ev), (n, self.width))
+        self.witness = scratch.array(np.int32, (n, k))
+        self.labels = scratch.array(np.bool_, (n, 3 + self.width - k))
+        codes = np.zeros(n, np.int64) if len(self.coder.layout) == 1 else None
+        code_parts = []
+        table: dict = {}
+        self.values: list = []
+        unsure, why = [], []
+        for i, intervals in enumerate(plan.shards):
+            data, meta = read_shard(folder / shard_name(i), plan.expect(i))
+            lo, hi = int(self.offsets[i]), int(self.offsets[i + 1])
+            if len(data.keys) != hi - lo:
+                raise ShardFileError(f"{shard_name(i)} changed while it was read")
+            if len(data.keys) and not np.isin(data.keys[:, 1], np.array(intervals)).all():
+                raise ShardFileError(f"{shard_name(i)} holds states outside its intervals")
+            self.keys[lo:hi] = data.keys
+            c = self.coder.codes(data.keys)
+            if codes is not None:
+                codes[lo:hi] = c
+            else:
+                code_parts.append(c)
+            remap = np.array([_value_id(table, self.values, v) for v in data.values], np.int32)
+            self.witness[lo:hi] = remap[data.witness] if len(remap) else data.witness
+            if data.labels is None:  # a shard written without labels: label it here
+                got = shard_labels(ev, k, data.keys, lambda r, d=data: tuple(d.values[j] for j in d.witness[r]))
+            else:
+                got = (data.labels, data.unsure, data.why)
+            self.labels[lo:hi] = got[0]
+            unsure.append(got[1] + lo)
+            why.append(got[2])
+            if progress:
+                progress(len(intervals))
+        self.unsure = np.concatenate(unsure) if unsure else np.zeros(0, np.int64)
+        self.why = np.concatenate(why) if why else np.zeros((0, 6), np.int64)
+        self.lookup = IdLookup(codes if codes is not None else np.concatenate(code_parts))
+        del codes, code_parts
+        twice = self.lookup.repeated()
+        if twice is not None:
+            a, b = (self.shard_of(x) for x in twice)
+            raise ShardFileError(f"{shard_name(b)} repeats states of {shard_name(a)}")
+        self._transitions(scratch)
+
+    def shard_of(self, state: int) -> int:
+        return int(np.searchsorted(self.offsets, state, side="right")) - 1
+
+    def shard_rows(self, i: int) -> np.ndarray:
+        """Shard i's robot-0 rows (local ids), as checked when the shard was read."""
+        with np.load(self.folder / shard_name(i), allow_pickle=False) as z:
+            return z["rows"]
+
+    def _transitions(self, scratch: Scratch) -> None:
+        """All rows (robot 0's and their role images), sorted without repeats, as int64 codes on disk."""
+        k, n, acts = self.k, self.n, self.acts
+        geo = Walker(self.ev, k).geo
+        slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+        slot_index = {s: p for p, s in enumerate(slots)}
+        swap = SwapTable(geo)
+        buckets = [scratch.file() for _ in self.plan.shards]
+        for i in range(len(self.plan.shards)):
+            lo, hi = int(self.offsets[i]), int(self.offsets[i + 1])
+            rows = unique_rows(self.shard_rows(i), max(hi - lo, 1))
+            buckets[i].write(((rows[:, 0] + lo) * acts + rows[:, 1]) * n + rows[:, 2] + lo)
+            keys = np.asarray(self.keys[lo:hi], np.int64)
+            for m in range(1, k):
+                perm = list(range(k))
+                perm[0], perm[m] = m, 0
+                mapped = self.lookup.ids(self.coder.codes(permute_matrix(keys, k, slots, slot_index, perm, swap)))
+                src, dst = mapped[rows[:, 0]], mapped[rows[:, 2]]
+                code = (src * acts + rows[:, 1] + 2 * m) * n + dst
+                where = np.searchsorted(self.offsets, src, side="right") - 1
+                sort = np.argsort(where, kind="stable")
+                where, code = where[sort], code[sort]
+                cuts = np.searchsorted(where, np.arange(len(buckets) + 1))
+                for b in np.flatnonzero(cuts[1:] > cuts[:-1]).tolist():
+                    buckets[b].write(code[cuts[b]:cuts[b + 1]].tobytes())
+        self.count = np.zeros(n, np.int64)
+        total = 0
+        out = scratch.file()
+        for i, handle in enumerate(buckets):
+            handle.seek(0)
+            code = np.sort(np.frombuffer(handle.read(), np.int64))
+            handle.close()
+            if len(code):
+                code = code[np.concatenate(([True], code[1:] != code[:-1]))]
+            lo, hi = int(self.offsets[i]), int(self.offsets[i + 1])
+            self.count[lo:hi] = np.bincount(code // (acts * n) - lo, minlength=hi - lo)
+            out.write(code.tobytes())
+            total += len(code)
+            del code
+        out.flush()
+        self.rows = np.memmap(out, dtype=np.int64, mode="r", shape=(total,)) if total else np.zeros(0, np.int64)
+        self.starts = np.concatenate(([0], np.cumsum(self.count))).astype(np.int64)
+
+    def gather(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(index into ``states``, action, destination) of every row of the given states, in order."""
+        sizes = self.count[states]
+        total = int(sizes.sum())
+        firsts = np.repeat(self.starts[states] - np.concatenate(([0], np.cumsum(sizes)[:-1])), sizes)
+        code = np.asarray(self.rows[firsts + np.arange(total)])
+        which = np.repeat(np.arange(len(states)), sizes)
+        return which, (code // self.n) % self.acts, code % self.n
+
+
+def _key_dtype(ev: Events):
+    """The narrowest unsigned type holding every interval and pair-bit value of the system's keys."""
+    comparisons = max((len(v) for v in ev.comparisons.values()), default=0)
+    largest = max(len(ev.intervals) - 1, (1 << comparisons) - 1, 0)
+    return next(t for t in (np.uint8, np.uint16, np.uint32, np.int64) if largest <= np.iinfo(t).max)
+
+
+def _value_id(table: dict, values: list, v) -> int:
+    """The global index of an exact parameter (by type too: mpq(1, 2) == Fraction(1, 2))."""
+    j = table.get((type(v), v))
+    if j is None:
+        j = table[(type(v), v)] = len(values)
+        values.append(v)
+    return j
+
+
+def reachable_order(merged: Merged, start: int, ok: np.ndarray) -> np.ndarray:
+    """Breadth-first order from ``start`` over the allowed rows, as ``reach.reachable`` numbers it.
+
+    A layer is taken in chunks of its states; marking a chunk's new states seen before the next
+    chunk keeps exactly the first occurrences in the layer's order.
+    """
+    seen = np.zeros(merged.n, dtype=bool)
+    seen[start] = True
+    frontier = np.array([start], np.int64)
+    layers = [frontier]
+    while len(frontier):
+        found = []
+        for lo in range(0, len(frontier), CHUNK):
+            _, act, dst = merged.gather(frontier[lo:lo + CHUNK])
+            dst = dst[ok[act]]
+            dst = dst[~seen[dst]]
+            _, first = np.unique(dst, return_index=True)
+            new = dst[np.sort(first)]
+            seen[new] = True
+            found.append(new)
+        frontier = np.concatenate(found) if found else np.zeros(0, np.int64)
+        if len(frontier):
+            layers.append(frontier)
+    return np.concatenate(layers)
+
+
+def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str = "free", nudge: bool = False,
+               warn: Callable[[str], None] | None = None, progress: Callable[[int], None] | None = None,
+               refined: Callable[[tuple], LTS] | None = None) -> LTS:
+    """The LTS of a sharded build from its shard files, without holding all transitions at once.
+
+    Only the built-in policies (``BUILTIN_MOVES``). ``refined(config0)`` builds the LTS when some
+    reachable state's covering is unsure and k = 3 (as ``build_lts`` does).
+    """
+    k = plan.k
+    names = system.names
+    acts = actions(names)
+    ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
+    intervals0, params0 = initial_configuration(system, ev, nudge, warn)
+    scratch = Scratch(folder)
+    merged = Merged(ev, k, plan, folder, scratch, progress)
+    start_key = Walker(ev, k).key_of(intervals0, params0)
+    start = int(merged.lookup.ids(merged.coder.codes(np.array([start_key], np.int64)))[0])
+
+    order = reachable_order(merged, start, ok)
+    size = len(order)
+    new_id = np.full(merged.n, -1, np.int64)
+    new_id[order] = np.arange(size)
+    allowed = _allowed_counts(merged, ok)
+    dead = allowed[order] == 0
+    idle = len(acts)
+    if dead.any() and warn:
+        warn(idle_warning(int(dead.sum()), policy))
+    trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
+
+    labels = np.asarray(merged.labels[order])
+    start_row, start_unsure = label_matrix(ev, k, np.asarray(merged.keys[start:start + 1], np.int64), lambda r: params0)
+    labels[0] = start_row[0]
+    labels[:, -1] = dead
+    unsure_new = new_id[merged.unsure]
+    keep = (unsure_new >= 0) & (merged.unsure != start)
+    unsure = sorted(zip(unsure_new[keep].tolist(), map(why_trio, merged.why[keep].tolist())))
+    if start_unsure:
+        unsure = sorted(unsure + [(0, start_unsure[0][1])])
+    if unsure and k == 3 and refined is not None:
+        return refined(tuple(zip(intervals0, params0)))
+    if unsure:
+        raise _undetermined(system, unsure, size)
+    acts_out = acts + (("idle",) if dead.any() else ())
+    return _assembled(system, ev, merged, order, start, params0, policy, acts_out, labels, trans, scratch)
+
+
+def _allowed_counts(merged: Merged, ok: np.ndarray) -> np.ndarray:
+    """Per state, its rows with an allowed action (all rows when every action is)."""
+    if ok.all():
+        return merged.count
+    out = np.zeros(merged.n, np.int64)
+    for lo in range(0, merged.n, CHUNK):
+        states = np.arange(lo, min(merged.n, lo + CHUNK))
+        which, act, _ = merged.gather(states)
+        out[lo:lo + len(states)] = np.bincount(which[ok[act]], minlength=len(states))
+    return out
+
+
+def _renumbered(merged: Merged, order: np.ndarray, new_id: np.ndarray, ok: np.ndarray, dead: np.ndarray, idle: int,
+                scratch: Scratch, total: int) -> np.ndarray:
+    """The reachable rows in new ids with idle loops on dead states, sorted: chunk by chunk of new sources."""
+    size = len(order)
+    out = scratch.array(np.int64, (total, 3))
+    width = idle + 1
+    at = 0
+    for lo in range(0, size, CHUNK):
+        hi = min(size, lo + CHUNK)
+        which, act, dst = merged.gather(order[lo:hi])
+        keep = ok[act]
+        src = which[keep] + lo
+        code = (src * width + act[keep]) * size + new_id[dst[keep]]
+        loops = np.flatnonzero(dead[lo:hi]) + lo
+        code = np.sort(np.concatenate((code, (loops * width + idle) * size + loops)))
+        rest = code // size
+        out[at:at + len(code)] = np.stack([rest // width, rest % width, code % size], axis=1)
+        at += len(code)
+    if at != total:
+        raise AssertionError(f"{at} transitions renumbered, {total} expected")
+    return out
+
+
+def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarray, start: int, params0: Sequence,
+               policy: str, acts, labels: np.ndarray, trans: np.ndarray, scratch: Scratch) -> LTS:
+    """The LTS over memory-mapped arrays; sequences and witnesses are texts made batch by batch."""
+    names = system.names
+    k, size = len(names), len(order)
+    intervals = scratch.array(np.int32, (size, k))
+    edges = scratch.array(np.int32, (size, k))
+    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
+    for lo in range(0, size, CHUNK):
+        rows = np.asarray(merged.keys[order[lo:lo + CHUNK], :k], np.int32)
+        intervals[lo:lo + len(rows)] = rows
+        edges[lo:lo + len(rows)] = edge_of[rows]
+    text = StateText(ev, names)
+    values = merged.values
+
+    def key(i: int) -> tuple:
+        return tuple(merged.keys[order[i]].tolist())
+
+    def params(old: int, row) -> tuple:
+        return tuple(params0) if old == start else tuple(values[j] for j in row)
+
+    def sequence_batch(lo: int, hi: int) -> list[str]:
+        return [text.sequence_json(tuple(r)) for r in merged.keys[order[lo:hi]].tolist()]
+
+    def witness_batch(lo: int, hi: int) -> list[str]:
+        olds = order[lo:hi]
+        rows = merged.keys[olds, :k].tolist()
+        wits = merged.witness[olds].tolist()
+        return [text.witness_json(r, params(o, w)) for o, r, w in zip(olds.tolist(), rows, wits)]
+
+    def witness(i: int):
+        old = int(order[i])
+        return text.witness(key(i)[:k], params(old, merged.witness[old].tolist()))
+
+    return LTS(
+        polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
+        robots=witness(0),
+        names=tuple(names),
+        policy=policy,
+        actions=acts,
+        propositions=propositions(names),
+        sequences=TextRows(size, lambda i: text.sequence(key(i)), lambda i: text.sequence_json(key(i)), sequence_batch),
+        labels=labels,
+        robot_edges=edges,
+        robot_intervals=intervals,
+        witnesses=TextRows(size, witness, lambda i: witness_batch(i, i + 1)[0], witness_batch),
+        initial=0,
+        transitions=trans,
+    )
