@@ -3,7 +3,8 @@
     python benchmarks/bench_shards.py build SYSTEM.json N [--workers W] [--out FILE.lts.npz] [--compare PLAIN.lts.npz]
     python benchmarks/bench_shards.py storm FILE.lts.npz [--arrays-only]
 
-``build`` runs `build --shards N` in this process (the driver) through the same API as the CLI,
+``build`` runs `build --shards N` in this process (the driver) through the same API as the CLI
+(``sharded_build``: the low-memory merge),
 records every shard's figures (measured inside the worker: wall, CPU, peak RSS of the worker
 process while the shard ran, states, robot-0 rows) and the driver's phases and peak RSS, and
 appends a section to benchmarks/results/shards.md. ``--compare`` checks the output is byte-identical
@@ -33,9 +34,37 @@ def mib(n: float) -> str:
     return f"{n / 2**20:,.0f}"
 
 
+class PeakAnon:
+    """Peak anonymous resident memory (RssAnon: without the pages of memory-mapped files) while the block runs."""
+
+    def __enter__(self):
+        import threading
+
+        self.peak = self._anon()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._sample, daemon=True)
+        self._thread.start()
+        return self
+
+    @staticmethod
+    def _anon() -> int:
+        with open("/proc/self/status") as handle:
+            for line in handle:
+                if line.startswith("RssAnon:"):
+                    return int(line.split()[1]) * 1024
+        return 0
+
+    def _sample(self):
+        while not self._stop.wait(0.02):
+            self.peak = max(self.peak, self._anon())
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+
+
 def bench_build(args) -> str:
-    from lts2smv.abstraction.build import build_lts
-    from lts2smv.abstraction.dask_shards import sharded_walk
+    from lts2smv.abstraction.dask_shards import sharded_build
     from lts2smv.abstraction.events import compute_events
     from lts2smv.abstraction.shards import PeakRss
     from lts2smv.lts import write_npz
@@ -47,19 +76,19 @@ def bench_build(args) -> str:
     marks: dict = {}
     start = time.perf_counter()
     cpu0 = time.process_time()
-    with PeakRss() as driver:
+    with PeakRss() as driver, PeakAnon() as anon:
         ev = compute_events(system)
-        inner = sharded_walk(system, args.shards, Path(f"/tmp/bench_shards_{os.getpid()}"), keep=False,
-                             workers=args.workers, figures=figures,
-                             on_plan=lambda total, todo: marks.setdefault("plan", time.perf_counter()),
-                             on_shard=lambda f: marks.__setitem__("shards", time.perf_counter()))
+        merged = [0]
 
-        def walk(ev_, k, progress):
-            walker = inner(ev_, k, progress)
-            marks["merged"] = time.perf_counter()
-            return walker
+        def on_merge(n: int) -> None:
+            merged[0] += n
+            if merged[0] == len(ev.intervals):
+                marks["read"] = time.perf_counter()
 
-        lts = build_lts(system, nudge=True, events=ev, walk=walk)
+        lts = sharded_build(system, ev, args.shards, Path(f"/tmp/bench_shards_{os.getpid()}"), keep=False,
+                            workers=args.workers, nudge=True, figures=figures, on_merge=on_merge,
+                            on_plan=lambda total, todo: marks.setdefault("plan", time.perf_counter()),
+                            on_shard=lambda f: marks.__setitem__("shards", time.perf_counter()))
         marks["built"] = time.perf_counter()
         write_npz(lts, out)
     end = time.perf_counter()
@@ -85,11 +114,11 @@ def bench_build(args) -> str:
               f"{out.stat().st_size:,} bytes ({out.stat().st_size / lts.num_states:.0f} bytes/state)"
               + ("" if same is None else f"; byte-identical to the plain build: **{'yes' if same else 'NO'}**"),
               f"- wall: cluster start and shards {marks['shards'] - start:.1f} s (shards from plan to last "
-              f"{marks['shards'] - marks['plan']:.1f} s), cluster shutdown and merge {marks['merged'] - marks['shards']:.1f} s, "
-              f"role exchange to labels (rest of the pipeline) {marks['built'] - marks['merged']:.1f} s, "
+              f"{marks['shards'] - marks['plan']:.1f} s), cluster shutdown and reading the shards {marks['read'] - marks['shards']:.1f} s, "
+              f"role images, transitions, search and renumbering (low-memory merge) {marks['built'] - marks['read']:.1f} s, "
               f"write {end - marks['built']:.1f} s; total {end - start:.1f} s",
-              f"- driver: CPU {time.process_time() - cpu0:.1f} s, peak RSS {mib(driver.peak)} MiB "
-              f"(the merge and everything after it run here)", ""]
+              f"- driver: CPU {time.process_time() - cpu0:.1f} s, peak RSS {mib(driver.peak)} MiB, of which anonymous "
+              f"(not pages of the merge's memory-mapped temporary files) at most {mib(anon.peak)} MiB", ""]
     if not args.out:
         out.unlink()
     return "\n".join(lines)

@@ -72,6 +72,8 @@ class TextRows(SequenceABC):
     ``value(i)`` is the i-th value, ``text(i)`` its compact JSON (what ``json.dumps`` gives).
     """
 
+    checked = False  # set by a reader that checked every value's type while reading
+
     def __init__(self, size: int, value: Callable[[int], object], text: Callable[[int], str],
                  batch: Callable[[int, int], list[str]] | None = None):
         self._size, self._value, self._text = size, value, text
@@ -332,21 +334,83 @@ def _decode(raw: bytes, source: str) -> object:
 _NPZ_ARRAYS = ("labels", "robot_edges", "robot_intervals", "transitions")
 
 
-def _read_npz(path: Path, source: str) -> tuple[dict, dict, list, list]:
-    """(header, arrays, sequences, witnesses) of an NPZ file, its header checked."""
+def _check_sequence(item, s: int) -> None:
+    from lts2smv.lts_schema import LtsFileError
+
+    if not (isinstance(item, list) and all(isinstance(t, str) for t in item)):
+        raise LtsFileError(f"states[{s}].sequence must be a list of strings")
+
+
+def _witness_check(k: int) -> Callable[[object, int], None]:
+    def check(item, s: int) -> None:
+        from lts2smv.lts_schema import LtsFileError
+
+        if not (isinstance(item, list) and len(item) in (0, k) and all(
+                isinstance(p, list) and len(p) == 2 and all(isinstance(c, str) for c in p) for p in item)):
+            raise LtsFileError(f"states[{s}].witness must list {k} points [x, y] as number strings (or none)")
+    return check
+
+
+def npz_parts(path: Path, source: str, on_item: dict, head: dict, header: bool = True) -> dict:
+    """The arrays of an NPZ LTS; its header walked into ``head`` (lists to ``on_item``) and checked.
+
+    The one way every reader opens an ``.npz`` (``read_lts`` and the validator's lean reader):
+    the header text is decoded once and walked element by element, never into one big list.
+    """
+    from lts2smv.lts_header import header_text, walk_header
     from lts2smv.lts_schema import LtsFileError, check_header
 
     with np.load(path, allow_pickle=False) as data:
         for key in ("header",) + _NPZ_ARRAYS:
             if key not in data.files:
                 raise LtsFileError(f"the array {key!r} is missing")
-        head = _decode(bytes(data["header"]), source)
+        text = header_text(data["header"])
+        walk_header(text, on_item(text) if callable(on_item) else on_item, head)
         check_header(head, source, SCHEMA)
         arrays = {k: data[k] for k in _NPZ_ARRAYS}
     for key in ("sequences", "witnesses"):
-        if not isinstance(head.get(key), list):
+        if not isinstance(head.get(key), int):
             raise LtsFileError(f"the header has no list {key!r}")
-    return head, arrays, head["sequences"], head["witnesses"]
+    return arrays
+
+
+def _read_npz(path: Path, source: str) -> tuple[dict, dict, object, object]:
+    """(header, arrays, sequences, witnesses) of an NPZ file, its header checked; sequences and
+    witnesses stay text (``LazyRows``), decoded when asked, each checked once while read."""
+    from lts2smv.lts_header import LazyRows, Spans
+
+    head: dict = {}
+    certificates: list = []
+    late: list = []  # witnesses met before the system block (not as lts2smv writes): checked afterwards
+
+    def check_witness(item, s: int) -> None:
+        system = head.get("system")
+        if isinstance(system, dict) and isinstance(system.get("names"), list):
+            _witness_check(len(system["names"]))(item, s)
+        else:
+            late.append(s)
+
+    seq, wit = Spans(_check_sequence), Spans(check_witness)
+    kept: dict = {}
+
+    def items(text: str) -> dict:
+        kept["text"] = text
+        return {"sequences": seq.record, "witnesses": wit.record,
+                "certificates": lambda item, start, end: certificates.append(item)}
+
+    arrays = npz_parts(path, source, items, head)
+    if "certificates" in head:
+        head["certificates"] = certificates
+    text = kept.pop("text")
+    seqs = LazyRows(text, seq, tuple)
+    wits = LazyRows(text, wit, lambda w: tuple(tuple(p) for p in w))
+    check = _witness_check(len(head["system"]["names"]))
+    for s in late:
+        check(json.loads(text[wits.starts[s]:wits.ends[s]]), s)
+    sequences = TextRows(len(seqs), seqs.value, seqs.json, seqs.batch)
+    witnesses = TextRows(len(wits), wits.value, wits.json, wits.batch)
+    sequences.checked = witnesses.checked = True
+    return head, arrays, sequences, witnesses
 
 
 def _read_json(path: Path, source: str) -> tuple[dict, dict, list, list]:
@@ -376,8 +440,8 @@ def lts_of_parts(head: dict, arrays: dict, sequences: list, witnesses: list, wit
         policy=system["policy"],
         actions=tuple(head["actions"]),
         propositions=tuple(head["propositions"]),
-        sequences=tuple(tuple(q) for q in sequences),
-        witnesses=tuple(tuple(tuple(p) for p in w) for w in witnesses),
+        sequences=sequences if isinstance(sequences, TextRows) else tuple(tuple(q) for q in sequences),
+        witnesses=witnesses if isinstance(witnesses, TextRows) else tuple(tuple(tuple(p) for p in w) for w in witnesses),
         initial=int(head["initial"]),
         certificates=certificates_of(head.get("certificates"), len(system["names"]), len(arrays["transitions"]))
         if with_certificates else None,

@@ -74,9 +74,9 @@ def check_arrays(num_states: int, k: int, n_vertices: int, num_actions: int, num
     _need(num_states >= 1, "the LTS has no state")
     _need(0 <= initial < num_states, f"initial state {initial} is not one of the {num_states} states")
     _need(len(sequences) == num_states and len(witnesses) == num_states, "sequences and witnesses must have one entry per state")
-    for s, seq in enumerate(sequences):
+    for s, seq in enumerate(() if getattr(sequences, "checked", False) else sequences):  # (checked while read)
         _need(isinstance(seq, (list, tuple)) and all(isinstance(t, str) for t in seq), f"states[{s}].sequence must be a list of strings")
-    for s, w in enumerate(witnesses):
+    for s, w in enumerate(() if getattr(witnesses, "checked", False) else witnesses):
         _need(isinstance(w, (list, tuple)) and len(w) in (0, k) and all(isinstance(p, (list, tuple)) and len(p) == 2 and all(isinstance(c, str) for c in p) for p in w),
               f"states[{s}].witness must list {k} points [x, y] as number strings (or none)")
     _need(labels.shape == (num_states, num_props) and labels.dtype == bool, f"labels must be a {num_states} x {num_props} boolean matrix")

@@ -3,15 +3,13 @@
 ``read_lts`` decodes the whole NPZ header (sequences, witnesses and certificates) at once and keeps
 every string separately: for the refined polygon (d) with three robots (780,090 states, 4.9
 million certificates) that needs about 10 GB. Here the header is walked one list element at a
-time (``json.JSONDecoder.raw_decode``), every token and coordinate string is interned, and the
+time (``lts.npz_parts``, the reading path ``read_lts`` uses too), every token and coordinate string is interned, and the
 certificates become a ``CertificateTable``: the distinct coordinate pairs once, and an integer
 array of pair ids per transition (shared by forked workers without copying). The same checks as
 ``read_lts`` run on shapes and indices (``lts_schema.check_header``, ``lts.lts_of_parts``).
 """
 from __future__ import annotations
 
-import json
-import re
 import zipfile
 from array import array
 from dataclasses import dataclass
@@ -21,10 +19,8 @@ from typing import Callable
 import numpy as np
 
 from lts2smv.errors import InputError
-from lts2smv.lts import LTS, SCHEMA, lts_of_parts, read_lts
+from lts2smv.lts import LTS, lts_of_parts, npz_parts, read_lts
 
-_SPACE = re.compile(r"[ \t\n\r]*")
-_LISTS = ("sequences", "witnesses", "certificates")
 
 
 @dataclass(frozen=True)
@@ -71,51 +67,10 @@ class _Interner:
         return i
 
 
-def _walk(text: str, on_item: dict[str, Callable[[object], None]], out: dict) -> dict:
-    """The top-level JSON object of ``text``, filled into ``out`` as it is read; lists under the
-    keys of ``on_item`` are handed over one element at a time instead of being kept (``out`` gets
-    their length)."""
-    dec = json.JSONDecoder()
-    i = _SPACE.match(text, 0).end()
-    if text[i:i + 1] != "{":
-        raise ValueError("the header must hold a JSON object")
-    i += 1
-    while True:
-        i = _SPACE.match(text, i).end()
-        if text[i:i + 1] == "}":
-            return out
-        key, i = dec.raw_decode(text, i)
-        i = _SPACE.match(text, i).end()
-        if text[i:i + 1] != ":":
-            raise ValueError("malformed header")
-        i = _SPACE.match(text, i + 1).end()
-        if key in on_item and text[i:i + 1] == "[":
-            i = _SPACE.match(text, i + 1).end()
-            count = 0
-            while text[i:i + 1] != "]":
-                item, i = dec.raw_decode(text, i)
-                on_item[key](item)
-                count += 1
-                i = _SPACE.match(text, i).end()
-                if text[i:i + 1] == ",":
-                    i = _SPACE.match(text, i + 1).end()
-                elif text[i:i + 1] != "]":
-                    raise ValueError(f"malformed list {key!r}")
-            out[key] = count
-            i += 1
-        else:
-            out[key], i = dec.raw_decode(text, i)
-        i = _SPACE.match(text, i).end()
-        if text[i:i + 1] == ",":
-            i += 1
-        elif text[i:i + 1] != "}":
-            raise ValueError("malformed header")
-
-
 def read_lean(path: Path | str) -> tuple[LTS, CertificateTable | None]:
     """The LTS of an NPZ file (without its certificates) and its certificate table; JSON files go
     through ``read_lts``. One InputError line on a damaged file."""
-    from lts2smv.lts_schema import LtsFileError, check_header
+    from lts2smv.lts_schema import LtsFileError
 
     path = Path(path)
     if path.suffix != ".npz":
@@ -127,17 +82,17 @@ def read_lean(path: Path | str) -> tuple[LTS, CertificateTable | None]:
     head: dict = {}
     flat = array("i")  # k + 1 pair ids per certificate, -1 for none
 
-    def sequence(item) -> None:
+    def sequence(item, start, end) -> None:
         if not (isinstance(item, list) and all(isinstance(t, str) for t in item)):
             raise ValueError("a sequence must be a list of strings")
         sequences.append(tuple(intern.text(t) for t in item))
 
-    def witness(item) -> None:
+    def witness(item, start, end) -> None:
         if not isinstance(item, list):
             raise ValueError("a witness must be a list of points")
         witnesses.append(tuple(intern.pair(p) for p in item))
 
-    def certificate(item) -> None:
+    def certificate(item, start, end) -> None:
         k = len(head["system"]["names"])
         if item is None:
             flat.extend([-1] * (k + 1))
@@ -147,15 +102,7 @@ def read_lean(path: Path | str) -> tuple[LTS, CertificateTable | None]:
             raise ValueError(f"certificates[{len(flat) // (k + 1)}] must be [[{k} robot points], crossing point] or null")
 
     try:
-        with np.load(path, allow_pickle=False) as data:
-            for key in ("header", "labels", "robot_edges", "robot_intervals", "transitions"):
-                if key not in data.files:
-                    raise LtsFileError(f"the array {key!r} is missing")
-            text = bytes(data["header"]).decode("utf-8")
-            _walk(text, {"sequences": sequence, "witnesses": witness, "certificates": certificate}, head)
-            del text
-            check_header(head, str(path), SCHEMA)
-            arrays = {k: data[k] for k in ("labels", "robot_edges", "robot_intervals", "transitions")}
+        arrays = npz_parts(path, str(path), {"sequences": sequence, "witnesses": witness, "certificates": certificate}, head)
         k = len(head["system"]["names"])
         lts = lts_of_parts(head, arrays, sequences, witnesses, with_certificates=False)
         rows = len(arrays["transitions"])

@@ -1,0 +1,75 @@
+"""The one NPZ reading path: the header walked element by element, sequences and witnesses kept as text.
+
+``read_lts`` of an ``.npz`` must give the LTS that was written (values and the bytes written
+again), keep the text of the file's elements instead of Python lists, accept a header that is
+valid JSON but not compact, and turn a damaged element into one ``InputError``.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from lts2smv.abstraction.build import build_lts
+from lts2smv.errors import InputError
+from lts2smv.lts import TextRows, read_lts, write_json, write_npz
+from repo_paths import EXAMPLES
+from spread_systems import spread_system
+
+LSHAPE = json.loads((EXAMPLES / "lshape.json").read_text())["polygon"]
+
+
+@pytest.fixture(scope="module")
+def built():
+    system, ev = spread_system(LSHAPE, 3)
+    return build_lts(system, nudge=True, events=ev)
+
+
+def rewrite_header(src, dst, change) -> None:
+    """Copy an .npz with its header text changed by ``change(text)``."""
+    with np.load(src) as z:
+        arrays = {name: z[name] for name in z.files}
+    text = change(arrays["header"].tobytes().decode())
+    arrays["header"] = np.frombuffer(text.encode(), np.uint8)
+    np.savez_compressed(dst, **arrays)
+
+
+def test_round_trip_values_and_bytes(tmp_path, built):
+    path = tmp_path / "a.lts.npz"
+    write_npz(built, path)
+    back = read_lts(path)
+    assert isinstance(back.sequences, TextRows) and isinstance(back.witnesses, TextRows)
+    assert list(back.sequences) == list(built.sequences) and list(back.witnesses) == list(built.witnesses)
+    assert back.sequences[5] == tuple(built.sequences[5]) and back.witnesses[-1] == tuple(built.witnesses[-1])
+    again = tmp_path / "b.lts.npz"
+    write_npz(back, again)
+    assert again.read_bytes() == path.read_bytes()
+    write_json(back, tmp_path / "b.lts.json")
+    write_json(built, tmp_path / "a.lts.json")
+    assert (tmp_path / "b.lts.json").read_bytes() == (tmp_path / "a.lts.json").read_bytes()
+
+
+def test_a_header_with_spaces_reads_the_same(tmp_path, built):
+    path, spaced = tmp_path / "a.lts.npz", tmp_path / "spaced.lts.npz"
+    write_npz(built, path)
+    rewrite_header(path, spaced, lambda t: json.dumps(json.loads(t), indent=1))
+    back = read_lts(spaced)
+    assert list(back.sequences) == list(built.sequences)
+    assert back.sequences.json(3) == json.dumps(list(built.sequences[3]), separators=(",", ":"))
+    write_npz(back, tmp_path / "again.lts.npz")
+    assert (tmp_path / "again.lts.npz").read_bytes() == path.read_bytes()
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda t: t.replace('"sequences":[[', '"sequences":[[1,', 1), r"states\[0\].sequence must be a list of strings"),
+    (lambda t: t.replace('"witnesses":[[[', '"witnesses":[[["1"],[', 1), r"states\[0\].witness must list 3 points"),
+    (lambda t: t[: len(t) // 2], "not a readable lts2smv LTS file"),
+    (lambda t: t.replace('"witnesses":', '"witnesse":', 1), "no list 'witnesses'"),
+])
+def test_a_damaged_header_is_one_error(tmp_path, built, change, message):
+    path, bad = tmp_path / "a.lts.npz", tmp_path / "bad.lts.npz"
+    write_npz(built, path)
+    rewrite_header(path, bad, change)
+    with pytest.raises(InputError, match=message):
+        read_lts(bad)
