@@ -209,6 +209,9 @@ def _stormpy():
     return stormpy
 
 
+STORM_CHUNK = 1 << 20  # transition rows handed to stormpy's matrix builder at once
+
+
 def storm_model(lts: LTS):
     """The LTS as a stormpy sparse MDP: one row (choice) per transition, probability 1."""
     _stormpy()
@@ -223,7 +226,10 @@ def storm_model(lts: LTS):
         raise CheckerError("LTS has a state without successor; Storm would add a self-loop silently; rebuild the LTS")
     builder = SparseMatrixBuilder[float](rows=len(trans), columns=n, entries=len(trans), force_dimensions=True,
                                          has_custom_row_grouping=True, row_groups=n)
-    builder.add_next_values(list(range(len(trans))), trans[:, 2].tolist(), [1.0] * len(trans), starts.tolist())
+    for lo in range(0, len(trans), STORM_CHUNK):  # Python lists of one chunk at a time (about 100 bytes per entry)
+        hi = min(len(trans), lo + STORM_CHUNK)
+        groups = starts[(starts >= lo) & (starts < hi)]
+        builder.add_next_values(list(range(lo, hi)), trans[lo:hi, 2].tolist(), [1.0] * (hi - lo), groups.tolist())
     labeling = storm_labeling(lts)
     return SparseMdp[float](SparseModelComponents[float](transition_matrix=builder.build(), state_labeling=labeling))
 
