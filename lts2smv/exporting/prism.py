@@ -11,27 +11,45 @@ from lts2smv.properties import Property, display
 from lts2smv.exporting.common import Names, comment, require_total, state_slices, wrap_terms, names_for, runs
 
 
+ROWS = 1 << 16  # rows turned into Python values at a time: the explicit files stream in any size
+
+
 def _prism_rows(lts: LTS, names: Names) -> Iterator[tuple[int, int, int, str]]:
     starts = state_slices(lts)
     trans = lts.transitions
-    choice = np.arange(len(trans)) - starts[trans[:, 0]]
-    for (s, a, d), c in zip(trans.tolist(), choice.tolist()):
-        yield s, c, d, names.actions[a]
+    acts = names.actions
+    for lo in range(0, len(trans), ROWS):
+        part = np.asarray(trans[lo:lo + ROWS])
+        choice = np.arange(lo, lo + len(part)) - starts[part[:, 0]]
+        for (s, a, d), c in zip(part.tolist(), choice.tolist()):
+            yield s, c, d, acts[a]
 
 
 def _sta_rows(lts: LTS) -> Iterator[tuple[int, str]]:
-    cols = np.empty((lts.num_states, 2 * len(lts.names)), dtype=np.int64)
-    cols[:, 0::2] = lts.robot_edges
-    cols[:, 1::2] = lts.robot_intervals
-    for s, row in enumerate(cols.tolist()):
-        yield s, ",".join(str(v) for v in [s, *row])
+    k = len(lts.names)
+    for lo in range(0, lts.num_states, ROWS):
+        hi = min(lts.num_states, lo + ROWS)
+        cols = np.empty((hi - lo, 1 + 2 * k), dtype=np.int64)
+        cols[:, 0] = np.arange(lo, hi)
+        cols[:, 1::2] = lts.robot_edges[lo:hi]
+        cols[:, 2::2] = lts.robot_intervals[lo:hi]
+        for s, row in enumerate(cols.tolist(), lo):
+            yield s, ",".join(map(str, row))
 
 
 def _lab_rows(lts: LTS, initial_id: int = 0) -> Iterator[tuple[int, str]]:
-    for s in range(lts.num_states):
-        ids = ([initial_id] if s == lts.initial else []) + [p + 1 for p in np.flatnonzero(lts.labels[s]).tolist()]
-        if ids:
-            yield s, " ".join(str(i) for i in ids)
+    texts: dict[bytes, str] = {}
+    for lo in range(0, lts.num_states, ROWS):
+        part = np.asarray(lts.labels[lo:lo + ROWS])
+        for s, row in enumerate(part, lo):
+            key = row.tobytes()
+            text = texts.get(key)
+            if text is None:
+                text = texts[key] = " ".join(str(p + 1) for p in np.flatnonzero(row).tolist())
+            if s == lts.initial:
+                yield s, " ".join(x for x in (str(initial_id), text) if x)
+            elif text:
+                yield s, text
 
 
 def prism_props(properties: Sequence[Property], names: Names) -> list[dict]:
