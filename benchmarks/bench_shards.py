@@ -65,6 +65,7 @@ class PeakAnon:
 
 def bench_build(args) -> str:
     from lts2smv.abstraction.dask_shards import sharded_build
+    from lts2smv.errors import CoveringUndeterminedError
     from lts2smv.abstraction.events import compute_events
     from lts2smv.abstraction.shards import PeakRss
     from lts2smv.lts import write_npz
@@ -85,15 +86,22 @@ def bench_build(args) -> str:
             if merged[0] == len(ev.intervals):
                 marks["read"] = time.perf_counter()
 
-        lts = sharded_build(system, ev, args.shards, Path(f"/tmp/bench_shards_{os.getpid()}"), keep=False,
-                            workers=args.workers, nudge=True, figures=figures, on_merge=on_merge,
-                            on_plan=lambda total, todo: marks.setdefault("plan", time.perf_counter()),
-                            on_shard=lambda f: marks.__setitem__("shards", time.perf_counter()))
+        stages: dict = {}
+        failed = None
+        try:
+            lts = sharded_build(system, ev, args.shards, Path(args.shard_dir or f"/tmp/bench_shards_{os.getpid()}"),
+                                keep=args.shard_dir is not None, workers=args.workers, nudge=True, figures=figures,
+                                on_merge=on_merge, stages=stages,
+                                on_plan=lambda total, todo: marks.setdefault("plan", time.perf_counter()),
+                                on_shard=lambda f: marks.__setitem__("shards", time.perf_counter()))
+        except CoveringUndeterminedError as err:  # k = 4 without refinement: report how far it got
+            failed = str(err)
         marks["built"] = time.perf_counter()
-        write_npz(lts, out)
+        if failed is None:
+            write_npz(lts, out)
     end = time.perf_counter()
     same = None
-    if args.compare:
+    if args.compare and failed is None:
         same = Path(args.compare).read_bytes() == out.read_bytes()
     figures.sort(key=lambda f: f["shard"])
     lines = [f"### `{Path(args.system).name}`, k = {len(system.robots)}, {args.shards} shards, "
@@ -109,17 +117,31 @@ def bench_build(args) -> str:
     total_states = sum(f["states"] for f in figures)
     total_rows = sum(f["rows"] for f in figures)
     cpu_shards = sum(f["cpu"] for f in figures)
-    lines += [f"| all | | {total_states:,} | {total_rows:,} | | {cpu_shards:.1f} | max {mib(max(f['peak_rss'] for f in figures))} |", "",
-              f"- LTS: {lts.num_states:,} reachable states, {len(lts.transitions):,} transitions; file "
-              f"{out.stat().st_size:,} bytes ({out.stat().st_size / lts.num_states:.0f} bytes/state)"
-              + ("" if same is None else f"; byte-identical to the plain build: **{'yes' if same else 'NO'}**"),
-              f"- wall: cluster start and shards {marks['shards'] - start:.1f} s (shards from plan to last "
-              f"{marks['shards'] - marks['plan']:.1f} s), cluster shutdown and reading the shards {marks['read'] - marks['shards']:.1f} s, "
-              f"role images, transitions, search and renumbering (low-memory merge) {marks['built'] - marks['read']:.1f} s, "
-              f"write {end - marks['built']:.1f} s; total {end - start:.1f} s",
+    shards_end = marks.get("shards", marks.get("plan", start))
+    lines += [f"| all | | {total_states:,} | {total_rows:,} | | {cpu_shards:.1f} | max {mib(max((f['peak_rss'] for f in figures), default=0))} |", ""]
+    if failed is None:
+        lines.append(f"- LTS: {lts.num_states:,} reachable states, {len(lts.transitions):,} transitions; file "
+                     f"{out.stat().st_size:,} bytes ({out.stat().st_size / lts.num_states:.0f} bytes/state)"
+                     + ("" if same is None else f"; byte-identical to the plain build: **{'yes' if same else 'NO'}**"))
+    else:
+        lines.append(f"- **stopped**: {stages.get('walked', 0):,} walked states, {stages.get('reachable', 0):,} reachable, "
+                     f"{stages.get('transitions_walked', 0):,} transitions (all robots, deduplicated), "
+                     f"{stages.get('unsure', 0):,} reachable states with undecided covering: `{failed[:300]}`")
+    steps = [("reading the shards", "read"), ("role images and transition buckets", "merged"),
+             ("search", "searched"), ("renumbering", "renumbered")]
+    last = shards_end
+    parts = []
+    for what, key in steps:
+        if key in marks or key in stages:
+            t = marks.get(key, stages.get(key))
+            parts.append(f"{what} {t - last:.1f} s")
+            last = t
+    lines += [f"- wall: cluster start and shards {shards_end - start:.1f} s (shards from plan to last "
+              f"{shards_end - marks.get('plan', start):.1f} s), " + ", ".join(parts)
+              + (f", write {end - marks['built']:.1f} s" if failed is None else "") + f"; total {end - start:.1f} s",
               f"- driver: CPU {time.process_time() - cpu0:.1f} s, peak RSS {mib(driver.peak)} MiB, of which anonymous "
               f"(not pages of the merge's memory-mapped temporary files) at most {mib(anon.peak)} MiB", ""]
-    if not args.out:
+    if not args.out and out.exists():
         out.unlink()
     return "\n".join(lines)
 
@@ -191,6 +213,7 @@ def main() -> None:
     b.add_argument("--workers", type=int)
     b.add_argument("--out")
     b.add_argument("--compare")
+    b.add_argument("--shard-dir", help="keep the shard files here (a rerun resumes)")
     s = sub.add_parser("storm")
     s.add_argument("lts")
     s.add_argument("--arrays-only", action="store_true", help="read only the arrays of the .npz (default robot names)")

@@ -178,7 +178,8 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
                   workers: int | None = None, policy: str = "free", nudge: bool = False,
                   warn: Callable[[str], None] | None = None, on_shard: Callable[[dict], None] | None = None,
                   on_merge: Callable[[int], None] | None = None, task: Callable[[ShardJob], dict] = run_shard,
-                  figures: list | None = None, on_plan: Callable[[int, int], None] | None = None) -> LTS:
+                  figures: list | None = None, on_plan: Callable[[int, int], None] | None = None,
+                  stages: dict | None = None) -> LTS:
     """The LTS of a sharded build under a built-in policy: shards on Dask, then the low-memory merge.
 
     Same folder handling and callbacks as ``sharded_walk``; the LTS's big arrays are memory-mapped
@@ -193,7 +194,7 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
     try:
         plan = run_missing_shards(system, ev, n, folder, keep, scheduler, workers, on_shard, task, figures, on_plan)
         try:
-            return merged_lts(system, ev, plan, folder, policy, nudge, warn, on_merge, refined)
+            return merged_lts(system, ev, plan, folder, policy, nudge, warn, on_merge, refined, stages)
         except ShardFileError as err:
             raise ShardError(f"--shard-dir {folder}: {err}; rerun the same command to recompute that shard") from None
     finally:

@@ -19,6 +19,7 @@ everything else is one shard or bucket at a time or memory-mapped temporary file
 from __future__ import annotations
 
 import tempfile
+import time
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -250,12 +251,18 @@ def reachable_order(merged: Merged, start: int, ok: np.ndarray) -> np.ndarray:
 
 def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str = "free", nudge: bool = False,
                warn: Callable[[str], None] | None = None, progress: Callable[[int], None] | None = None,
-               refined: Callable[[tuple], LTS] | None = None) -> LTS:
+               refined: Callable[[tuple], LTS] | None = None, stages: dict | None = None) -> LTS:
     """The LTS of a sharded build from its shard files, without holding all transitions at once.
 
     Only the built-in policies (``BUILTIN_MOVES``). ``refined(config0)`` builds the LTS when some
-    reachable state's covering is unsure and k = 3 (as ``build_lts`` does).
+    reachable state's covering is unsure and k = 3 (as ``build_lts`` does). ``stages``, if given,
+    gets the time at the end of each step and the counts (for benchmarks).
     """
+
+    def mark(name: str) -> None:
+        if stages is not None:
+            stages[name] = time.perf_counter()
+
     k = plan.k
     names = system.names
     acts = actions(names)
@@ -266,6 +273,7 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     start_key = Walker(ev, k).key_of(intervals0, params0)
     start = int(merged.lookup.ids(merged.coder.codes(np.array([start_key], np.int64)))[0])
 
+    mark("merged")
     order = reachable_order(merged, start, ok)
     size = len(order)
     new_id = np.full(merged.n, -1, np.int64)
@@ -275,7 +283,7 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     idle = len(acts)
     if dead.any() and warn:
         warn(idle_warning(int(dead.sum()), policy))
-    trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
+    mark("searched")
 
     labels = np.asarray(merged.labels[order])
     start_row, start_unsure = label_matrix(ev, k, np.asarray(merged.keys[start:start + 1], np.int64), lambda r: params0)
@@ -286,10 +294,14 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     unsure = sorted(zip(unsure_new[keep].tolist(), map(why_trio, merged.why[keep].tolist())))
     if start_unsure:
         unsure = sorted(unsure + [(0, start_unsure[0][1])])
+    if stages is not None:
+        stages.update(walked=merged.n, reachable=size, transitions_walked=len(merged.rows), unsure=len(unsure))
     if unsure and k == 3 and refined is not None:
         return refined(tuple(zip(intervals0, params0)))
     if unsure:
         raise _undetermined(system, unsure, size)
+    trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
+    mark("renumbered")
     acts_out = acts + (("idle",) if dead.any() else ())
     return _assembled(system, ev, merged, order, start, params0, policy, acts_out, labels, trans, scratch)
 
