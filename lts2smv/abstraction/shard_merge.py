@@ -60,12 +60,29 @@ class Scratch:
         return tempfile.TemporaryFile(dir=self.folder, prefix=".merge-")
 
 
-def key_coder(ev: Events, k: int) -> KeyCodes:
-    """Codes wide enough for every key of the system (any interval, any pair bits)."""
+class WordCodes:
+    """Keys packed into one unsigned 64-bit word (the widths of ``KeyCodes``, 64 bits instead of 63)."""
+
+    def __init__(self, widths):
+        self.shifts = np.concatenate(([0], np.cumsum(widths)[:-1])).astype(np.uint64)
+
+    def codes(self, matrix: np.ndarray) -> np.ndarray:
+        out = np.zeros(len(matrix), np.uint64)
+        for col, shift in enumerate(self.shifts):
+            out |= matrix[:, col].astype(np.uint64) << shift
+        return out
+
+
+def key_coder(ev: Events, k: int):
+    """Codes wide enough for every key of the system (any interval, any pair bits): one uint64 word
+    when they fit in 64 bits (fig1d with four robots needs exactly 64), else ``KeyCodes``' words."""
     comparisons = max((len(v) for v in ev.comparisons.values()), default=0)
     pairs = k * (k - 1) // 2
     widest = np.array([[len(ev.intervals) - 1] * k + [(1 << comparisons) - 1] * pairs], np.int64)
-    return KeyCodes(widest, k)
+    coder = KeyCodes(widest, k)
+    if sum(coder.widths) <= 64:
+        return WordCodes(coder.widths)
+    return coder
 
 
 class IdLookup:
@@ -107,7 +124,7 @@ class Merged:
         self.keys = scratch.array(_key_dtype(ev), (n, self.width))
         self.witness = scratch.array(np.int32, (n, k))
         self.labels = scratch.array(np.bool_, (n, 3 + self.width - k))
-        codes = np.zeros(n, np.int64) if len(self.coder.layout) == 1 else None
+        codes = np.zeros(n, np.uint64) if isinstance(self.coder, WordCodes) else None
         code_parts = []
         table: dict = {}
         self.values: list = []
