@@ -95,3 +95,19 @@ def test_lookup_and_repeats():
     with pytest.raises(ShardFileError, match="in no shard"):
         look.ids(np.array([30]))
     assert IdLookup(np.array([5, 7, 5])).repeated() == (0, 2)
+
+
+def test_keys_wider_than_one_word(tmp_path, monkeypatch):
+    """Keys over 64 bits are looked up as multi-word codes (``KeyCodes``' void rows): same LTS."""
+    import lts2smv.abstraction.shard_merge as shard_merge
+    from lts2smv.abstraction.keyarray import KeyCodes
+
+    def wide(ev, k):
+        coder = KeyCodes(np.array([[1 << 40] * k + [1 << 30] * (k * (k - 1) // 2)], np.int64), k)
+        assert len(coder.layout) > 1
+        return coder
+
+    monkeypatch.setattr(shard_merge, "key_coder", wide)
+    system, ev = spread_system(LSHAPE, 3)
+    plan = shards_of(tmp_path, system, ev, 3)
+    assert same_bytes(tmp_path, build_lts(system, nudge=True, events=ev), merged_lts(system, ev, plan, tmp_path, nudge=True))
