@@ -374,6 +374,69 @@ def npz_parts(path: Path, source: str, on_item: dict, head: dict, header: bool =
     return arrays
 
 
+def _npz_prefix(path: Path) -> tuple[dict | None, bool]:
+    """The header's small fields and whether it holds certificates, from one streaming pass."""
+    from lts2smv.lts_header import header_prefix
+
+    with zipfile.ZipFile(path) as zf:
+        if "header.npy" not in zf.namelist():
+            return None, True
+        with zf.open("header.npy") as member:
+            version = np.lib.format.read_magic(member)
+            readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+            if version not in readers:
+                return None, True
+            readers[version](member)
+            return header_prefix(member)
+
+
+def _read_npz_deferred(path: Path, source: str):
+    """(header, arrays, sequences, witnesses) with sequences and witnesses read on first use.
+
+    The arrays and the small header fields are read and checked now; the header's lists are
+    walked (and checked, one InputError line if damaged) only when a value or text is asked
+    for, so a checker that needs only the arrays never decodes them. None when the header is
+    not laid out as lts2smv writes it, or holds certificates (read then at once).
+    """
+    from lts2smv.lts_header import Deferred
+    from lts2smv.lts_schema import LtsFileError, check_header
+
+    head, certificates = _npz_prefix(path)
+    if head is None or certificates:
+        return None
+    check_header(head, source, SCHEMA)
+    with np.load(path, allow_pickle=False) as data:
+        for key in _NPZ_ARRAYS:
+            if key not in data.files:
+                raise LtsFileError(f"the array {key!r} is missing")
+        arrays = {k: data[k] for k in _NPZ_ARRAYS}
+    n = len(arrays["labels"])
+    head["sequences"] = head["witnesses"] = n
+
+    def walk():
+        try:
+            _, _, seqs, wits = _read_npz(path, source)
+        except LtsFileError as err:
+            raise InputError(f"{path}: not a readable lts2smv LTS file ({err}); rebuild it with 'lts2smv build'") from None
+        except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, zipfile.BadZipFile) as err:
+            raise InputError(f"{path}: not a readable lts2smv LTS file ({type(err).__name__}: {str(err)[:100]}); "
+                             f"rebuild it with 'lts2smv build'") from None
+        if len(seqs) != n or len(wits) != n:
+            raise InputError(f"{path}: not a readable lts2smv LTS file (sequences and witnesses must have one entry per "
+                             f"state); rebuild it with 'lts2smv build'")
+        return seqs, wits
+
+    full = Deferred(walk)
+
+    def rows(which: int) -> TextRows:
+        out = TextRows(n, lambda i: full.get()[which][i], lambda i: full.get()[which].json(i),
+                       lambda lo, hi: full.get()[which].json_range(lo, hi))
+        out.checked = True
+        return out
+
+    return head, arrays, rows(0), rows(1)
+
+
 def _read_npz(path: Path, source: str) -> tuple[dict, dict, object, object]:
     """(header, arrays, sequences, witnesses) of an NPZ file, its header checked; sequences and
     witnesses stay text (``LazyRows``), decoded when asked, each checked once while read."""
@@ -449,8 +512,11 @@ def lts_of_parts(head: dict, arrays: dict, sequences: list, witnesses: list, wit
     )
 
 
-def read_lts(path: Path | str) -> LTS:
+def read_lts(path: Path | str, lazy: bool = True) -> LTS:
     """Read and validate an LTS written by ``write_json`` or ``write_npz`` (the one LTS loader).
+
+    An ``.npz``'s sequences and witnesses are read when first used (``lazy``, the default), or
+    now; either way their text is kept once, never as lists of Python strings.
 
     Checks the schema, the system block, names, shapes and every index, so that a damaged or
     hand-edited file is one InputError line, never a wrong model or a crash later."""
@@ -459,7 +525,10 @@ def read_lts(path: Path | str) -> LTS:
     path = Path(path)
     source = str(path)
     try:
-        return lts_of_parts(*(_read_npz if path.suffix == ".npz" else _read_json)(path, source))
+        if path.suffix == ".npz":
+            parts = _read_npz_deferred(path, source) if lazy else None
+            return lts_of_parts(*(parts or _read_npz(path, source)))
+        return lts_of_parts(*_read_json(path, source))
     except LtsFileError as err:
         raise InputError(f"{path}: not a readable lts2smv LTS file ({err}); rebuild it with 'lts2smv build'") from None
     except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, zipfile.BadZipFile) as err:

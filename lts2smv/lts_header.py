@@ -104,3 +104,52 @@ class LazyRows:
 
     def batch(self, lo: int, hi: int) -> list[str]:
         return [self.json(i) for i in range(lo, hi)]
+
+
+_SEQUENCES = b',"sequences":['
+_CERTIFICATES = b'"certificates":'
+
+
+def header_prefix(member, chunk: int = 1 << 24) -> tuple[dict | None, bool]:
+    """One streaming pass over the header member (a file object past the .npy header): the small
+    fields before the sequences (as lts2smv writes them first), decoded, and whether the header
+    holds certificates. (None, True) when the text is not laid out that way: read it whole."""
+    prefix = b""
+    head = None
+    tail = b""
+    found = False
+    while True:
+        piece = member.read(chunk)
+        if not piece:
+            break
+        if head is None:
+            prefix += piece
+            at = prefix.find(_SEQUENCES)
+            if at >= 0:
+                try:
+                    head = json.loads(prefix[:at].decode("ascii") + "}")
+                except (ValueError, UnicodeDecodeError):
+                    return None, True
+                if not isinstance(head, dict) or "witnesses" in head or "sequences" in head:
+                    return None, True
+                found = _CERTIFICATES in prefix[at:]
+                prefix = b""
+            elif len(prefix) > 1 << 26:
+                return None, True
+        elif not found:
+            found = _CERTIFICATES in tail + piece
+        tail = piece[-len(_CERTIFICATES):]
+    return head, found
+
+
+class Deferred:
+    """A value computed on first use (the full header walk of a lazily read LTS), then kept."""
+
+    def __init__(self, make: Callable[[], object]):
+        self._make, self._value = make, None
+
+    def get(self):
+        if self._make is not None:
+            self._value = self._make()
+            self._make = None
+        return self._value

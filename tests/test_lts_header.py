@@ -72,4 +72,47 @@ def test_a_damaged_header_is_one_error(tmp_path, built, change, message):
     write_npz(built, path)
     rewrite_header(path, bad, change)
     with pytest.raises(InputError, match=message):
-        read_lts(bad)
+        read_lts(bad, lazy=False)
+    with pytest.raises(InputError, match=message):  # lazily: at once or when the lists are first used
+        back = read_lts(bad)
+        back.sequences[0], back.witnesses[0]
+
+
+def test_lazy_reading_reads_the_lists_only_when_asked(tmp_path, built, monkeypatch):
+    import lts2smv.lts as lts_module
+
+    path = tmp_path / "a.lts.npz"
+    write_npz(built, path)
+    walks = []
+    real = lts_module._read_npz
+    monkeypatch.setattr(lts_module, "_read_npz", lambda *a: walks.append(1) or real(*a))
+    back = read_lts(path)
+    assert walks == [] and back.num_states == built.num_states  # arrays and small fields only
+    assert np.array_equal(back.transitions, built.transitions) and np.array_equal(back.labels, built.labels)
+    assert back.sequences[7] == tuple(built.sequences[7]) and walks == [1]
+    assert list(back.witnesses) == list(built.witnesses) and walks == [1]  # walked once
+    eager = read_lts(path, lazy=False)
+    assert walks == [1, 1] and list(eager.sequences) == list(back.sequences)
+
+
+def test_a_lazily_read_damaged_list_is_one_error_when_used(tmp_path, built):
+    path, bad = tmp_path / "a.lts.npz", tmp_path / "bad.lts.npz"
+    write_npz(built, path)
+    rewrite_header(path, bad, lambda t: t.replace('"sequences":[[', '"sequences":[[1,', 1))
+    back = read_lts(bad)  # the arrays are fine
+    with pytest.raises(InputError, match=r"bad.lts.npz: not a readable lts2smv LTS file \(states\[0\].sequence"):
+        back.sequences[0]
+    rewrite_header(path, bad, lambda t: t.replace('"schema":"lts2smv-lts/1"', '"schema":"x"', 1))
+    with pytest.raises(InputError, match="schema"):
+        read_lts(bad)  # the small fields are checked at once
+
+
+def test_certificates_are_read_at_once(tmp_path):
+    system, ev = spread_system(LSHAPE, 2)
+    lts = build_lts(system, nudge=True, events=ev, certify=True)
+    path = tmp_path / "c.lts.npz"
+    write_npz(lts, path)
+    back = read_lts(path)
+    assert back.certificates == lts.certificates
+    write_npz(back, tmp_path / "d.lts.npz")
+    assert (tmp_path / "d.lts.npz").read_bytes() == path.read_bytes()
