@@ -5,7 +5,7 @@ A shard file (``shard-NNNN.npz``, uncompressed) holds
 - ``keys``: int64, one row per walked state in first-occurrence order (the key's integers);
 - ``witness``: int64, per state the index of each robot's parameter in ``values``;
 - ``values``: the distinct parameters as ASCII lines ``numerator/denominator type`` (exact);
-- ``rows``: int64 (src, act, dst) in local ids, in the order the walks recorded them;
+- ``rows``: int64 (src, act, dst) in local ids, sorted and without repeats (the walks record a move many times);
 - ``labels``, ``unsure``, ``why`` (optional, made on the worker): the label rows of the walked
   states (as ``label_matrix`` gives them), the local ids of the states whose covering is unsure
   and, per such state, its first triple of windows as (robot, pivot) pairs (-1 padded);

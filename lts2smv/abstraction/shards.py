@@ -32,6 +32,7 @@ from lts2smv.abstraction.arrangement import Geometry
 from lts2smv.abstraction.events import Events, compute_events
 from lts2smv.abstraction.shard_labels import shard_labels
 from lts2smv.abstraction.shard_files import ShardFileError, payload, read_shard, shard_name, write_shard
+from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.geometry.exact import format_number
 from lts2smv.system import RobotSystem
@@ -163,6 +164,7 @@ def run_shard(job: ShardJob) -> dict:
         walker = Walker(ev, k)
         space = walker.run(only=job.intervals)
         data = payload(space, k)
+        data = replace(data, rows=unique_rows(data.rows, max(1, len(data.keys))))  # walks repeat moves: far fewer rows to store
         witness = space.witness
         labels, unsure, why = shard_labels(ev, k, data.keys, witness.__getitem__)
         data = replace(data, labels=labels, unsure=unsure, why=why)

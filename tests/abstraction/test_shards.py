@@ -22,6 +22,7 @@ from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.shard_files import (ShardData, ShardFileError, decode_values, encode_values, payload, read_shard,
                                              shard_name, write_shard)
 from lts2smv.abstraction.shards import ShardJob, merge_shards, partition, plan_shards, run_shard
+from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.cli import app
 from lts2smv.errors import ShardError
@@ -148,7 +149,8 @@ def test_merge_equals_single_process_walk(tmp_path, polygon, k, n):
     assert dict(merged.index) == dict(whole.index)
     assert merged.witness == whole.witness
     assert [type(v) for w in merged.witness for v in w] == [type(v) for w in whole.witness for v in w]
-    assert np.array_equal(merged.walked_rows(), whole.walked_rows())
+    n = len(whole.keys)  # a shard stores its robot-0 rows without repeats (sorted): the same moves
+    assert np.array_equal(unique_rows(merged.walked_rows(), n), unique_rows(whole.walked_rows(), n))
     assert np.array_equal(merged.transitions(), whole.transitions())
     # Every shard holds exactly the states with robot 1 in its intervals.
     for i, intervals in enumerate(plan.shards):
