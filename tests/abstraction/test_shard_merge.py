@@ -111,3 +111,15 @@ def test_keys_wider_than_one_word(tmp_path, monkeypatch):
     system, ev = spread_system(LSHAPE, 3)
     plan = shards_of(tmp_path, system, ev, 3)
     assert same_bytes(tmp_path, build_lts(system, nudge=True, events=ev), merged_lts(system, ev, plan, tmp_path, nudge=True))
+
+
+def test_missing_or_foreign_shards_are_refused(tmp_path):
+    system, ev = spread_system(LSHAPE, 3)
+    plan = shards_of(tmp_path, system, ev, 3)
+    (tmp_path / shard_name(2)).unlink()
+    with pytest.raises(ShardFileError, match="shard-0002.npz is missing"):
+        merged_lts(system, ev, plan, tmp_path, nudge=True)
+    # shard 1's file in shard 2's place: another shard number and intervals
+    (tmp_path / shard_name(2)).write_bytes((tmp_path / shard_name(1)).read_bytes())
+    with pytest.raises(ShardFileError, match="shard-0002.npz has shard 1, expected 2"):
+        merged_lts(system, ev, plan, tmp_path, nudge=True)
