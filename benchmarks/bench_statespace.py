@@ -33,6 +33,7 @@ def cell(polygon: str, k: int) -> dict:
     ev = compute_events(system)
     t1 = time.perf_counter()
     c1 = time.process_time()
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
     walker = Walker(ev, k)
     space = walker.run()
     t2 = time.perf_counter()
@@ -42,6 +43,8 @@ def cell(polygon: str, k: int) -> dict:
     unsure = len(undecided)
     t4 = time.perf_counter()
     c4 = time.process_time()
+    done = resource.getrusage(resource.RUSAGE_CHILDREN)  # the label workers (forked, joined)
+    children = (done.ru_utime + done.ru_stime) - (kids.ru_utime + kids.ru_stime)
     return {
         "polygon": polygon,
         "k": k,
@@ -55,7 +58,8 @@ def cell(polygon: str, k: int) -> dict:
         "t_labels": t4 - t3,
         "t_total": t4 - t1,
         "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-        "cpu_total": c4 - c1,
+        "cpu_total": c4 - c1 + children,
+        "cpu_children": children,
     }
 
 
@@ -76,18 +80,19 @@ def main() -> None:
         "",
         f"`python benchmarks/bench_statespace.py {' '.join(sys.argv[1:])}`".replace(" `", "`"),
         f"(one cell at a time, load average at the end {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores).",
-        "Stage times are wall seconds, CPU is the cell process's CPU time over them; times exclude the one-robot events (computed once per",
-        "polygon); labels run in the cell's process. `unsure` = states whose",
+        "Stage times are wall seconds; CPU is the cell's CPU time over them, its label workers' included (labels fork two workers",
+        "when over 200,000 states need the per-state covering); times exclude the one-robot events (computed once per polygon).",
+        "states/s is over wall (total) and over CPU; bytes/state is the cell's peak RSS per state. `unsure` = states whose",
         "covering the sequence does not decide (three windows can turn concurrent); `build` refuses those.",
         "",
-        "| polygon | \\|I\\| | k | states | transitions | unsure | walks | dedupe | labels | total | CPU | states/s (CPU) | peak RSS | bytes/state |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| polygon | \\|I\\| | k | states | transitions | unsure | walks | dedupe | labels | total | CPU | states/s (wall) | states/s (CPU) | peak RSS | bytes/state |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in results:
         lines.append(
             f"| {r['polygon']} | {r['events']} | {r['k']} | {r['states']:,} | {r['transitions']:,} | {r['unsure']:,} | "
             f"{r['t_walks']:.1f} s | {r['t_transitions']:.1f} s | {r['t_labels']:.1f} s | {r['t_total']:.1f} s | "
-            f"{r['cpu_total']:.1f} s | {r['states'] / r['cpu_total']:,.0f} | {r['peak_mib']:.0f} MiB | {r['peak_mib'] * 2**20 / r['states']:,.0f} |"
+            f"{r['cpu_total']:.1f} s | {r['states'] / r['t_total']:,.0f} | {r['states'] / r['cpu_total']:,.0f} | {r['peak_mib']:.0f} MiB | {r['peak_mib'] * 2**20 / r['states']:,.0f} |"
         )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n")

@@ -12,9 +12,10 @@ the renumbered transitions (sorted chunk by chunk of new ids) and the LTS arrays
 mapped, and the writers stream the sequences and witnesses from the keys and witness indices.
 
 The result is byte-identical to ``build_lts`` without shards (tests/abstraction/test_shards.py).
-Held in memory for the whole merge: the sorted codes and their ids (12-16 bytes per state),
-``new_id`` and the order (16 bytes per state) and the labels (one byte per proposition);
-everything else is one shard or bucket at a time or memory-mapped temporary files.
+Held in memory for the whole merge: the sorted codes and their ids (12 bytes per state), the
+per-state row counts and offsets (16), the order, ``new_id`` and the search's ``seen`` mask (17)
+and the labels (one byte per proposition), about 50 bytes per state; everything else is one
+shard or bucket at a time or memory-mapped temporary files.
 """
 from __future__ import annotations
 
