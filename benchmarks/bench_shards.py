@@ -3,7 +3,8 @@
     python benchmarks/bench_shards.py build SYSTEM.json N [--workers W] [--out FILE.lts.npz] [--compare PLAIN.lts.npz]
     python benchmarks/bench_shards.py storm FILE.lts.npz [--arrays-only]
 
-``build`` runs `build --shards N` in this process (the driver) through the same API as the CLI,
+``build`` runs `build --shards N` in this process (the driver) through the same API as the CLI
+(``sharded_build``: the low-memory merge),
 records every shard's figures (measured inside the worker: wall, CPU, peak RSS of the worker
 process while the shard ran, states, robot-0 rows) and the driver's phases and peak RSS, and
 appends a section to benchmarks/results/shards.md. ``--compare`` checks the output is byte-identical
@@ -33,9 +34,38 @@ def mib(n: float) -> str:
     return f"{n / 2**20:,.0f}"
 
 
+class PeakAnon:
+    """Peak anonymous resident memory (RssAnon: without the pages of memory-mapped files) while the block runs."""
+
+    def __enter__(self):
+        import threading
+
+        self.peak = self._anon()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._sample, daemon=True)
+        self._thread.start()
+        return self
+
+    @staticmethod
+    def _anon() -> int:
+        with open("/proc/self/status") as handle:
+            for line in handle:
+                if line.startswith("RssAnon:"):
+                    return int(line.split()[1]) * 1024
+        return 0
+
+    def _sample(self):
+        while not self._stop.wait(0.02):
+            self.peak = max(self.peak, self._anon())
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+
+
 def bench_build(args) -> str:
-    from lts2smv.abstraction.build import build_lts
-    from lts2smv.abstraction.dask_shards import sharded_walk
+    from lts2smv.abstraction.dask_shards import sharded_build
+    from lts2smv.errors import CoveringUndeterminedError
     from lts2smv.abstraction.events import compute_events
     from lts2smv.abstraction.shards import PeakRss
     from lts2smv.lts import write_npz
@@ -47,24 +77,31 @@ def bench_build(args) -> str:
     marks: dict = {}
     start = time.perf_counter()
     cpu0 = time.process_time()
-    with PeakRss() as driver:
+    with PeakRss() as driver, PeakAnon() as anon:
         ev = compute_events(system)
-        inner = sharded_walk(system, args.shards, Path(f"/tmp/bench_shards_{os.getpid()}"), keep=False,
-                             workers=args.workers, figures=figures,
-                             on_plan=lambda total, todo: marks.setdefault("plan", time.perf_counter()),
-                             on_shard=lambda f: marks.__setitem__("shards", time.perf_counter()))
+        merged = [0]
 
-        def walk(ev_, k, progress):
-            walker = inner(ev_, k, progress)
-            marks["merged"] = time.perf_counter()
-            return walker
+        def on_merge(n: int) -> None:
+            merged[0] += n
+            if merged[0] == len(ev.intervals):
+                marks["read"] = time.perf_counter()
 
-        lts = build_lts(system, nudge=True, events=ev, walk=walk)
+        stages: dict = {}
+        failed = None
+        try:
+            lts = sharded_build(system, ev, args.shards, Path(args.shard_dir or f"/tmp/bench_shards_{os.getpid()}"),
+                                keep=args.shard_dir is not None, workers=args.workers, nudge=True, figures=figures,
+                                on_merge=on_merge, stages=stages,
+                                on_plan=lambda total, todo: marks.setdefault("plan", time.perf_counter()),
+                                on_shard=lambda f: marks.__setitem__("shards", time.perf_counter()))
+        except CoveringUndeterminedError as err:  # k = 4 without refinement: report how far it got
+            failed = str(err)
         marks["built"] = time.perf_counter()
-        write_npz(lts, out)
+        if failed is None:
+            write_npz(lts, out)
     end = time.perf_counter()
     same = None
-    if args.compare:
+    if args.compare and failed is None:
         same = Path(args.compare).read_bytes() == out.read_bytes()
     figures.sort(key=lambda f: f["shard"])
     lines = [f"### `{Path(args.system).name}`, k = {len(system.robots)}, {args.shards} shards, "
@@ -80,17 +117,31 @@ def bench_build(args) -> str:
     total_states = sum(f["states"] for f in figures)
     total_rows = sum(f["rows"] for f in figures)
     cpu_shards = sum(f["cpu"] for f in figures)
-    lines += [f"| all | | {total_states:,} | {total_rows:,} | | {cpu_shards:.1f} | max {mib(max(f['peak_rss'] for f in figures))} |", "",
-              f"- LTS: {lts.num_states:,} reachable states, {len(lts.transitions):,} transitions; file "
-              f"{out.stat().st_size:,} bytes ({out.stat().st_size / lts.num_states:.0f} bytes/state)"
-              + ("" if same is None else f"; byte-identical to the plain build: **{'yes' if same else 'NO'}**"),
-              f"- wall: cluster start and shards {marks['shards'] - start:.1f} s (shards from plan to last "
-              f"{marks['shards'] - marks['plan']:.1f} s), cluster shutdown and merge {marks['merged'] - marks['shards']:.1f} s, "
-              f"role exchange to labels (rest of the pipeline) {marks['built'] - marks['merged']:.1f} s, "
-              f"write {end - marks['built']:.1f} s; total {end - start:.1f} s",
-              f"- driver: CPU {time.process_time() - cpu0:.1f} s, peak RSS {mib(driver.peak)} MiB "
-              f"(the merge and everything after it run here)", ""]
-    if not args.out:
+    shards_end = marks.get("shards", marks.get("plan", start))
+    lines += [f"| all | | {total_states:,} | {total_rows:,} | | {cpu_shards:.1f} | max {mib(max((f['peak_rss'] for f in figures), default=0))} |", ""]
+    if failed is None:
+        lines.append(f"- LTS: {lts.num_states:,} reachable states, {len(lts.transitions):,} transitions; file "
+                     f"{out.stat().st_size:,} bytes ({out.stat().st_size / lts.num_states:.0f} bytes/state)"
+                     + ("" if same is None else f"; byte-identical to the plain build: **{'yes' if same else 'NO'}**"))
+    else:
+        lines.append(f"- **stopped**: {stages.get('walked', 0):,} walked states, {stages.get('reachable', 0):,} reachable, "
+                     f"{stages.get('transitions_walked', 0):,} transitions (all robots, deduplicated), "
+                     f"{stages.get('unsure', 0):,} reachable states with undecided covering: `{failed[:300]}`")
+    steps = [("reading the shards", "read"), ("role images and transition buckets", "merged"),
+             ("search", "searched"), ("renumbering", "renumbered")]
+    last = shards_end
+    parts = []
+    for what, key in steps:
+        if key in marks or key in stages:
+            t = marks.get(key, stages.get(key))
+            parts.append(f"{what} {t - last:.1f} s")
+            last = t
+    lines += [f"- wall: cluster start and shards {shards_end - start:.1f} s (shards from plan to last "
+              f"{shards_end - marks.get('plan', start):.1f} s), " + ", ".join(parts)
+              + (f", write {end - marks['built']:.1f} s" if failed is None else "") + f"; total {end - start:.1f} s",
+              f"- driver: CPU {time.process_time() - cpu0:.1f} s, peak RSS {mib(driver.peak)} MiB, of which anonymous "
+              f"(not pages of the merge's memory-mapped temporary files) at most {mib(anon.peak)} MiB", ""]
+    if not args.out and out.exists():
         out.unlink()
     return "\n".join(lines)
 
@@ -162,6 +213,7 @@ def main() -> None:
     b.add_argument("--workers", type=int)
     b.add_argument("--out")
     b.add_argument("--compare")
+    b.add_argument("--shard-dir", help="keep the shard files here (a rerun resumes)")
     s = sub.add_parser("storm")
     s.add_argument("lts")
     s.add_argument("--arrays-only", action="store_true", help="read only the arrays of the .npz (default robot names)")
