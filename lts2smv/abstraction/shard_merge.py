@@ -273,7 +273,7 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     """The LTS of a sharded build from its shard files, without holding all transitions at once.
 
     Only the built-in policies (``BUILTIN_MOVES``). ``refined(config0)`` builds the LTS when some
-    reachable state's covering is unsure and k = 3 (as ``build_lts`` does). ``stages``, if given,
+    reachable state's covering is unsure and k = 3 or 4 (as ``build_lts`` does). ``stages``, if given,
     gets the time at the end of each step and the counts (for benchmarks).
     """
 
@@ -314,7 +314,7 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
         unsure = sorted(unsure + [(0, start_unsure[0][1])])
     if stages is not None:
         stages.update(walked=merged.n, reachable=size, transitions_walked=len(merged.rows), unsure=len(unsure))
-    if unsure and k == 3 and refined is not None:
+    if unsure and k in (3, 4) and refined is not None:
         return refined(tuple(zip(intervals0, params0)))
     if unsure:
         raise _undetermined(system, unsure, size)
