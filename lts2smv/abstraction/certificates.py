@@ -36,6 +36,7 @@ class Recorder:
         self._crossing_ids: dict[Crossing, int] = {}
         self.crossings: list[Crossing] = []
         self._index: tuple[np.ndarray, np.ndarray, int, int] | None = None
+        self._compacted = 1 << 20  # records kept at the last compaction (at least this many before the next)
 
     @staticmethod
     def _id(table: dict, values: list, value) -> int:
@@ -56,6 +57,8 @@ class Recorder:
             ivs[m], pids[m] = a, self._id(self._param_ids, self.params, t)
             self._rows.extend((src, act, dst, c, *ivs, *pids))
         self._index = None
+        if len(self._rows) > 2 * self._width * self._compacted:
+            self._compact()
 
     def add_permuted(self, k: int, m: int, mapped: np.ndarray) -> None:
         """Certificates of robot m's moves: robot 0's, with the roles of robots 0 and m exchanged."""
@@ -67,6 +70,31 @@ class Recorder:
         for base in (4, 4 + k):
             mine[:, [base, base + m]] = mine[:, [base + m, base]]
         self._rows.frombytes(np.ascontiguousarray(mine, dtype=np.int32).tobytes())
+        del mine
+        self._index = None
+        self._compact()
+
+    def _firsts(self) -> tuple[np.ndarray, np.ndarray, int, int]:
+        """Sorted codes of the distinct transitions, the position of each one's first record, and the code's radices."""
+        table = self._table()
+        if not len(table):
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), 1, 1
+        n = int(max(table[:, 0].max(), table[:, 2].max())) + 1
+        acts = int(table[:, 1].max()) + 1
+        code = (table[:, 0].astype(np.int64) * acts + table[:, 1]) * n + table[:, 2]
+        del table
+        order = np.argsort(code, kind="stable")
+        code = code[order]
+        first = np.concatenate(([True], code[1:] != code[:-1]))
+        return code[first], order[first], acts, n
+
+    def _compact(self) -> None:
+        """Drop the records that a first one already covers, keeping the rest in order."""
+        _, at, _, _ = self._firsts()
+        kept = self._table()[np.sort(at)]
+        self._rows = array("i", kept.tobytes())
+        del kept
+        self._compacted = max(1 << 20, len(self._rows) // max(self._width, 1))
         self._index = None
 
     def _table(self) -> np.ndarray:
@@ -75,15 +103,7 @@ class Recorder:
     def lookup(self, rows: np.ndarray) -> np.ndarray:
         """The first record (a row as described above) of each (src, action, dst) row."""
         if self._index is None:
-            table = self._table().astype(np.int64)
-            n = int(table[:, [0, 2]].max()) + 1 if len(table) else 1
-            acts = int(table[:, 1].max()) + 1 if len(table) else 1
-            code = (table[:, 0] * acts + table[:, 1]) * n + table[:, 2]
-            del table
-            order = np.argsort(code, kind="stable")
-            code = code[order]
-            first = np.concatenate(([True], code[1:] != code[:-1]))
-            self._index = (code[first], order[first], acts, n)
+            self._index = self._firsts()
         codes, at, acts, n = self._index
         rows = np.asarray(rows, dtype=np.int64).reshape(-1, 3)
         if not len(rows):
