@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import io
 import json
-import shutil
 import tempfile
 import zipfile
 from collections.abc import Sequence as SequenceABC
@@ -70,12 +69,17 @@ class TextRows(SequenceABC):
     """Per-state values made when asked for, with the JSON text the writers stream.
 
     ``value(i)`` is the i-th value, ``text(i)`` its compact JSON (what ``json.dumps`` gives).
+    ``joined(lo, hi)``, if given, is ``",".join(texts lo..hi-1)`` as bytes and ``total()`` the
+    length of all texts joined so (the NPZ writer then streams without a temporary file).
     """
 
     def __init__(self, size: int, value: Callable[[int], object], text: Callable[[int], str],
-                 batch: Callable[[int, int], list[str]] | None = None):
+                 batch: Callable[[int, int], list[str]] | None = None,
+                 joined: Callable[[int, int], bytes] | None = None, total: Callable[[], int] | None = None):
         self._size, self._value, self._text = size, value, text
         self._batch = batch or (lambda lo, hi: [text(i) for i in range(lo, hi)])
+        self._joined = joined or (lambda lo, hi: ",".join(self._batch(lo, hi)).encode())
+        self.total = total
 
     def __len__(self) -> int:
         return self._size
@@ -98,6 +102,11 @@ class TextRows(SequenceABC):
         """Every row's JSON text in order, made ``step`` rows at a time."""
         for lo in range(0, self._size, step):
             yield from self._batch(lo, min(self._size, lo + step))
+
+    def joined_chunks(self, step: int = 20_000) -> Iterator[bytes]:
+        """``",".join`` of every row's JSON text as bytes, ``step`` rows a piece (no separator between pieces)."""
+        for lo in range(0, self._size, step):
+            yield self._joined(lo, min(self._size, lo + step))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, SequenceABC) or isinstance(other, str):
@@ -268,25 +277,45 @@ def write_json(lts: LTS, path: Path) -> None:
     _atomic_write(path, write)
 
 
+def _rows_chunks(rows, texts: Iterator[str]) -> Iterator[bytes]:
+    """``",".join`` of the rows' JSON texts in pieces."""
+    if isinstance(rows, TextRows):
+        for n, chunk in enumerate(rows.joined_chunks()):
+            yield chunk if not n else b"," + chunk
+        return
+    batch: list[str] = []
+    first = True
+    for text in texts:
+        batch.append(text)
+        if len(batch) == 10_000:
+            yield (("" if first else ",") + ",".join(batch)).encode()
+            batch, first = [], False
+    if batch:
+        yield (("" if first else ",") + ",".join(batch)).encode()
+
+
+def _header_parts(lts: LTS) -> tuple[bytes, bytes, bytes]:
+    """The header JSON's fixed texts: before the sequences, between them and the witnesses, at the end."""
+    end = b"]}" if lts.certificates is None else b'],"certificates":' + _dump([_certificate_json(c) for c in lts.certificates]).encode() + b"}"
+    return (_dump(_head(lts))[:-1] + ',"sequences":[').encode(), b'],"witnesses":[', end
+
+
 def _header_chunks(lts: LTS) -> Iterator[bytes]:
     """The NPZ header's JSON text in pieces: what ``json.dumps(header)`` gives, never all at once."""
-    yield (_dump(_head(lts))[:-1] + ',"sequences":[').encode()
-    for name, texts in (("sequences", _sequence_texts(lts)), ("witnesses", _witness_texts(lts))):
-        if name == "witnesses":
-            yield b'],"witnesses":['
-        batch: list[str] = []
-        first = True
-        for text in texts:
-            batch.append(text)
-            if len(batch) == 10_000:
-                yield (("" if first else ",") + ",".join(batch)).encode()
-                batch, first = [], False
-        if batch:
-            yield (("" if first else ",") + ",".join(batch)).encode()
-    if lts.certificates is not None:
-        yield b'],"certificates":' + _dump([_certificate_json(c) for c in lts.certificates]).encode() + b"}"
-        return
-    yield b"]}"
+    start, middle, end = _header_parts(lts)
+    yield start
+    yield from _rows_chunks(lts.sequences, _sequence_texts(lts))
+    yield middle
+    yield from _rows_chunks(lts.witnesses, _witness_texts(lts))
+    yield end
+
+
+def _header_size(lts: LTS) -> int | None:
+    """Length of the header JSON, if the rows know their text lengths without making them."""
+    rows = (lts.sequences, lts.witnesses)
+    if not all(isinstance(r, TextRows) and r.total is not None for r in rows):
+        return None
+    return sum(map(len, _header_parts(lts))) + sum(r.total() for r in rows)
 
 
 def _certificate_json(cert):
@@ -296,29 +325,31 @@ def _certificate_json(cert):
 def write_npz(lts: LTS, path: Path) -> None:
     """The same content as the JSON form, as arrays (sequences and witnesses as JSON text).
 
-    The file is what ``np.savez_compressed`` writes, but the header's JSON is streamed through
-    a temporary file, so it is never held in memory whole.
+    The file is what ``np.savez_compressed`` writes, but the header's JSON is streamed (through
+    a temporary file unless its length is known beforehand), so it is never held in memory
+    whole, and the members are compressed concurrently (``npzstream``).
     """
+    from lts2smv.npzstream import write_members
+
     arrays = {
         "labels": lts.labels,
         "robot_edges": lts.robot_edges,
         "robot_intervals": lts.robot_intervals,
         "transitions": lts.transitions,
     }
+    size = _header_size(lts)
+
     def write(handle) -> None:
+        if size is not None:
+            write_members(handle, size, _header_chunks(lts), arrays)
+            return
         with tempfile.TemporaryFile(dir=Path(path).parent or ".") as tmp:
-            size = 0
+            total = 0
             for chunk in _header_chunks(lts):
                 tmp.write(chunk)
-                size += len(chunk)
+                total += len(chunk)
             tmp.seek(0)
-            with zipfile.ZipFile(handle, mode="w", compression=zipfile.ZIP_DEFLATED, allowZip64=True) as zf:
-                with zf.open("header.npy", "w", force_zip64=True) as fid:
-                    np.lib.format.write_array_header_1_0(fid, {"descr": "|u1", "fortran_order": False, "shape": (size,)})
-                    shutil.copyfileobj(tmp, fid, 16 << 20)
-                for name, array in arrays.items():
-                    with zf.open(name + ".npy", "w", force_zip64=True) as fid:
-                        np.lib.format.write_array(fid, np.asanyarray(array))
+            write_members(handle, total, iter(lambda: tmp.read(16 << 20), b""), arrays)
 
     _atomic_write(path, write)
 

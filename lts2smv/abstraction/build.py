@@ -18,6 +18,7 @@ from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, enabled_moves, resolve_policy
 from lts2smv.abstraction.reach import reachable
 from lts2smv.abstraction.statetext import StateText
+from lts2smv.abstraction.textarray import sequence_rows, witness_rows
 from lts2smv.abstraction.space import Space, pair_slots
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.naming import actions, propositions  # noqa: F401  (re-exported: build.propositions)
@@ -310,16 +311,12 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
     def sequence(i: int) -> tuple[str, ...]:
         return text.sequence(keys[old_of[i]])
 
-    def sequence_json(i: int) -> str:
-        return text.sequence_json(keys[old_of[i]])
-
     def witness(i: int) -> tuple[tuple[str, str], ...]:
         old = old_of[i]
         return text.witness(keys[old][:k], params[old])
 
-    def witness_json(i: int) -> str:
-        old = old_of[i]
-        return text.witness_json(keys[old][:k], params[old])
+    seq_rows = sequence_rows(text, matrix)
+    wit_rows = witness_rows(text, key_rows, [params[o] for o in old_of])
 
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
@@ -328,11 +325,11 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
         policy=policy,
         actions=acts,
         propositions=propositions(names),
-        sequences=TextRows(n, sequence, sequence_json),
+        sequences=TextRows(n, sequence, seq_rows.text, seq_rows.texts, seq_rows.joined, seq_rows.total_length),
         labels=labels,
         robot_edges=edge_of[key_rows],
         robot_intervals=key_rows,
-        witnesses=TextRows(n, witness, witness_json),
+        witnesses=TextRows(n, witness, wit_rows.text, wit_rows.texts, wit_rows.joined, wit_rows.total_length),
         initial=0,
         transitions=trans,
         certificates=certificates,
