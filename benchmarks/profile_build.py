@@ -11,9 +11,13 @@ from __future__ import annotations
 
 import cProfile
 import pstats
+import resource
 import sys
 import time
 from pathlib import Path
+
+
+_PEAKS: dict[str, float] = {}  # peak RSS (MiB) when each stage last ended
 
 
 def _wrap(owner, name: str, label: str, spent: dict) -> None:
@@ -25,6 +29,9 @@ def _wrap(owner, name: str, label: str, spent: dict) -> None:
             return real(*args, **kwargs)
         finally:
             spent[label] = spent.get(label, 0.0) + time.process_time() - start
+            peaks[label] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+    peaks = _PEAKS
 
     setattr(owner, name, timed)
 
@@ -48,6 +55,8 @@ def main(argv: list[str]) -> None:
 
     real_chunks = workers.run_chunks
     labelarray.run_chunks = lambda fn, chunks, ctx, n=1, progress=None: real_chunks(fn, chunks, ctx, 1, progress)  # CPU seen here
+    _wrap(build, "sequence_rows", "  sequence text rows", spent)
+    _wrap(build, "witness_rows", "  witness text rows", spent)
     _wrap(build, "_assemble", "assemble", spent)
     _wrap(lts_module, "write_npz", "write", spent)
     _wrap(lts_module, "write_json", "write", spent)
@@ -59,7 +68,7 @@ def main(argv: list[str]) -> None:
     lts = build.build_lts(system, nudge=True)
     for label, rows in (("  sequences text", lts.sequences), ("  witnesses text", lts.witnesses)):
         begin = time.process_time()
-        for _ in rows.texts():
+        for _ in rows.joined_chunks():
             pass
         spent[label] = time.process_time() - begin  # a pass of its own, before the writer's (which repeats it)
     (lts_module.write_npz if out.suffix == ".npz" else lts_module.write_json)(lts, out)
@@ -70,7 +79,8 @@ def main(argv: list[str]) -> None:
     print(f"{system_file}: {n} states, {len(lts.transitions)} transitions, {total:.1f} s CPU"
           f" ({1e6 * total / max(1, n):.1f} us/state)")
     for label, sec in spent.items():
-        print(f"  {label:<26} {sec:8.2f} s  {1e6 * sec / max(1, n):7.1f} us/state")
+        peak = f"  peak {_PEAKS[label]:7.0f} MiB at its end" if label in _PEAKS else ""
+        print(f"  {label:<26} {sec:8.2f} s  {1e6 * sec / max(1, n):7.1f} us/state{peak}")
     if prof:
         pstats.Stats(prof).sort_stats("tottime").print_stats(top)
 

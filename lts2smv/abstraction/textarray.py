@@ -1,13 +1,14 @@
-"""Sequence and witness texts of many states at once: rows of piece ids into small tables of text.
+"""Sequence and witness texts of many states at once: runs of piece ids into small tables of text.
 
-A state's sequence text (``StateText.sequence_json``) is fixed by its robots' intervals except
-in the gaps of F that movers of several robots share; there it is fixed by the pair bits that
-compare movers in that gap (``StateText._mask``). So per distinct interval tuple the text is a
-template, constant pieces with holes at the shared gaps, and per distinct (gap, robots there,
-their intervals, masked bits) a hole text: both are made once by ``StateText`` itself and each
-state is a row of piece ids. A witness text is one formatted point per robot, made once per
-distinct (interval, parameter). The texts are then joined with bytes operations, many states at
-a time, and their total length is known before any is made.
+``StateText.sequence_json`` joins, with commas inside brackets, the fixed tokens up to each gap
+of F holding movers, that gap's movers, and so on to the last fixed tokens. A robot's gaps and
+its movers' text in each are fixed by its interval, so per state the occupied gaps are its
+robots' gaps sorted (numpy, a few columns per state); only a gap that several robots share needs
+their pair bits, and its text (``StateText.merged_text``) is made once per distinct (gap, robots,
+their intervals, the bits comparing movers in that gap). A witness text is one formatted point
+per robot, made once per distinct (interval, parameter). Every text is then a run of ids into a
+table of distinct pieces, joined with bytes operations many states at a time, and the total
+length is known before any text is made.
 """
 from __future__ import annotations
 
@@ -19,160 +20,202 @@ from lts2smv.abstraction.statetext import StateText
 
 
 class PieceRows:
-    """Texts as rows of ids into ``pieces`` (one row per state, joined in order, b"" pieces fill)."""
+    """Texts as runs of ids into ``pieces``: text i joins pieces[flat[offsets[i]:offsets[i + 1]]]."""
 
-    def __init__(self, pieces: list[str], ids: np.ndarray):
+    def __init__(self, pieces: list[str], flat: np.ndarray, offsets: np.ndarray):
         self.pieces = np.empty(len(pieces), dtype=object)
         self.pieces[:] = [p.encode("ascii") for p in pieces]
-        self.ids = ids
+        self.flat, self.offsets = flat, offsets
         self._lengths = np.array([len(p) for p in self.pieces], dtype=np.int64)
 
+    @classmethod
+    def of_matrix(cls, pieces: list[str], ids: np.ndarray) -> "PieceRows":
+        """From one row of ids per state, piece 0 (which must be "") dropped."""
+        keep = ids != 0
+        offsets = np.zeros(len(ids) + 1, np.int64)
+        np.cumsum(keep.sum(axis=1), out=offsets[1:])
+        return cls(pieces, ids[keep].astype(np.int32), offsets)
+
     def __len__(self) -> int:
-        return len(self.ids)
+        return len(self.offsets) - 1
 
     def text(self, i: int) -> str:
-        return b"".join(self.pieces[self.ids[i]].tolist()).decode("ascii")
+        return b"".join(self.pieces[self.flat[self.offsets[i]:self.offsets[i + 1]]].tolist()).decode("ascii")
 
     def texts(self, lo: int, hi: int) -> list[str]:
-        rows = self.pieces[self.ids[lo:hi]].tolist()
-        return [b"".join(r).decode("ascii") for r in rows]
+        return [self.text(i) for i in range(lo, hi)]
 
     def joined(self, lo: int, hi: int) -> bytes:
         """``",".join(texts(lo, hi))`` as bytes."""
         if hi <= lo:
             return b""
-        parts = np.empty((hi - lo, self.ids.shape[1] + 1), dtype=object)
-        parts[:, :-1] = self.pieces[self.ids[lo:hi]]
-        parts[:, -1] = b","
-        flat = parts.ravel().tolist()
-        flat.pop()
-        return b"".join(flat)
+        base = self.offsets[lo]
+        parts = self.pieces[self.flat[base:self.offsets[hi]]]
+        parts = np.insert(parts, self.offsets[lo + 1:hi] - base, b",")
+        return b"".join(parts.tolist())
 
     def total_length(self) -> int:
         """Length of ``joined(0, len(self))``."""
-        n = len(self.ids)
-        return int(self._lengths[self.ids].sum()) + max(0, n - 1)
+        uses = np.bincount(self.flat, minlength=len(self._lengths))
+        return int(uses @ self._lengths) + max(0, len(self) - 1)
 
 
-def _template(text: StateText, intervals: Sequence[int]) -> list:
-    """``sequence_json``'s parts for these intervals: strings, and (gap, robots) where robots share a gap."""
-    occupied: dict[int, list[int]] = {}
-    alone: dict[int, str] = {}
-    for r in range(text.k):
-        for g, piece in text._gaps(r, intervals[r]):
-            if g in occupied:
-                occupied[g].append(r)
-            else:
-                occupied[g] = [r]
-                alone[g] = piece
-    parts: list = []
-    last = 0
-    for g in sorted(occupied):
-        parts.append(text._run(last, g + 1))
-        present = occupied[g]
-        parts.append(alone[g] if len(present) == 1 else (g, tuple(present)))
-        last = g + 1
-    if last < len(text.fixed_tokens):
-        parts.append(text._run(last, len(text.fixed_tokens)))
-    return parts
+class _Pieces:
+    """A table of distinct text pieces; piece 0 is the empty text."""
 
+    def __init__(self):
+        self.ids: dict[str, int] = {"": 0}
+        self.texts = [""]
 
-def _split(parts: list) -> tuple[list[str], list[tuple[int, tuple[int, ...]]]]:
-    """Constant pieces around the holes of ``"[" + ",".join(parts) + "]"`` (one more than holes)."""
-    consts, holes = [], []
-    current = "["
-    for n, part in enumerate(parts):
-        if n:
-            current += ","
-        if isinstance(part, str):
-            current += part
-        else:
-            consts.append(current)
-            holes.append(part)
-            current = ""
-    consts.append(current + "]")
-    return consts, holes
-
-
-def sequence_rows(text: StateText, matrix: np.ndarray) -> PieceRows:
-    """The sequence texts of the keys in ``matrix`` (one row per state), as ``text.sequence_json`` gives."""
-    k, n = text.k, len(matrix)
-    if not n:
-        return PieceRows([""], np.zeros((0, 1), np.int32))
-    ivs = matrix[:, :k]
-    m = int(ivs.max()) + 1
-    tcode = np.zeros(n, np.int64)
-    for r in range(k):
-        tcode = tcode * m + ivs[:, r]
-    uniq, first, tinv = np.unique(tcode, return_index=True, return_inverse=True)
-    tinv = tinv.reshape(-1)
-    piece_id: dict[str, int] = {"": 0}
-    pieces = [""]
-
-    def pid(s: str) -> int:
-        hit = piece_id.get(s)
+    def id(self, s: str) -> int:
+        hit = self.ids.get(s)
         if hit is None:
-            hit = piece_id[s] = len(pieces)
-            pieces.append(s)
+            hit = self.ids[s] = len(self.texts)
+            self.texts.append(s)
         return hit
 
-    templates = []
-    for row in first.tolist():
-        intervals = tuple(int(x) for x in matrix[row, :k])
-        templates.append(_split(_template(text, intervals)))
-    holes = max(len(h) for _, h in templates)
-    pairs = len(text.slot_index)
-    const_ids = np.zeros((len(uniq), holes + 1), np.int32)
-    hole_desc = np.full((len(uniq), max(holes, 1)), -1, np.int64)
-    hole_mask = np.zeros((len(uniq), max(holes, 1), max(pairs, 1)), np.int64)
-    descs: dict[tuple, int] = {}
-    desc_list = []
-    for u, (consts, hs) in enumerate(templates):
-        row = first[u]
-        for h, c in enumerate(consts[:-1]):
-            const_ids[u, h] = pid(c)
-        const_ids[u, holes] = pid(consts[-1])
-        for h, (g, present) in enumerate(hs):
-            d = (g, present, tuple(int(matrix[row, r]) for r in present))
-            hole_desc[u, h] = descs.setdefault(d, len(descs))
-            if hole_desc[u, h] == len(desc_list):
-                desc_list.append(d)
-            for x, i in enumerate(present):
-                for j in present[x + 1:]:
-                    hole_mask[u, h, text.slot_index[(i, j)]] = text._mask(int(matrix[row, i]), int(matrix[row, j]), g)
-    ids = np.zeros((n, 2 * holes + 1), np.int32)
-    for h in range(holes):
-        ids[:, 2 * h] = const_ids[tinv, h]
-    ids[:, 2 * holes] = const_ids[tinv, holes]
-    bits = matrix[:, k:]
-    for h in range(holes):
-        desc = hole_desc[tinv, h]
-        rows = np.flatnonzero(desc >= 0)
-        if not len(rows):
-            continue
-        masked = bits[rows] & hole_mask[tinv[rows], h]
-        table = np.concatenate([desc[rows, None], masked], axis=1)
-        _, rep, inv = np.unique(table, axis=0, return_index=True, return_inverse=True)
-        inv = inv.reshape(-1)
-        texts = np.empty(len(rep), np.int32)
-        for v, r in enumerate(rep.tolist()):
-            g, present, _ = desc_list[int(desc[rows[r]])]
-            key = tuple(int(x) for x in matrix[rows[r]])
-            texts[v] = pid(text.merged_text(key, g, present))
-        ids[rows, 2 * h + 1] = texts[inv]
-    return PieceRows(pieces, ids)
+
+class _SequenceTables:
+    """Piece ids of everything a sequence text is made of, gap g stored as g + 1 (so -1 fits)."""
+
+    def __init__(self, text: StateText, k: int):
+        self.text, self.k = text, k
+        self.table = table = _Pieces()
+        F = len(text.fixed_tokens)
+        m = len(text.ev.intervals)
+        self.m = m
+        width = max(1, max((len(o) for o in text._own), default=0))
+        self.none = none = F + 2  # no gap: sorts last
+        self.gap_g = np.full((k, m, width), none, np.int64)
+        self.gap_p = np.zeros((k, m, width), np.int64)
+        for r in range(k):
+            for a in range(m):
+                for x, (g, piece) in enumerate(text._gaps(r, a)):
+                    self.gap_g[r, a, x] = g + 1
+                    self.gap_p[r, a, x] = table.id("," + piece)
+        self.first_run = np.array([table.id("[" + text._run(0, g)) for g in range(none + 1)], np.int64)
+        self.mid_run = np.zeros((none + 1, none + 1), np.int64)
+        for p in range(F + 1):
+            for g in range(p + 1, F + 1):
+                self.mid_run[p, g] = table.id("," + text._run(p, g))
+        self.close = np.array([table.id(("," + text._run(g, F) if g < F else "") + "]") for g in range(none + 1)], np.int64)
+        self.empty = table.id("[" + (text._run(0, F) if F else "") + "]")
+        self.masks: dict[tuple[int, int, int], int] = {}
+        self.merged: dict[tuple, int] = {}
+
+    def ids(self, keys: np.ndarray) -> np.ndarray:
+        """Piece ids of the sequence texts of ``keys``: (run, gap) per gap entry, then the closing piece."""
+        k, s = self.k, len(keys)
+        width = self.gap_g.shape[2]
+        G = np.concatenate([self.gap_g[r, keys[:, r]] for r in range(k)], axis=1)
+        P = np.concatenate([self.gap_p[r, keys[:, r]] for r in range(k)], axis=1)
+        R = np.broadcast_to(np.repeat(np.arange(k), width), G.shape)
+        code = np.sort(((G * k + R) << 32) | P, axis=1)  # (gap, robot) order; piece ids < 2**32
+        G, R, P = code >> 32, (code >> 32) % k, code & 0xFFFFFFFF
+        G //= k
+        valid = G < self.none
+        dup = np.zeros_like(valid)
+        dup[:, 1:] = valid[:, 1:] & (G[:, 1:] == G[:, :-1])
+        start = valid & ~dup
+        run = np.zeros_like(G)
+        run[:, 0] = np.where(start[:, 0], self.first_run[G[:, 0]], 0)
+        run[:, 1:] = np.where(start[:, 1:], self.mid_run[G[:, :-1], G[:, 1:]], 0)
+        gap = np.where(start, P, 0)
+        shared = start.copy()
+        shared[:, :-1] &= dup[:, 1:]
+        shared[:, -1] = False
+        if shared.any():
+            gap[shared] = self._merged_ids(keys, G, R, dup, shared)
+        last = np.where(valid, G, 0).max(axis=1)
+        closing = np.where(valid.any(axis=1), self.close[last], self.empty)
+        out = np.empty((s, 2 * G.shape[1] + 1), np.int64)
+        out[:, 0:-1:2] = run
+        out[:, 1:-1:2] = gap
+        out[:, -1] = closing
+        return out
+
+    def _mask(self, a: int, b: int, g: int) -> int:
+        hit = self.masks.get((a, b, g))
+        if hit is None:
+            hit = self.masks[(a, b, g)] = self.text._mask(a, b, g)
+        return hit
+
+    def _merged_ids(self, keys, G, R, dup, shared) -> np.ndarray:
+        """Piece ids of the gaps several robots share (entries ``shared`` of the sorted gap rows)."""
+        k, text = self.k, self.text
+        rows, cols = np.nonzero(shared)
+        present = np.left_shift(1, R[rows, cols])
+        chain = np.ones(len(rows), dtype=bool)
+        for d in range(1, k):
+            c = np.minimum(cols + d, G.shape[1] - 1)
+            chain &= (cols + d < G.shape[1]) & dup[rows, c]
+            present = present | np.where(chain, np.left_shift(1, R[rows, c]), 0)
+        g = G[rows, cols] - 1
+        inside = [((present >> r) & 1).astype(bool) for r in range(k)]
+        columns = [g, present] + [np.where(inside[r], keys[rows, r], -1) for r in range(k)]
+        for (i, j), p in text.slot_index.items():
+            both = np.flatnonzero(inside[i] & inside[j])
+            mask = np.zeros(len(rows), np.int64)
+            if len(both):
+                trip = np.stack([keys[rows[both], i], keys[rows[both], j], g[both]], axis=1)
+                need, inv = np.unique(trip, axis=0, return_inverse=True)
+                found = np.array([self._mask(a, b, gg) for a, b, gg in need.tolist()], np.int64)
+                mask[both] = found[inv.reshape(-1)]
+            columns.append(keys[rows, k + p] & mask)
+        holes = np.stack(columns, axis=1)
+        distinct, rep, inv = _unique_rows(holes)
+        ids = np.empty(len(distinct), np.int64)
+        for v, (row, r) in enumerate(zip(distinct.tolist(), rep.tolist())):
+            cell = tuple(row)
+            hit = self.merged.get(cell)
+            if hit is None:
+                who = tuple(x for x in range(k) if (row[1] >> x) & 1)
+                key = tuple(int(x) for x in keys[rows[r]])
+                hit = self.merged[cell] = self.table.id("," + text.merged_text(key, row[0], who))
+            ids[v] = hit
+        return ids[inv.reshape(-1)]
+
+
+def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``np.unique(rows, axis=0, return_index=True, return_inverse=True)``, via one int64 code when the columns fit."""
+    low = rows.min(axis=0) if len(rows) else np.zeros(rows.shape[1], np.int64)
+    span = (rows.max(axis=0) - low + 1) if len(rows) else np.ones(rows.shape[1], np.int64)
+    bits = [max(1, int(x - 1).bit_length()) for x in span.tolist()]
+    if sum(bits) > 62:
+        distinct, rep, inv = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+        return distinct, rep, inv.reshape(-1)
+    code = np.zeros(len(rows), np.int64)
+    for c, b in enumerate(bits):
+        code = (code << b) | (rows[:, c] - low[c])
+    _, rep, inv = np.unique(code, return_index=True, return_inverse=True)
+    return rows[rep], rep, inv.reshape(-1)
+
+
+def sequence_rows(text: StateText, matrix: np.ndarray, chunk: int = 100_000) -> PieceRows:
+    """The sequence texts of the keys in ``matrix`` (one row per state), as ``text.sequence_json`` gives."""
+    n = len(matrix)
+    tables = _SequenceTables(text, text.k)
+    flats, counts = [], []
+    for lo in range(0, n, chunk):
+        ids = tables.ids(matrix[lo:lo + chunk])
+        keep = ids != 0
+        flats.append(ids[keep].astype(np.int32))
+        counts.append(keep.sum(axis=1))
+    offsets = np.zeros(n + 1, np.int64)
+    if n:
+        np.cumsum(np.concatenate(counts), out=offsets[1:])
+    flat = np.concatenate(flats) if flats else np.zeros(0, np.int32)
+    return PieceRows(tables.table.texts, flat, offsets)
 
 
 def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Sequence]) -> PieceRows:
     """The witness texts (``text.witness_json``) of states with these intervals and parameters."""
     n, k = intervals.shape
-    if not n:
-        return PieceRows([""], np.zeros((0, 1), np.int32))
-    pieces = ["[", ",", "]"]
+    pieces = ["", "[", ",", "]"]
     ids = np.empty((n, 2 * k + 1), np.int32)
-    ids[:, 0] = 0
-    ids[:, 2:2 * k:2] = 1
-    ids[:, 2 * k] = 2
+    ids[:, 0] = 1
+    ids[:, 2:2 * k:2] = 2
+    ids[:, 2 * k] = 3
     point_id: dict = {}
     for r in range(k):
         column = list(zip(intervals[:, r].tolist(), (w[r] for w in witnesses)))
@@ -181,4 +224,4 @@ def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Seq
                 point_id[p] = len(pieces)
                 pieces.append(text.point(*p)[1])
         ids[:, 2 * r + 1] = np.fromiter(map(point_id.__getitem__, column), dtype=np.int32, count=n)
-    return PieceRows(pieces, ids)
+    return PieceRows.of_matrix(pieces, ids)
