@@ -188,6 +188,7 @@ def build_lts(
     space = walker.space
     acts = actions(system.names)
     order, parts, dead = _reach(space, start, system.names, ev, k, policy, decide, acts)
+    space.drop_transitions()  # the reachable rows are in ``parts``
     idle = len(acts)
     trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
     labels, unsure = state_labels(space, ev, k, order)

@@ -15,7 +15,8 @@ def reachable(start: int, rows: np.ndarray, count: int, ok: np.ndarray) -> tuple
     ``rows`` are sorted (src, action, dst) over ``count`` states; ``ok[action]`` says which
     actions are taken.
     """
-    rows = rows[ok[rows[:, 1]]]
+    if not ok.all():
+        rows = rows[ok[rows[:, 1]]]
     offsets = np.searchsorted(rows[:, 0], np.arange(count + 1))
     seen = np.zeros(count, dtype=bool)
     seen[start] = True
@@ -37,7 +38,10 @@ def reachable(start: int, rows: np.ndarray, count: int, ok: np.ndarray) -> tuple
     order = np.concatenate(layers)
     new_id = np.full(count, -1, dtype=np.int64)
     new_id[order] = np.arange(len(order))
-    mine = rows[new_id[rows[:, 0]] >= 0]
-    trans = np.stack([new_id[mine[:, 0]], mine[:, 1], new_id[mine[:, 2]]], axis=1)
+    mine = rows if len(order) == count else rows[new_id[rows[:, 0]] >= 0]  # no copy when all are reached
+    trans = np.empty((len(mine), 3), np.int64)
+    trans[:, 0] = new_id[mine[:, 0]]
+    trans[:, 1] = mine[:, 1]
+    trans[:, 2] = new_id[mine[:, 2]]
     dead = offsets[order + 1] == offsets[order]
     return order, trans, dead

@@ -149,6 +149,11 @@ class Space:
             return np.zeros((0, 3), np.int64)
         return np.stack([np.frombuffer(a, dtype=np.int64) for a in (self.src, self.act, self.dst)], axis=1)
 
+    def drop_transitions(self) -> None:
+        """Free the raw transition rows (after ``transitions()`` was taken); keys and witnesses stay."""
+        self.src, self.act, self.dst = array("q"), array("q"), array("q")
+        self.extra = []
+
     def transitions(self) -> np.ndarray:
         """All transitions, sorted, without repeats."""
         rows = np.concatenate([self.walked_rows(), *self.extra]) if self.extra else self.walked_rows()

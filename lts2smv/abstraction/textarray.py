@@ -15,6 +15,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
+from gmpy2 import mpq
 
 from lts2smv.abstraction.statetext import StateText
 
@@ -208,20 +209,47 @@ def sequence_rows(text: StateText, matrix: np.ndarray, chunk: int = 100_000) -> 
     return PieceRows(tables.table.texts, flat, offsets)
 
 
+def _point_text(text: StateText):
+    """point(a, t): ``text.point(a, t)[1]``, the robot's point at t of interval a as JSON, in gmpy2.
+
+    gmpy2 rationals are exact and print reduced as ``n/d`` or ``n``, as ``format_number`` does.
+    """
+    ev = text.ev
+    ends = []
+    for iv in ev.intervals:
+        a, b = ev.vertices[iv.edge], ev.vertices[(iv.edge + 1) % ev.n]
+        ends.append((mpq(a.x), mpq(a.y), mpq(b.x - a.x), mpq(b.y - a.y)))
+
+    def point(a: int, t) -> str:
+        x0, y0, dx, dy = ends[a]
+        t = mpq(t)
+        return f'["{x0 + dx * t}","{y0 + dy * t}"]'
+
+    return point
+
+
 def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Sequence]) -> PieceRows:
-    """The witness texts (``text.witness_json``) of states with these intervals and parameters."""
+    """The witness texts (``text.witness_json``) of states with these intervals and parameters.
+
+    Parameters are numbered once per distinct value (one dict lookup each, in C), the points
+    formatted once per distinct (interval, parameter number).
+    """
     n, k = intervals.shape
-    pieces = ["", "[", ",", "]"]
+    number: dict = {}
+    columns = []
+    for r in range(k):
+        column = [w[r] for w in witnesses]
+        for t in dict.fromkeys(column):
+            number.setdefault(t, len(number))
+        columns.append(np.fromiter(map(number.__getitem__, column), dtype=np.int64, count=n))
+    values = list(number)
+    codes = np.stack(columns, axis=1) + intervals.astype(np.int64) * max(1, len(values))
+    distinct, inv = np.unique(codes, return_inverse=True)
+    point = _point_text(text)
+    pieces = ["", "[", ",", "]"] + [point(a, values[t]) for a, t in zip(*map(np.ndarray.tolist, np.divmod(distinct, max(1, len(values)))))]
     ids = np.empty((n, 2 * k + 1), np.int32)
     ids[:, 0] = 1
     ids[:, 2:2 * k:2] = 2
     ids[:, 2 * k] = 3
-    point_id: dict = {}
-    for r in range(k):
-        column = list(zip(intervals[:, r].tolist(), (w[r] for w in witnesses)))
-        for p in dict.fromkeys(column):
-            if p not in point_id:
-                point_id[p] = len(pieces)
-                pieces.append(text.point(*p)[1])
-        ids[:, 2 * r + 1] = np.fromiter(map(point_id.__getitem__, column), dtype=np.int32, count=n)
+    ids[:, 1:2 * k:2] = 4 + inv.reshape(n, k)
     return PieceRows.of_matrix(pieces, ids)
