@@ -1,0 +1,85 @@
+"""Texts of many states at once (``textarray``) against ``StateText`` state by state, and the
+threaded NPZ writer (``npzstream``) against ``np.savez_compressed`` byte for byte."""
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lts2smv.abstraction.keyarray import key_matrix
+from lts2smv.abstraction.statespace import Walker
+from lts2smv.abstraction.statetext import StateText
+from lts2smv.abstraction.textarray import sequence_rows, witness_rows
+from lts2smv.npzstream import write_members
+from spread_systems import spread_system
+
+ROOT = Path(__file__).resolve().parents[2]
+LSHAPE = [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]]
+UPOLY = json.loads((ROOT / "examples" / "ushape.json").read_text())["polygon"]
+
+
+def fig(name: str):
+    return json.loads((ROOT / "benchmarks" / "polygons" / f"{name}.json").read_text())["polygon"]
+
+
+@pytest.mark.parametrize("polygon, k", [(LSHAPE, 1), (LSHAPE, 2), (LSHAPE, 4), (UPOLY, 3), (fig("fig1b"), 3), (fig("fig1d"), 2)])
+def test_piece_rows_equal_per_state_texts(polygon, k):
+    system, ev = spread_system(polygon, k)
+    space = Walker(ev, k).run()
+    n = len(space.keys)
+    order = np.random.default_rng(k).permutation(n).tolist()
+    keys = [space.keys[o] for o in order]
+    matrix = key_matrix(keys, len(keys[0]))
+    text = StateText(ev, system.names)
+    seq = sequence_rows(text, matrix, chunk=97)  # several chunks, caches shared across them
+    wit = witness_rows(text, matrix[:, :k], [space.witness[o] for o in order])
+    slow = StateText(ev, system.names)
+    want_seq = [slow.sequence_json(key) for key in keys]
+    want_wit = [slow.witness_json(key[:k], space.witness[o]) for key, o in zip(keys, order)]
+    assert [seq.text(i) for i in range(n)] == want_seq
+    assert [wit.text(i) for i in range(n)] == want_wit
+    assert want_seq == [json.dumps(list(slow.sequence(key)), separators=(",", ":")) for key in keys]
+    for rows, want in ((seq, want_seq), (wit, want_wit)):
+        assert rows.joined(0, n) == ",".join(want).encode()
+        assert rows.joined(1, min(n, 10)) == ",".join(want[1:10]).encode()
+        assert rows.total_length() == len(",".join(want))
+    if k > 1:
+        assert len(set(want_seq)) == n  # every state has its own sequence: nothing compared vacuously
+
+
+def test_shared_gaps_are_exercised():
+    """fig1b with three robots has states where movers of several robots share a gap of F."""
+    system, ev = spread_system(fig("fig1b"), 3)
+    space = Walker(ev, 3).run()
+    text = StateText(ev, system.names)
+    shared = sum(1 for key in space.keys if any(tokens is not None for _, tokens, _ in text._segments(key)))
+    assert shared > 100
+
+
+def _savez_bytes(arrays: dict) -> bytes:
+    out = io.BytesIO()
+    np.savez_compressed(out, **arrays)
+    return out.getvalue()
+
+
+def test_threaded_members_are_savez_compressed_bytes():
+    rng = np.random.default_rng(5)
+    header = ("[" + ",".join(f'"p{int(x)}"' for x in rng.integers(0, 50, 300_000)) + "]").encode()
+    arrays = {
+        "labels": rng.integers(0, 2, (5000, 7)).astype(bool),
+        "robot_edges": rng.integers(0, 9, (5000, 3)).astype(np.int32),
+        "transitions": np.sort(rng.integers(0, 10**6, (200_000, 3)), axis=0).astype(np.int64),
+    }
+    want = _savez_bytes({"header": np.frombuffer(header, np.uint8), **arrays})
+    got = io.BytesIO()
+    pieces = [header[i:i + 7777] for i in range(0, len(header), 7777)]
+    write_members(got, len(header), iter(pieces), arrays)
+    assert got.getvalue() == want
+
+
+def test_a_wrong_announced_header_length_is_an_error():
+    with pytest.raises(ValueError, match="announced"):
+        write_members(io.BytesIO(), 10, iter([b"abc"]), {"labels": np.zeros(3, bool)})
