@@ -294,28 +294,33 @@ def _rows_chunks(rows, texts: Iterator[str]) -> Iterator[bytes]:
         yield (("" if first else ",") + ",".join(batch)).encode()
 
 
-def _header_parts(lts: LTS) -> tuple[bytes, bytes, bytes]:
-    """The header JSON's fixed texts: before the sequences, between them and the witnesses, at the end."""
-    end = b"]}" if lts.certificates is None else b'],"certificates":' + _dump([_certificate_json(c) for c in lts.certificates]).encode() + b"}"
-    return (_dump(_head(lts))[:-1] + ',"sequences":[').encode(), b'],"witnesses":[', end
+def _header_parts(lts: LTS) -> tuple[bytes, bytes]:
+    """The header JSON's fixed texts before the sequences and between them and the witnesses."""
+    return (_dump(_head(lts))[:-1] + ',"sequences":[').encode(), b'],"witnesses":['
 
 
 def _header_chunks(lts: LTS) -> Iterator[bytes]:
     """The NPZ header's JSON text in pieces: what ``json.dumps(header)`` gives, never all at once."""
-    start, middle, end = _header_parts(lts)
+    start, middle = _header_parts(lts)
     yield start
     yield from _rows_chunks(lts.sequences, _sequence_texts(lts))
     yield middle
     yield from _rows_chunks(lts.witnesses, _witness_texts(lts))
-    yield end
+    if lts.certificates is not None:
+        yield b'],"certificates":['
+        certs = lts.certificates
+        for lo in range(0, len(certs), 10_000):
+            texts = ",".join(_dump(_certificate_json(c)) for c in certs[lo:lo + 10_000])
+            yield (("," if lo else "") + texts).encode()
+    yield b"]}"
 
 
 def _header_size(lts: LTS) -> int | None:
-    """Length of the header JSON, if the rows know their text lengths without making them."""
+    """Length of the header JSON, if known without making it (rows that know their text lengths, no certificates)."""
     rows = (lts.sequences, lts.witnesses)
-    if not all(isinstance(r, TextRows) and r.total is not None for r in rows):
+    if lts.certificates is not None or not all(isinstance(r, TextRows) and r.total is not None for r in rows):
         return None
-    return sum(map(len, _header_parts(lts))) + sum(r.total() for r in rows)
+    return sum(map(len, _header_parts(lts))) + sum(r.total() for r in rows) + len(b"]}")
 
 
 def _certificate_json(cert):
