@@ -16,7 +16,7 @@ from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, enabled_moves, resolve_policy
-from lts2smv.abstraction.reach import reachable
+from lts2smv.abstraction.reach import reachable, sort_rows_in_place
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.textarray import sequence_rows, witness_rows
 from lts2smv.abstraction.space import Space, pair_slots
@@ -200,6 +200,8 @@ def build_lts(
     if unsure:
         raise _undetermined(system, unsure, len(order))
     certificates = certificates_for_rows(ev, walker.recorder, trans, order.tolist(), idle) if certify else None
+    if not certify:  # sorted here in place, so the LTS keeps the rows without another sorted copy
+        trans = sort_rows_in_place(trans)
     acts_out = acts + (("idle",) if len(dead_ids) else ())
     return _assemble(system, ev, space, order, policy, acts_out, labels, trans, certificates)
 
@@ -248,6 +250,8 @@ def with_idle(parts: list, dead: np.ndarray, idle: int, policy: str, warn) -> tu
         parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
         if warn:
             warn(f"{len(dead_ids)} reachable state(s) enable no move under policy {policy!r}; they are labelled 'deadlock' and loop on 'idle'")
+    if len(parts) == 1:
+        return parts[0], dead_ids
     return (np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)), dead_ids
 
 

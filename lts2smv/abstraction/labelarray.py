@@ -15,7 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from lts2smv.abstraction.events import Events
-from lts2smv.abstraction.labels import StateLabeler, see_graph_connected
+from lts2smv.abstraction.labels import StateLabeler, see_graph_connected, three_choices
 from lts2smv.abstraction.space import pair_slots
 from lts2smv.workers import run_chunks
 
@@ -88,7 +88,7 @@ def label_matrix(ev: Events, k: int, matrix: np.ndarray, witness_of) -> tuple[np
         rows[open_rows, 1] = False
         return rows, []
     chunks = _chunks(len(open_rows))
-    context = (ev, k, matrix, open_rows, cells.meets, cells.cell_of, witness_of)
+    context = (ev, k, matrix, open_rows, cells.meets, cells.cell_of, witness_of, _meet_sets(cells.meets))
     results = run_chunks(_covering_rows, chunks, context, min(2, os.cpu_count() or 1) if len(chunks) > 1 else 1)
     for (lo, hi), (covering, why) in zip(chunks, results):
         rows[open_rows[lo:hi], 1] = covering
@@ -103,15 +103,42 @@ def _chunks(n: int, size: int = 100_000, least: int = 200_000) -> list[tuple[int
     return [(lo, min(n, lo + size)) for lo in range(0, n, size)]
 
 
+def _meet_sets(meets_of: list[list[frozenset]]) -> tuple[list[np.ndarray], list[list[frozenset]]]:
+    """Per pair slot: each cell's number among the distinct meet sets, and those sets."""
+    ids, sets = [], []
+    for meets in meets_of:
+        number: dict[frozenset, int] = {}
+        ids.append(np.array([number.setdefault(m, len(number)) for m in meets], dtype=np.int64))
+        sets.append(list(number))
+    return ids, sets
+
+
 def _covering_rows(context: tuple, task: tuple[int, int]) -> tuple[np.ndarray, list]:
-    """Covering of open_rows[lo:hi] state by state (in a worker that shares the context)."""
-    ev, k, matrix, open_rows, meets_of, cell_of, witness_of = context
+    """Covering of open_rows[lo:hi] state by state (in a worker that shares the context).
+
+    With three robots the meeting pocket triples depend only on the three pairs' meet sets, so
+    they are listed once per distinct combination of those sets.
+    """
+    ev, k, matrix, open_rows, meets_of, cell_of, witness_of, (set_ids, sets) = context
     lo, hi = task
     labeler = StateLabeler(ev, k)
     slots = pair_slots(k)
     out = np.zeros(hi - lo, dtype=bool)
     unsure = []
-    for n, r in enumerate(open_rows[lo:hi].tolist()):
+    rows = open_rows[lo:hi]
+    if k == 3:
+        combos = [set_ids[p][cell_of[rows, p]] for p in range(3)]
+        cache: dict = {}
+        for n, (r, c01, c02, c12) in enumerate(zip(rows.tolist(), *(c.tolist() for c in combos))):
+            choices = cache.get((c01, c02, c12))
+            if choices is None:
+                choices = cache[(c01, c02, c12)] = three_choices(sets[0][c01], sets[1][c02], sets[2][c12])
+            covering, why = labeler._covering(matrix[r, :k].tolist(), witness_of(r), None, choices)
+            out[n] = covering
+            if why:
+                unsure.append((r, why[0]))
+        return out, unsure
+    for n, r in enumerate(rows.tolist()):
         meets = {s: meets_of[p][cell_of[r, p]] for p, s in enumerate(slots)}
         covering, why = labeler._covering([int(a) for a in matrix[r, :k]], witness_of(r), meets)
         out[n] = covering

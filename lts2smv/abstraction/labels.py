@@ -188,6 +188,11 @@ def _chord_points(ev: Events, interval: int, t: Fraction, pocket_index: int, arc
     return (p_start, p_end) if arc[0] == pocket.pivot else (p_end, p_start)
 
 
+def three_choices(m01, m02, m12) -> list[tuple[int, int, int]]:
+    """Pocket triples (x, y, z) of three robots whose pockets meet pairwise, in a fixed order."""
+    return [(x, y, z) for x, y in m01 for (y2, z) in m12 if y2 == y and (x, z) in m02]
+
+
 class StateLabeler:
     """Labels of many states: pair facts are cached per pair cell (intervals and pair bits).
 
@@ -275,8 +280,11 @@ class StateLabeler:
             out.append((end, start) if _inside(here, (start, end)) else (start, end))
         return out
 
-    def _covering(self, intervals, params, meets) -> tuple[bool, tuple]:
-        """Covering, and the window triples whose concurrency could change it in this state."""
+    def _covering(self, intervals, params, meets, choices=None) -> tuple[bool, tuple]:
+        """Covering, and the window triples whose concurrency could change it in this state.
+
+        ``choices`` (three robots): the pairwise meeting pocket triples, if already known from ``meets``.
+        """
         if not all(self._has_pockets[a] for a in intervals):
             return True, ()
         k = self.k
@@ -286,7 +294,8 @@ class StateLabeler:
             return not meets[(0, 1)], ()
         if k > 3:
             return self._covering_many(intervals, params, meets)
-        choices = [(x, y, z) for x, y in meets[(0, 1)] for (y2, z) in meets[(1, 2)] if y2 == y and (x, z) in meets[(0, 2)]]
+        if choices is None:
+            choices = three_choices(meets[(0, 1)], meets[(0, 2)], meets[(1, 2)])
         if not choices:
             return True, ()
         arcs = [self._arcs(a, t) for a, t in zip(intervals, params)]

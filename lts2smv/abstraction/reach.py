@@ -45,3 +45,27 @@ def reachable(start: int, rows: np.ndarray, count: int, ok: np.ndarray) -> tuple
     trans[:, 2] = new_id[mine[:, 2]]
     dead = offsets[order + 1] == offsets[order]
     return order, trans, dead
+
+
+def sort_rows_in_place(rows: np.ndarray) -> np.ndarray:
+    """``rows`` (src, action, dst) sorted without repeats, as ``LTS.sorted_rows`` gives, in the
+    memory of ``rows`` (overwritten): one int64 code per row sorted in place, no argsort and no
+    second copy of the rows. Rows whose code could overflow are returned as they are (the LTS sorts them)."""
+    if not len(rows) or rows.min() < 0:
+        return rows
+    acts, dsts = int(rows[:, 1].max()) + 1, int(rows[:, 2].max()) + 1
+    if (int(rows[:, 0].max()) + 1) * acts * dsts >= 1 << 62:
+        return rows
+    code = rows[:, 0] * (acts * dsts)
+    code += rows[:, 1] * dsts
+    code += rows[:, 2]
+    code.sort()
+    if len(code) > 1 and not np.all(code[1:] != code[:-1]):
+        code = code[np.concatenate(([True], code[1:] != code[:-1]))]
+    out = rows[:len(code)]
+    out[:, 2] = code % dsts
+    code //= dsts
+    out[:, 1] = code % acts
+    code //= acts
+    out[:, 0] = code
+    return out

@@ -33,3 +33,18 @@ def test_reachable_equals_the_queue(seed, mask):
     assert dead.tolist() == [len(m) == 0 for m in kept]
     if all(mask):
         assert len(order) > 100  # the full graph is mostly reachable: a real test of the order
+
+
+def test_rows_sorted_in_place_equal_the_lts_order():
+    from lts2smv.abstraction.reach import sort_rows_in_place
+    from lts2smv.lts import LTS
+
+    rng = np.random.default_rng(3)
+    for n in (0, 1, 7, 5000):
+        rows = rng.integers(0, 40, (n, 3)).astype(np.int64)
+        rows = np.concatenate([rows, rows[: n // 3]])  # repeats to drop
+        want = LTS.sorted_rows(rows.copy())
+        got = sort_rows_in_place(rows.copy())
+        assert np.array_equal(got, want)
+        if n > 7:
+            assert len(got) < len(rows)
