@@ -16,8 +16,9 @@ from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.lts import LTS, TextRows, read_lts
 from lts2smv.abstraction.policy import StateView, enabled_moves, resolve_policy
-from lts2smv.abstraction.reach import reachable
+from lts2smv.abstraction.reach import reachable, sort_rows_in_place
 from lts2smv.abstraction.statetext import StateText
+from lts2smv.abstraction.textarray import sequence_rows, witness_rows
 from lts2smv.abstraction.space import Space, pair_slots
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.naming import actions, propositions  # noqa: F401  (re-exported: build.propositions)
@@ -187,6 +188,7 @@ def build_lts(
     space = walker.space
     acts = actions(system.names)
     order, parts, dead = _reach(space, start, system.names, ev, k, policy, decide, acts)
+    space.drop_transitions()  # the reachable rows are in ``parts``
     idle = len(acts)
     trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
     labels, unsure = state_labels(space, ev, k, order)
@@ -198,6 +200,8 @@ def build_lts(
     if unsure:
         raise _undetermined(system, unsure, len(order))
     certificates = certificates_for_rows(ev, walker.recorder, trans, order.tolist(), idle) if certify else None
+    if not certify:  # sorted here in place, so the LTS keeps the rows without another sorted copy
+        trans = sort_rows_in_place(trans)
     acts_out = acts + (("idle",) if len(dead_ids) else ())
     return _assemble(system, ev, space, order, policy, acts_out, labels, trans, certificates)
 
@@ -246,6 +250,8 @@ def with_idle(parts: list, dead: np.ndarray, idle: int, policy: str, warn) -> tu
         parts.append(np.stack([dead_ids, np.full(len(dead_ids), idle), dead_ids], axis=1))
         if warn:
             warn(idle_warning(len(dead_ids), policy))
+    if len(parts) == 1:
+        return parts[0], dead_ids
     return (np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)), dead_ids
 
 
@@ -314,16 +320,12 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
     def sequence(i: int) -> tuple[str, ...]:
         return text.sequence(keys[old_of[i]])
 
-    def sequence_json(i: int) -> str:
-        return text.sequence_json(keys[old_of[i]])
-
     def witness(i: int) -> tuple[tuple[str, str], ...]:
         old = old_of[i]
         return text.witness(keys[old][:k], params[old])
 
-    def witness_json(i: int) -> str:
-        old = old_of[i]
-        return text.witness_json(keys[old][:k], params[old])
+    seq_rows = sequence_rows(text, matrix)
+    wit_rows = witness_rows(text, key_rows, [params[o] for o in old_of])
 
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
@@ -332,11 +334,11 @@ def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, 
         policy=policy,
         actions=acts,
         propositions=propositions(names),
-        sequences=TextRows(n, sequence, sequence_json),
+        sequences=TextRows(n, sequence, seq_rows.text, seq_rows.texts, seq_rows.joined, seq_rows.total_length),
         labels=labels,
         robot_edges=edge_of[key_rows],
         robot_intervals=key_rows,
-        witnesses=TextRows(n, witness, witness_json),
+        witnesses=TextRows(n, witness, wit_rows.text, wit_rows.texts, wit_rows.joined, wit_rows.total_length),
         initial=0,
         transitions=trans,
         certificates=certificates,

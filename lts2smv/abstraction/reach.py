@@ -15,7 +15,8 @@ def reachable(start: int, rows: np.ndarray, count: int, ok: np.ndarray) -> tuple
     ``rows`` are sorted (src, action, dst) over ``count`` states; ``ok[action]`` says which
     actions are taken.
     """
-    rows = rows[ok[rows[:, 1]]]
+    if not ok.all():
+        rows = rows[ok[rows[:, 1]]]
     offsets = np.searchsorted(rows[:, 0], np.arange(count + 1))
     seen = np.zeros(count, dtype=bool)
     seen[start] = True
@@ -37,7 +38,34 @@ def reachable(start: int, rows: np.ndarray, count: int, ok: np.ndarray) -> tuple
     order = np.concatenate(layers)
     new_id = np.full(count, -1, dtype=np.int64)
     new_id[order] = np.arange(len(order))
-    mine = rows[new_id[rows[:, 0]] >= 0]
-    trans = np.stack([new_id[mine[:, 0]], mine[:, 1], new_id[mine[:, 2]]], axis=1)
+    mine = rows if len(order) == count else rows[new_id[rows[:, 0]] >= 0]  # no copy when all are reached
+    trans = np.empty((len(mine), 3), np.int64)
+    trans[:, 0] = new_id[mine[:, 0]]
+    trans[:, 1] = mine[:, 1]
+    trans[:, 2] = new_id[mine[:, 2]]
     dead = offsets[order + 1] == offsets[order]
     return order, trans, dead
+
+
+def sort_rows_in_place(rows: np.ndarray) -> np.ndarray:
+    """``rows`` (src, action, dst) sorted without repeats, as ``LTS.sorted_rows`` gives, in the
+    memory of ``rows`` (overwritten): one int64 code per row sorted in place, no argsort and no
+    second copy of the rows. Rows whose code could overflow are returned as they are (the LTS sorts them)."""
+    if not len(rows) or rows.min() < 0:
+        return rows
+    acts, dsts = int(rows[:, 1].max()) + 1, int(rows[:, 2].max()) + 1
+    if (int(rows[:, 0].max()) + 1) * acts * dsts >= 1 << 62:
+        return rows
+    code = rows[:, 0] * (acts * dsts)
+    code += rows[:, 1] * dsts
+    code += rows[:, 2]
+    code.sort()
+    if len(code) > 1 and not np.all(code[1:] != code[:-1]):
+        code = code[np.concatenate(([True], code[1:] != code[:-1]))]
+    out = rows[:len(code)]
+    out[:, 2] = code % dsts
+    code //= dsts
+    out[:, 1] = code % acts
+    code //= acts
+    out[:, 0] = code
+    return out
