@@ -7,7 +7,7 @@ from typing import Callable
 
 import numpy as np
 
-from lts2smv.errors import CoveringUndeterminedError, InputError, NotGenericError
+from lts2smv.errors import InputError, NotGenericError
 from lts2smv.abstraction.events import Events, compute_events
 from lts2smv.geometry.boundary import locate
 from lts2smv.abstraction.certificates import Recorder, for_rows as certificates_for_rows
@@ -23,7 +23,6 @@ from lts2smv.abstraction.space import Space, pair_slots
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.naming import actions, propositions  # noqa: F401  (re-exported: build.propositions)
 from lts2smv.system import MAX_ROBOTS, RobotSystem, fmt_point, parse_system, read_json
-from lts2smv.workers import run_chunks
 
 
 def _coincidence(ev: Events, names, intervals, params, i: int, j: int) -> str | None:
@@ -193,12 +192,10 @@ def build_lts(
     trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
     labels, unsure = state_labels(space, ev, k, order)
     labels[:, -1] = dead
-    if unsure and k in (3, 4):
+    if unsure:  # some covering is not decided by the sequence (k = 3, 4): split those states
         from lts2smv.abstraction.refined_build import build_refined
 
         return build_refined(system, ev, policy, tuple(zip(intervals0, params0)), certify, warn, progress)
-    if unsure:
-        raise _undetermined(system, unsure, len(order))
     certificates = certificates_for_rows(ev, walker.recorder, trans, order.tolist(), idle) if certify else None
     if not certify:  # sorted here in place, so the LTS keeps the rows without another sorted copy
         trans = sort_rows_in_place(trans)
@@ -290,19 +287,6 @@ def policy_filter(policy: str, decide, names, ev: Events, acts, view_of) -> Call
         return mine[chosen[mine[:, 1]]]
 
     return allowed
-
-
-def _undetermined(system: RobotSystem, unsure: list, n: int) -> CoveringUndeterminedError:
-    """The error for reachable states whose covering label the boundary sequence does not decide."""
-    names = system.names
-    state, trio = unsure[0]
-    windows = ", ".join(f"{names[r]}>p{pivot + 1}" for r, pivot in trio)
-    return CoveringUndeterminedError(
-        f"{system.source}: covering is not decided by the boundary sequence in {len(unsure)} of {n} reachable states "
-        f"(e.g. state {state}: the windows {windows} can meet in one point while the sequence stays the same, "
-        f"so Lemma 1 fails here); lts2smv does not split such states yet and will not export a possibly wrong "
-        f"label: use fewer robots or change the polygon"
-    )
 
 
 def _assemble(system: RobotSystem, ev: Events, space: Space, order: np.ndarray, policy: str, acts, labels: np.ndarray,

@@ -26,7 +26,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from lts2smv.abstraction.build import (BUILTIN_MOVES, _undetermined, idle_warning, initial_configuration)
+from lts2smv.abstraction.build import (BUILTIN_MOVES, idle_warning, initial_configuration)
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, permute_matrix
 from lts2smv.abstraction.labelarray import label_matrix
@@ -314,10 +314,12 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
         unsure = sorted(unsure + [(0, start_unsure[0][1])])
     if stages is not None:
         stages.update(walked=merged.n, reachable=size, transitions_walked=len(merged.rows), unsure=len(unsure))
-    if unsure and k in (3, 4) and refined is not None:
+    if unsure:  # some covering is not decided by the sequence: the refined build splits those states
+        if refined is None:
+            from lts2smv.abstraction.refined_build import build_refined
+
+            return build_refined(system, ev, policy, tuple(zip(intervals0, params0)), False, warn, None)
         return refined(tuple(zip(intervals0, params0)))
-    if unsure:
-        raise _undetermined(system, unsure, size)
     trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
     mark("renumbered")
     acts_out = acts + (("idle",) if dead.any() else ())
