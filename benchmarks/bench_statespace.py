@@ -83,7 +83,7 @@ def main() -> None:
         "Stage times are wall seconds; CPU is the cell's CPU time over them, its label workers' included (labels fork two workers",
         "when over 200,000 states need the per-state covering); times exclude the one-robot events (computed once per polygon).",
         "states/s is over wall (total) and over CPU; bytes/state is the cell's peak RSS per state. `unsure` = states whose",
-        "covering the sequence does not decide (three windows can turn concurrent); `build` refuses those.",
+        "covering the sequence does not decide (three windows can turn concurrent); `build` splits those (refined states, docs/refinement.md).",
         "",
         "| polygon | \\|I\\| | k | states | transitions | unsure | walks | dedupe | labels | total | CPU | states/s (wall) | states/s (CPU) | peak RSS | bytes/state |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
