@@ -46,28 +46,28 @@ def irreducible_factors(polys: Iterable[fmpq_poly]) -> list[fmpz_poly]:
     return [seen[key] for key in sorted(seen)]
 
 
-def _simplest_between(x: Fraction, y: Fraction) -> Fraction:
+def simplest_rational(x: mpq, y: mpq) -> mpq:
     """The rational with the smallest denominator strictly between x < y (continued fractions)."""
     if x < 0 < y:
-        return Fraction(0)
+        return mpq(0)
     if y <= 0:
-        return -_simplest_between(-y, -x)
+        return -simplest_rational(-y, -x)
     n = floor(x)
     if n + 1 < y:
-        return Fraction(n + 1)
+        return mpq(n + 1)
     if x == n:
-        return n + Fraction(1, floor(1 / (y - n)) + 1)
-    return n + 1 / _simplest_between(1 / (y - n), 1 / (x - n))
+        return n + mpq(1, floor(1 / (y - n)) + 1)
+    return n + 1 / simplest_rational(1 / (y - n), 1 / (x - n))
 
 
 def simplest_between(x: Rational, y: Rational) -> mpq:
     """A rational strictly between x < y with a small denominator."""
-    x, y = Fraction(int(mpq(x).numerator), int(mpq(x).denominator)), Fraction(int(mpq(y).numerator), int(mpq(y).denominator))
+    x, y = mpq(x), mpq(y)
     if not x < y:
         raise ValueError("empty interval")
-    q = _simplest_between(x, y)
+    q = simplest_rational(x, y)
     assert x < q < y
-    return mpq(q.numerator, q.denominator)
+    return mpq(q)
 
 
 def _ball(z) -> tuple[Fraction, Fraction]:

@@ -33,12 +33,13 @@ centre) are dropped at every level; factorisations, resultants and discriminants
 from __future__ import annotations
 
 from fractions import Fraction
-from math import floor
 from typing import Iterable, Sequence
 
 import flint
 from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly, fmpz_mpoly, fmpz_poly
 from gmpy2 import mpq
+
+from lts2smv.geometry.algebraic import simplest_rational
 
 Box = Sequence[tuple]
 _CACHE_LIMIT = 200_000
@@ -269,20 +270,6 @@ def _isolate(slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[tuple[mpq, m
             raise AssertionError("two slices at a cell sample share a root")
 
 
-def _simplest(x: mpq, y: mpq) -> mpq:
-    """The rational with the smallest denominator strictly between x < y (continued fractions)."""
-    if x < 0 < y:
-        return mpq(0)
-    if y <= 0:
-        return -_simplest(-y, -x)
-    n = floor(x)
-    if n + 1 < y:
-        return mpq(n + 1)
-    if x == n:
-        return n + mpq(1, floor(1 / (y - n)) + 1)
-    return n + 1 / _simplest(1 / (y - n), 1 / (x - n))
-
-
 def _between(slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[mpq]:
     """The simplest rational in each open piece of (lo, hi) cut at the slices' real roots, in order.
 
@@ -294,7 +281,7 @@ def _between(slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[mpq]:
     ends.append(hi)
     out = []
     for i in range(0, len(ends), 2):
-        q = _simplest(ends[i], ends[i + 1])
+        q = simplest_rational(ends[i], ends[i + 1])
         assert ends[i] < q < ends[i + 1]
         out.append(q)
     return out
