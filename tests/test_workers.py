@@ -61,8 +61,8 @@ def test_labels_in_chunks_equal_labels_in_one_piece(monkeypatch):
     space = Walker(ev, 2).run()
     order = np.arange(len(space.keys), dtype=np.int64)
     whole, unsure = build._label_rows((space, ev, 2, order), (0, len(order)))
-    pieces = build.run_chunks(build._label_rows, [(lo, min(len(order), lo + 5)) for lo in range(0, len(order), 5)],
-                              (space, ev, 2, order), 2)
+    pieces = run_chunks(build._label_rows, [(lo, min(len(order), lo + 5)) for lo in range(0, len(order), 5)],
+                        (space, ev, 2, order), 2)
     assert np.array_equal(np.concatenate([r for r, _ in pieces]), whole)
     assert [u for _, us in pieces for u in us] == unsure
 
