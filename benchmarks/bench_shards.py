@@ -68,7 +68,7 @@ def bench_build(args) -> str:
     from lts2smv.errors import CoveringUndeterminedError
     from lts2smv.abstraction.events import compute_events
     from lts2smv.abstraction.shards import PeakRss
-    from lts2smv.lts import write_npz
+    from lts2smv.lts_writers import write_npz
     from lts2smv.system import load_system
 
     system = load_system(args.system)

@@ -39,7 +39,7 @@ def _wrap(owner, name: str, label: str, spent: dict) -> None:
 def main(argv: list[str]) -> None:
     import lts2smv.abstraction.build as build
     from lts2smv.abstraction import space, statespace, symmetry
-    from lts2smv import lts as lts_module
+    from lts2smv import lts_writers as lts_module
     from lts2smv.system import load_system
 
     system_file, out = Path(argv[0]), Path(argv[1])

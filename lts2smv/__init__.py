@@ -5,7 +5,8 @@ pipeline stage they implement (geometry, abstraction, exporting, checking, valid
 """
 from lts2smv.api import build_lts, check, count_states, draw, export, load_system, properties_of, validate
 from lts2smv.errors import CheckerError, CoveringUndeterminedError, ExportError, InputError, Lts2SmvError, NotGenericError, PropertyError
-from lts2smv.lts import LTS, read_lts, write_json, write_npz
+from lts2smv.lts import LTS, read_lts
+from lts2smv.lts_writers import write_json, write_npz
 from lts2smv.system import RobotSystem, parse_system
 
 __all__ = [

@@ -13,7 +13,8 @@ import pytest
 
 from lts2smv.abstraction.build import build_lts
 from lts2smv.errors import InputError
-from lts2smv.lts import TextRows, read_lts, write_json, write_npz
+from lts2smv.lts import TextRows, read_lts
+from lts2smv.lts_writers import write_json, write_npz
 from repo_paths import EXAMPLES
 from spread_systems import spread_system
 

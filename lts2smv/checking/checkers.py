@@ -23,7 +23,8 @@ from lts2smv.exporting.storm import storm_labeling
 from lts2smv.exporting.formats import export
 from lts2smv.exporting.nusmv import nusmv_specs
 from lts2smv.exporting.nusmv_factored import factoring, resolve_encoding
-from lts2smv.lts import LTS, _atomic_write
+from lts2smv.lts import LTS
+from lts2smv.lts_writers import _atomic_write
 from lts2smv.exporting.formulas import ltl_as_ctl, to_storm
 from lts2smv.properties import Property, display
 

@@ -17,7 +17,7 @@ from lts2smv.abstraction.build import build_lts, initial_configuration, progress
 from lts2smv.errors import InputError
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.labels import configuration_labels
-from lts2smv.lts import write_json, write_npz
+from lts2smv.lts_writers import write_json, write_npz
 from lts2smv.abstraction.sequence import configuration_sequence
 from lts2smv.system import load_system
 from lts2smv.outputs import check_writable

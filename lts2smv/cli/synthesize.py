@@ -14,7 +14,7 @@ _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
 
 def _write_text(path: Path, text: str) -> None:
-    from lts2smv.lts import _atomic_write
+    from lts2smv.lts_writers import _atomic_write
 
     if not path.parent.is_dir():
         raise InputError(f"{path}: folder {path.parent} does not exist; create it first")

@@ -7,7 +7,7 @@ from pathlib import Path
 import jinja2
 
 from lts2smv.errors import ExportError
-from lts2smv.lts import _atomic_write
+from lts2smv.lts_writers import _atomic_write
 
 
 def _load(name: str):

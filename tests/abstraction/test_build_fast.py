@@ -17,7 +17,8 @@ from lts2smv.abstraction.build import build_lts
 from lts2smv.geometry.boundary import locate
 from lts2smv.geometry.exact import format_number, parse_number
 from lts2smv.geometry.predicates import Point
-from lts2smv.lts import LTS, SCHEMA, TextRows, _state_record, write_json, write_npz
+from lts2smv.lts import LTS, SCHEMA, TextRows
+from lts2smv.lts_writers import _state_record, write_json, write_npz
 from lts2smv.abstraction.sequence import configuration_sequence
 from spread_systems import spread_system as midpoint_system
 

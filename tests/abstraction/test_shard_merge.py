@@ -16,7 +16,7 @@ from lts2smv.abstraction.build import build_lts
 from lts2smv.abstraction.shard_files import ShardFileError, read_shard, shard_name, write_shard
 from lts2smv.abstraction.shard_merge import IdLookup, merged_lts
 from lts2smv.abstraction.shards import ShardJob, plan_shards, run_shard
-from lts2smv.lts import write_json, write_npz
+from lts2smv.lts_writers import write_json, write_npz
 from repo_paths import EXAMPLES, POLYGONS
 from spread_systems import spread_system
 

@@ -46,7 +46,8 @@ from lts2smv.errors import InputError, NotGenericError
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.labels import configuration_labels
 from lts2smv.geometry.predicates import Point, sees
-from lts2smv.lts import read_lts, write_json
+from lts2smv.lts import read_lts
+from lts2smv.lts_writers import write_json
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.system import parse_system
 from repo_paths import ROOT as REPO_ROOT
@@ -664,7 +665,7 @@ def test_lts_round_trips(tmp_path):
         if suffix == ".json":
             write_json(lts, out)
         else:
-            from lts2smv.lts import write_npz
+            from lts2smv.lts_writers import write_npz
 
             write_npz(lts, out)
         back = read_lts(out)

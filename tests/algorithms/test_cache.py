@@ -9,7 +9,7 @@ from repo_paths import EXAMPLES
 from lts2smv.abstraction.build import load_lts
 from lts2smv.algorithms import cache
 from lts2smv.algorithms.load import free_observations
-from lts2smv.lts import write_json
+from lts2smv.lts_writers import write_json
 
 LSHAPE = EXAMPLES / "lshape.json"
 

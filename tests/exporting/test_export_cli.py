@@ -5,7 +5,7 @@ import pytest
 from typer.testing import CliRunner
 
 from lts2smv.cli import app
-from lts2smv.lts import write_json
+from lts2smv.lts_writers import write_json
 
 from regen_golden import GOLDEN, two_robots_deadlock
 from checker_tools import need_nusmv, need_storm

@@ -162,7 +162,7 @@ def test_cli_encoding_option(tmp_path):
     from typer.testing import CliRunner
 
     from lts2smv.cli import app
-    from lts2smv.lts import write_json
+    from lts2smv.lts_writers import write_json
 
     source = tmp_path / "two2.lts.json"
     write_json(two_robots_deadlock(), source)

@@ -12,7 +12,8 @@ from PIL import Image
 from typer.testing import CliRunner
 
 from lts2smv.cli.show import show_command
-from lts2smv.lts import LTS, write_json
+from lts2smv.lts import LTS
+from lts2smv.lts_writers import write_json
 from repo_paths import ROOT as REPO_ROOT
 
 ROOT = REPO_ROOT

@@ -13,7 +13,8 @@ from typer.testing import CliRunner
 
 from lts2smv.abstraction.build import build_lts
 from lts2smv.cli import app
-from lts2smv.lts import read_lts, write_json, write_npz
+from lts2smv.lts import read_lts
+from lts2smv.lts_writers import write_json, write_npz
 from lts2smv.system import load_system, parse_system
 from lts2smv.validating.certificates import check_certificates
 

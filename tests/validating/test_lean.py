@@ -9,7 +9,8 @@ import pytest
 
 from lts2smv.abstraction.build import build_lts
 from lts2smv.errors import InputError
-from lts2smv.lts import read_lts, write_npz
+from lts2smv.lts import read_lts
+from lts2smv.lts_writers import write_npz
 from lts2smv.system import parse_system
 from lts2smv.validating.certificates import check_certificates
 from lts2smv.validating.context import TransitionSet

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from lts2smv.cli import app
 from lts2smv.geometry.predicates import Point, sees
-from lts2smv.lts import write_json
+from lts2smv.lts_writers import write_json
 from lts2smv.system import load_system, parse_system
 from lts2smv.validating.sampling import validate
 from lts2smv.validating.geometry import Boundary, NonGeneric
