@@ -70,20 +70,23 @@ def simplest_between(x: Rational, y: Rational) -> mpq:
     return mpq(q)
 
 
-def _ball(z) -> tuple[Fraction, Fraction]:
+def _pow2(m, e) -> mpq:
+    m, e = int(m), int(e)
+    return mpq(m << e) if e >= 0 else mpq(m, 1 << -e)
+
+
+def _ball(z) -> tuple[mpq, mpq]:
     """Exact rational bounds of a real arb ball."""
-    m, e = z.mid().man_exp()
-    r, f = z.rad().man_exp()
-    mid = Fraction(int(m)) * (Fraction(2) ** int(e))
-    rad = Fraction(int(r)) * (Fraction(2) ** int(f))
+    mid, rad = _pow2(*z.mid().man_exp()), _pow2(*z.rad().man_exp())
     return mid - rad, mid + rad
 
 
-def _real_root_boxes(f: fmpz_poly, prec: int) -> list[tuple[Fraction, Fraction]]:
-    """Isolating rational intervals [l, u] of the real roots of the squarefree f at precision prec."""
+def real_root_balls(f: fmpz_poly, prec: int) -> list[tuple[mpq, mpq]]:
+    """Isolating rational intervals [l, u] of the real roots of the squarefree f at precision prec
+    (certified by flint's complex root finder; degree 1: the exact root, l == u)."""
     if f.degree() == 1:
         c0, c1 = (int(c) for c in f.coeffs())
-        r = Fraction(-c0, c1)
+        r = mpq(-c0, c1)
         return [(r, r)]
     old = flint.ctx.prec
     flint.ctx.prec = prec
@@ -94,10 +97,14 @@ def _real_root_boxes(f: fmpz_poly, prec: int) -> list[tuple[Fraction, Fraction]]
     out = []
     for z, mult in roots:
         if mult != 1:
-            raise AssertionError("an irreducible factor has a multiple root")
+            raise AssertionError("a squarefree polynomial has a multiple root")
         if z.imag.is_zero():
             out.append(_ball(z.real))
     return out
+
+
+def _fraction(q: mpq) -> Fraction:
+    return Fraction(int(q.numerator), int(q.denominator))
 
 
 def real_roots_in(polys: Sequence[fmpq_poly], lo: Rational, hi: Rational) -> list[tuple[Fraction, Fraction]]:
@@ -112,7 +119,7 @@ def real_roots_in(polys: Sequence[fmpq_poly], lo: Rational, hi: Rational) -> lis
         boxes = []
         ok = True
         for f in factors:
-            for l, u in _real_root_boxes(f, prec):
+            for l, u in real_root_balls(f, prec):
                 if u < lo_f or l > hi_f or (l == u and (l == lo_f or l == hi_f)):
                     continue
                 if l > lo_f and u < hi_f:
@@ -121,7 +128,7 @@ def real_roots_in(polys: Sequence[fmpq_poly], lo: Rational, hi: Rational) -> lis
                     ok = False  # the ball touches an end: refine
         boxes.sort()
         if ok and all(x[1] < y[0] for x, y in zip(boxes, boxes[1:])):
-            return boxes
+            return [(_fraction(l), _fraction(u)) for l, u in boxes]
         prec *= 2
 
 

@@ -35,11 +35,10 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Iterable, Sequence
 
-import flint
 from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly, fmpz_mpoly, fmpz_poly
 from gmpy2 import mpq
 
-from lts2smv.geometry.algebraic import simplest_rational
+from lts2smv.geometry.algebraic import real_root_balls, simplest_rational
 
 Box = Sequence[tuple]
 _CACHE_LIMIT = 200_000
@@ -199,41 +198,19 @@ def _coefficient_polys(ctx, f: fmpq_mpoly, k: int) -> list[fmpq_mpoly]:
     return [ctx.from_dict(cs[j]) if j in cs else zero for j in range(max(cs) + 1)]
 
 
-def _pow2(m, e) -> mpq:
-    m, e = int(m), int(e)
-    return mpq(m << e) if e >= 0 else mpq(m, 1 << -e)
-
-
-def _ball(z) -> tuple[mpq, mpq]:
-    """Exact rational bounds of a real arb ball."""
-    mid, rad = _pow2(*z.mid().man_exp()), _pow2(*z.rad().man_exp())
-    return mid - rad, mid + rad
-
-
 def _roots_in(p: fmpz_poly, lo: mpq, hi: mpq, prec: int) -> list[tuple[mpq, mpq]] | None:
     """Isolating intervals (l, u) inside (lo, hi) of the real roots of the square-free p there, or None
     if a ball still touches an end at this precision. Degree 1: the exact root (l == u)."""
     if p.degree() == 1:
-        c0, c1 = (int(c) for c in p.coeffs())
-        r = mpq(-c0, c1)
+        (r, _), = real_root_balls(p, prec)
         return [(r, r)] if lo < r < hi else []
-    old = flint.ctx.prec
-    flint.ctx.prec = prec
-    try:
-        roots = p.complex_roots()
-    finally:
-        flint.ctx.prec = old
     out = []
-    for z, mult in roots:
-        if mult != 1:
-            raise AssertionError("a slice at a cell sample has a multiple root")
-        if z.imag.is_zero():
-            l, u = _ball(z.real)
-            if u < lo or l > hi:
-                continue
-            if not (lo < l and u < hi):
-                return None
-            out.append((l, u))
+    for l, u in real_root_balls(p, prec):
+        if u < lo or l > hi:
+            continue
+        if not (lo < l and u < hi):
+            return None
+        out.append((l, u))
     return out
 
 
