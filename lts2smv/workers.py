@@ -1,13 +1,15 @@
 """One process-pool helper: run a function over chunks with a shared read-only context.
 
 Workers are forked where the platform allows, so they see the context copy-on-write instead
-of receiving a pickled copy; elsewhere the context is pickled once per worker.
+of receiving a pickled copy; elsewhere the context is pickled once per worker. A worker that
+dies (killed, out of memory) makes the call raise ``BrokenProcessPool`` instead of hanging.
 """
 from __future__ import annotations
 
 import multiprocessing
 import signal
-from typing import Callable, Iterable, Sequence, TypeVar
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import Callable, Sequence, TypeVar
 
 C = TypeVar("C")
 R = TypeVar("R")
@@ -28,9 +30,19 @@ def _start_worker(context: object, install: bool) -> None:
         _install(context)
 
 
-def _call(job: tuple[int, Callable, object]) -> tuple[int, object]:
-    i, fn, chunk = job
-    return i, fn(_context, chunk)
+def _call_one(fn: Callable, chunk: object) -> object:
+    return fn(_context, chunk)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel the chunks not started and end the workers still running (this pool's own children)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in processes:
+        proc.join()
 
 
 def run_chunks(fn: Callable[[C, object], R], chunks: Sequence, context: C, workers: int = 1,
@@ -52,14 +64,18 @@ def run_chunks(fn: Callable[[C, object], R], chunks: Sequence, context: C, worke
     forked = method == "fork"
     _install(context)
     try:
-        with multiprocessing.get_context(method).Pool(workers, _start_worker, (None if forked else context, not forked)) as pool:
-            jobs: Iterable = ((i, fn, chunk) for i, chunk in enumerate(chunks))
-            for done, (i, result) in enumerate(pool.imap_unordered(_call, jobs), 1):
-                results[i] = result
-                if progress:
-                    progress(done, chunks[i])
-            pool.close()
-            pool.join()
+        with ProcessPoolExecutor(workers, multiprocessing.get_context(method), initializer=_start_worker,
+                                 initargs=(None if forked else context, not forked)) as pool:
+            futures = {pool.submit(_call_one, fn, chunk): i for i, chunk in enumerate(chunks)}
+            try:
+                for done, future in enumerate(as_completed(futures), 1):
+                    i = futures[future]
+                    results[i] = future.result()  # a worker's exception (or BrokenProcessPool if it died) is raised here
+                    if progress:
+                        progress(done, chunks[i])
+            except BaseException:
+                _stop(pool)
+                raise
     finally:
         _install(None)
     return results

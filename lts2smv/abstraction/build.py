@@ -176,12 +176,20 @@ def build_lts(
 
     ``certify`` also stores a certificate for every transition (``lts2smv.certificates``).
     ``walk(events, k, progress)``, if given, supplies the walked free space (a sharded build's merge).
+    Without it, big systems walk on all cores (``local_shards``); the LTS is the same.
     """
     ev = events or compute_events(system)
     k = len(system.robots)
     if not 1 <= k <= MAX_ROBOTS:
         raise InputError(f"{system.source}: {k} robots; the exact LTS builder handles 1 to {MAX_ROBOTS} robots (use 'lts2smv count' for more)")
     decide = resolve_policy(policy)
+    if walk is None:
+        from lts2smv.abstraction.local_shards import local_build, parallel_walks
+
+        workers = parallel_walks(ev, k, policy, certify, policy in BUILTIN_MOVES)
+        if workers > 1:
+            initial_configuration(system, ev, nudge)  # a start that is not generic fails before the walks
+            return local_build(system, ev, workers, policy, nudge, warn, progress)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
     walker, start = _walked_space(ev, k, intervals0, params0, certify, progress, walk)
     space = walker.space

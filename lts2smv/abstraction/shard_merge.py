@@ -35,6 +35,7 @@ from lts2smv.abstraction.shard_labels import shard_labels, why_trio
 from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
+from lts2smv.abstraction.textarray import indexed_witness_rows, sequence_rows
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS, TextRows
 from lts2smv.naming import actions, propositions
@@ -225,6 +226,19 @@ class Merged:
         return which, (code // self.n) % self.acts, code % self.n
 
 
+class _KeysInOrder:
+    """``keys[order]`` as int64 rows, made slice by slice (for ``sequence_rows``)."""
+
+    def __init__(self, keys: np.ndarray, order: np.ndarray):
+        self.keys, self.order = keys, order
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    def __getitem__(self, part: slice) -> np.ndarray:
+        return np.asarray(self.keys[self.order[part]], np.int64)
+
+
 def _key_dtype(ev: Events):
     """The narrowest unsigned type holding every interval and pair-bit value of the system's keys."""
     comparisons = max((len(v) for v in ev.comparisons.values()), default=0)
@@ -363,7 +377,7 @@ def _renumbered(merged: Merged, order: np.ndarray, new_id: np.ndarray, ok: np.nd
 
 def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarray, start: int, params0: Sequence,
                policy: str, acts, labels: np.ndarray, trans: np.ndarray, scratch: Scratch) -> LTS:
-    """The LTS over memory-mapped arrays; sequences and witnesses are texts made batch by batch."""
+    """The LTS over memory-mapped arrays; sequences and witnesses as piece rows (``textarray``), as ``build_lts`` makes them."""
     names = system.names
     k, size = len(names), len(order)
     intervals = scratch.array(np.int32, (size, k))
@@ -382,18 +396,15 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
     def params(old: int, row) -> tuple:
         return tuple(params0) if old == start else tuple(values[j] for j in row)
 
-    def sequence_batch(lo: int, hi: int) -> list[str]:
-        return [text.sequence_json(tuple(r)) for r in merged.keys[order[lo:hi]].tolist()]
-
-    def witness_batch(lo: int, hi: int) -> list[str]:
-        olds = order[lo:hi]
-        rows = merged.keys[olds, :k].tolist()
-        wits = merged.witness[olds].tolist()
-        return [text.witness_json(r, params(o, w)) for o, r, w in zip(olds.tolist(), rows, wits)]
-
     def witness(i: int):
         old = int(order[i])
         return text.witness(key(i)[:k], params(old, merged.witness[old].tolist()))
+
+    seq_rows = sequence_rows(text, _KeysInOrder(merged.keys, order))
+    index = np.asarray(merged.witness[order])
+    index[order == start] = np.arange(len(values), len(values) + k)  # the start's own parameters, not its walk sample
+    wit_rows = indexed_witness_rows(text, intervals, index, list(values) + list(params0))
+    del index
 
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
@@ -402,11 +413,11 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
         policy=policy,
         actions=acts,
         propositions=propositions(names),
-        sequences=TextRows(size, lambda i: text.sequence(key(i)), lambda i: text.sequence_json(key(i)), sequence_batch),
+        sequences=TextRows(size, lambda i: text.sequence(key(i)), seq_rows.text, seq_rows.texts, seq_rows.joined, seq_rows.total_length),
         labels=labels,
         robot_edges=edges,
         robot_intervals=intervals,
-        witnesses=TextRows(size, witness, lambda i: witness_batch(i, i + 1)[0], witness_batch),
+        witnesses=TextRows(size, witness, wit_rows.text, wit_rows.texts, wit_rows.joined, wit_rows.total_length),
         initial=0,
         transitions=trans,
     )

@@ -156,10 +156,14 @@ class PeakRss:
 
 def run_shard(job: ShardJob) -> dict:
     """One shard on a worker: its walks, written to its shard file; its counts and figures."""
+    return shard_task(_events(job), job)
+
+
+def shard_task(ev: Events, job: ShardJob) -> dict:
+    """The walks and labels of one shard on the system's events, written to its shard file; its figures."""
     start = time.perf_counter()
     cpu = time.process_time()
     with PeakRss() as rss:
-        ev = _events(job)
         k = len(job.system.robots)
         walker = Walker(ev, k)
         space = walker.run(only=job.intervals)

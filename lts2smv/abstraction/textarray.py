@@ -242,8 +242,13 @@ def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Seq
         for t in dict.fromkeys(column):
             number.setdefault(t, len(number))
         columns.append(np.fromiter(map(number.__getitem__, column), dtype=np.int64, count=n))
-    values = list(number)
-    codes = np.stack(columns, axis=1) + intervals.astype(np.int64) * max(1, len(values))
+    return indexed_witness_rows(text, intervals, np.stack(columns, axis=1), list(number))
+
+
+def indexed_witness_rows(text: StateText, intervals: np.ndarray, index: np.ndarray, values: Sequence) -> PieceRows:
+    """``witness_rows`` of parameters given as indices into ``values`` (one row of k per state)."""
+    n, k = intervals.shape
+    codes = index.astype(np.int64) + intervals.astype(np.int64) * max(1, len(values))
     distinct, inv = np.unique(codes, return_inverse=True)
     point = _point_text(text)
     pieces = ["", "[", ",", "]"] + [point(a, values[t]) for a, t in zip(*map(np.ndarray.tolist, np.divmod(distinct, max(1, len(values)))))]
