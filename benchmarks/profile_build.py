@@ -1,9 +1,11 @@
 """Where `lts2smv build` spends its time: CPU time per stage of one build and write.
 
-    python benchmarks/profile_build.py SYSTEM.json OUT.lts.npz [--cprofile N]
+    python benchmarks/profile_build.py SYSTEM.json OUT.lts.npz [--cprofile N] [--one-process]
 
 Each stage's function is wrapped with a CPU-time counter; the sequence and witness texts are
 timed in a pass of their own before the writer (which makes them again, so "write" includes them).
+A big system walks in forked workers (``local_shards``): their stage is the workers' CPU (user +
+system of the waited-for children) plus the driver's; ``--one-process`` forces the one-process path.
 (cProfile's per-call overhead
 distorts Python-heavy stages several times, so it is only an option, for the N top functions).
 """
@@ -36,6 +38,26 @@ def _wrap(owner, name: str, label: str, spent: dict) -> None:
     setattr(owner, name, timed)
 
 
+def _wrap_children(owner, name: str, label: str, spent: dict) -> None:
+    """Like ``_wrap``, counting the CPU of the worker processes the call waited for too."""
+    real = getattr(owner, name)
+
+    def cpu() -> float:
+        own = time.process_time()
+        kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return own + kids.ru_utime + kids.ru_stime
+
+    def timed(*args, **kwargs):
+        start = cpu()
+        try:
+            return real(*args, **kwargs)
+        finally:
+            spent[label] = spent.get(label, 0.0) + cpu() - start
+            _PEAKS[label] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+    setattr(owner, name, timed)
+
+
 def main(argv: list[str]) -> None:
     import lts2smv.abstraction.build as build
     from lts2smv.abstraction import space, statespace, symmetry
@@ -58,11 +80,23 @@ def main(argv: list[str]) -> None:
     _wrap(build, "sequence_rows", "  sequence text rows", spent)
     _wrap(build, "witness_rows", "  witness text rows", spent)
     _wrap(build, "_assemble", "assemble", spent)
+    from lts2smv.abstraction import local_shards, shard_merge
+
+    if "--one-process" in argv:
+        local_shards.MIN_CELLS = float("inf")
+    _wrap_children(local_shards, "run_chunks", "walks and labels (2 workers)", spent)
+    _wrap(shard_merge.Merged, "__init__", "merge: shards read, rows coded", spent)
+    _wrap(shard_merge, "reachable_order", "reachable part", spent)
+    _wrap(shard_merge, "_renumbered", "renumbered rows", spent)
+    _wrap(shard_merge, "sequence_rows", "  sequence text rows", spent)
+    _wrap(shard_merge, "indexed_witness_rows", "  witness text rows", spent)
+    _wrap(shard_merge, "_assembled", "assemble", spent)
     _wrap(lts_module, "write_npz", "write", spent)
     _wrap(lts_module, "write_json", "write", spent)
     system = load_system(system_file)
     prof = cProfile.Profile(time.process_time) if top else None
     start = time.process_time()
+    kids0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     if prof:
         prof.enable()
     lts = build.build_lts(system, nudge=True)
@@ -74,7 +108,8 @@ def main(argv: list[str]) -> None:
     (lts_module.write_npz if out.suffix == ".npz" else lts_module.write_json)(lts, out)
     if prof:
         prof.disable()
-    total = time.process_time() - start
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    total = time.process_time() - start + kids.ru_utime + kids.ru_stime - kids0.ru_utime - kids0.ru_stime
     n = lts.num_states
     print(f"{system_file}: {n} states, {len(lts.transitions)} transitions, {total:.1f} s CPU"
           f" ({1e6 * total / max(1, n):.1f} us/state)")

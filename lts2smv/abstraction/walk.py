@@ -41,6 +41,7 @@ class RobotWalk:
         self.space = Space(events, k)
         self._thresholds: dict = {}
         self._walked: set = set()
+        self._mids = [(iv.lo + iv.hi) / 2 for iv in events.intervals]  # each interval's quiet sample
         self.recorder = None  # a certificates.Recorder when transitions are to be certified
 
     # -- pair bits -------------------------------------------------------------------------
@@ -172,13 +173,11 @@ class RobotWalk:
     def _quiet_id(self, frame: _Frame, a: int) -> int:
         """The state with robot m at the middle of interval a, where it meets none of the others."""
         frame.intervals[frame.m] = a
-        iv = self.ev.intervals[a]
-        frame.params[frame.m] = (iv.lo + iv.hi) / 2
+        frame.params[frame.m] = self._mids[a]
         return self.space.add((*frame.intervals, *frame.base), tuple(frame.params))
 
     def _mid(self, a: int) -> tuple[int, Fraction]:
-        iv = self.ev.intervals[a]
-        return (a, (iv.lo + iv.hi) / 2)
+        return (a, self._mids[a])
 
     def _end(self, a: int) -> tuple[int, Fraction]:
         iv = self.ev.intervals[a]
@@ -187,14 +186,20 @@ class RobotWalk:
     def _walk_quiet(self, frame: _Frame, active: set) -> None:
         """States and moves between consecutive intervals where m meets none of the others."""
         count = len(self.ev.intervals)
-        ids = {}
-        for a in range(count):
-            if a not in active:
-                ids[a] = self._quiet_id(frame, a)
-        for a in range(count):
-            nxt = (a + 1) % count
-            if a in ids and nxt in ids and (a != nxt):
-                self._link(frame, ids[a], ids[nxt], self._mid(a), self._mid(nxt), self._end(a))
+        ids = [self._quiet_id(frame, a) if a not in active else -1 for a in range(count)]
+        if self.recorder is not None:
+            for a in range(count):
+                nxt = (a + 1) % count
+                if ids[a] >= 0 and ids[nxt] >= 0 and a != nxt:
+                    self._link(frame, ids[a], ids[nxt], self._mid(a), self._mid(nxt), self._end(a))
+            return
+        space, cw, ccw = self.space, 2 * frame.m, 2 * frame.m + 1
+        src, act, dst = space.src.append, space.act.append, space.dst.append
+        for a in range(count if count > 1 else 0):  # the rows _link records, without the certificate arguments
+            x, y = ids[a], ids[(a + 1) % count]
+            if x >= 0 and y >= 0:
+                src(x); act(cw); dst(y)
+                src(y); act(ccw); dst(x)
 
     def _walk_active(self, frame: _Frame, active: set, fixed: Fixed) -> tuple[dict, dict]:
         """Arcs and moves inside the intervals where m meets a fixed robot: ids and samples per interval."""

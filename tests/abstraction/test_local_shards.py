@@ -1,0 +1,85 @@
+"""Plain ``build`` on two forked workers (threshold forced low) gives the one-process bytes; failures are one line."""
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+from typer.testing import CliRunner
+
+import lts2smv.abstraction.local_shards as local_shards
+from lts2smv.abstraction.build import build_lts
+from lts2smv.abstraction.local_shards import parallel_walks
+from lts2smv.cli import app
+from lts2smv.errors import ShardError
+from lts2smv.lts_writers import write_json, write_npz
+from repo_paths import EXAMPLES, POLYGONS
+from spread_systems import spread_system
+
+LSHAPE = json.loads((EXAMPLES / "lshape.json").read_text())["polygon"]
+FIG1B = json.loads((POLYGONS / "fig1b.json").read_text())["polygon"]
+runner = CliRunner()
+
+
+def written(tmp_path, lts, name: str) -> tuple[bytes, bytes]:
+    write_npz(lts, tmp_path / f"{name}.lts.npz")
+    write_json(lts, tmp_path / f"{name}.lts.json")
+    return (tmp_path / f"{name}.lts.npz").read_bytes(), (tmp_path / f"{name}.lts.json").read_bytes()
+
+
+def two_workers(monkeypatch) -> None:
+    monkeypatch.setattr(local_shards, "MIN_CELLS", 0)
+    monkeypatch.setattr(local_shards, "worker_count", lambda: 2)
+
+
+@pytest.mark.parametrize("polygon, k, policy", [(LSHAPE, 2, "free"), (LSHAPE, 3, "free"), (LSHAPE, 3, "cw"),
+                                                (FIG1B, 2, "free"), (LSHAPE, 4, "ccw")])
+def test_two_workers_give_the_one_process_bytes(tmp_path, monkeypatch, polygon, k, policy):
+    system, ev = spread_system(polygon, k)
+    one = build_lts(system, policy=policy, nudge=True, events=ev)
+    assert parallel_walks(ev, k, policy, False, True) == 1  # these small systems stay in one process by default
+    two_workers(monkeypatch)
+    calls = []
+    real = local_shards.local_build
+    monkeypatch.setattr(local_shards, "local_build", lambda *a, **kw: calls.append(a[2]) or real(*a, **kw))
+    two = build_lts(system, policy=policy, nudge=True, events=ev)
+    assert calls == [2]  # the parallel path did run, on two workers
+    assert written(tmp_path, one, "one") == written(tmp_path, two, "two")
+
+
+def test_only_big_free_or_one_direction_builds_without_certificates_go_parallel(monkeypatch):
+    system, ev = spread_system(FIG1B, 3)
+    monkeypatch.setattr(local_shards, "worker_count", lambda: 2)
+    monkeypatch.setattr(local_shards, "MIN_CELLS", len(ev.intervals) ** 3)
+    assert parallel_walks(ev, 3, "free", False, True) == 2
+    assert parallel_walks(ev, 2, "free", False, True) == 1  # |I|^2 is under the threshold
+    assert parallel_walks(ev, 3, "free", True, True) == 1  # certificates: one process
+    assert parallel_walks(ev, 3, "pkg.mod:fn", False, False) == 1  # a policy file: one process
+    monkeypatch.setattr(local_shards, "worker_count", lambda: 1)
+    assert parallel_walks(ev, 3, "free", False, True) == 1
+
+
+def _fails(ev, job):
+    raise ValueError("boom")
+
+
+def _dies(ev, job):
+    os._exit(3)
+
+
+@pytest.mark.parametrize("task, message", [(_fails, r"shard-0000\.npz \(intervals 0-\d+\) failed in a walk worker: ValueError: boom"),
+                                           (_dies, "a walk worker died")])
+def test_a_failing_worker_is_one_error_line_and_no_output(tmp_path, monkeypatch, task, message):
+    system, ev = spread_system(LSHAPE, 3)
+    two_workers(monkeypatch)
+    monkeypatch.setattr(local_shards, "shard_task", task)
+    with pytest.raises(ShardError, match=message):
+        build_lts(system, nudge=True, events=ev)
+    path = tmp_path / "lshape3.json"
+    path.write_text(json.dumps({"polygon": LSHAPE, "robots": [[str(c) for c in (r.x, r.y)] for r in system.robots]}))
+    out = tmp_path / "out.lts.npz"
+    result = runner.invoke(app, ["build", str(path), "--nudge", "-o", str(out)])
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "walk worker" in lines[0], result.stderr
+    assert not out.exists()
