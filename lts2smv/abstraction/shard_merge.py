@@ -41,7 +41,7 @@ from lts2smv.lts import LTS, TextRows
 from lts2smv.naming import actions, propositions
 from lts2smv.system import RobotSystem
 
-CHUNK = 1 << 19  # states per step of the search and of the renumbering
+CHUNK = 1 << 17  # states per step of the search and of the renumbering (about 6 rows each: some 10 MB per temporary)
 
 
 class Scratch:
@@ -216,6 +216,10 @@ class Merged:
         self.rows = np.memmap(out, dtype=np.int64, mode="r", shape=(total,)) if total else np.zeros(0, np.int64)
         self.starts = np.concatenate(([0], np.cumsum(self.count))).astype(np.int64)
 
+    def drop_rows(self) -> None:
+        """Free the transition codes, per-state counts and the key lookup once the rows are renumbered."""
+        self.rows = self.starts = self.count = self.lookup = None
+
     def gather(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(index into ``states``, action, destination) of every row of the given states, in order."""
         sizes = self.count[states]
@@ -335,6 +339,8 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
             return build_refined(system, ev, policy, tuple(zip(intervals0, params0)), False, warn, None)
         return refined(tuple(zip(intervals0, params0)))
     trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
+    del new_id, allowed
+    merged.drop_rows()
     mark("renumbered")
     acts_out = acts + (("idle",) if dead.any() else ())
     return _assembled(system, ev, merged, order, start, params0, policy, acts_out, labels, trans, scratch)

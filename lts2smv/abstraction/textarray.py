@@ -248,7 +248,8 @@ def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Seq
 def indexed_witness_rows(text: StateText, intervals: np.ndarray, index: np.ndarray, values: Sequence) -> PieceRows:
     """``witness_rows`` of parameters given as indices into ``values`` (one row of k per state)."""
     n, k = intervals.shape
-    codes = index.astype(np.int64) + intervals.astype(np.int64) * max(1, len(values))
+    wide = np.int32 if n and (int(intervals.max()) + 1) * max(1, len(values)) < 1 << 31 else np.int64
+    codes = index.astype(wide) + intervals.astype(wide) * max(1, len(values))  # int32 where it fits: half the sort
     distinct, inv = np.unique(codes, return_inverse=True)
     point = _point_text(text)
     pieces = ["", "[", ",", "]"] + [point(a, values[t]) for a, t in zip(*map(np.ndarray.tolist, np.divmod(distinct, max(1, len(values)))))]
