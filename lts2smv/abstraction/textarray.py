@@ -248,14 +248,25 @@ def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Seq
 def indexed_witness_rows(text: StateText, intervals: np.ndarray, index: np.ndarray, values: Sequence) -> PieceRows:
     """``witness_rows`` of parameters given as indices into ``values`` (one row of k per state)."""
     n, k = intervals.shape
-    wide = np.int32 if n and (int(intervals.max()) + 1) * max(1, len(values)) < 1 << 31 else np.int64
-    codes = index.astype(wide) + intervals.astype(wide) * max(1, len(values))  # int32 where it fits: half the sort
-    distinct, inv = np.unique(codes, return_inverse=True)
+    span = max(1, len(values))
+    wide = np.int32 if n and (int(intervals.max()) + 1) * span < 1 << 31 else np.int64
+    codes = index.astype(wide) + intervals.astype(wide) * span  # int32 where it fits: half the memory
+    distinct, inv = _distinct(codes.reshape(-1), (int(intervals.max()) + 1) * span if n else 0)
     point = _point_text(text)
-    pieces = ["", "[", ",", "]"] + [point(a, values[t]) for a, t in zip(*map(np.ndarray.tolist, np.divmod(distinct, max(1, len(values)))))]
+    pieces = ["", "[", ",", "]"] + [point(a, values[t]) for a, t in zip(*map(np.ndarray.tolist, np.divmod(distinct, span)))]
     ids = np.empty((n, 2 * k + 1), np.int32)
     ids[:, 0] = 1
     ids[:, 2:2 * k:2] = 2
     ids[:, 2 * k] = 3
     ids[:, 1:2 * k:2] = 4 + inv.reshape(n, k)
-    return PieceRows.of_matrix(pieces, ids)
+    return PieceRows(pieces, ids.reshape(-1), np.arange(n + 1, dtype=np.int64) * (2 * k + 1))  # no id is 0: no gaps
+
+
+def _distinct(codes: np.ndarray, limit: int) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(codes, return_inverse=True)`` for codes in [0, limit): by a presence table when that is small."""
+    if limit > 4 * len(codes) + (1 << 20):
+        return np.unique(codes, return_inverse=True)
+    present = np.zeros(limit, bool)
+    present[codes] = True
+    rank = np.cumsum(present, dtype=np.int32 if limit < 1 << 31 else np.int64) - 1
+    return np.flatnonzero(present), rank[codes]
