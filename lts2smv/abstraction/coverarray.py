@@ -1,0 +1,300 @@
+"""Covering of many states at once: each triple's verdict once per distinct window situation.
+
+Whether three chosen pockets share a point ("meet", "no", or "unsure" when their windows can
+turn concurrent in the box of intervals) depends only on the three windows (interval and
+pocket) and the order of their arcs' end points: the arcs' common part is read off that
+order; the three booleans of ``labels._triangle_inside`` flip together where the window
+lines turn concurrent, so "one or two" is fixed by the order too, and "none or all three"
+matters only where the determinant's sign is fixed on the whole box. The order of two
+robots' arc end points is a pair-cell fact (``order_code``, one per cell and meeting pocket
+pair), so every (state, choice, triple) row gets a small integer key; ``StateLabeler._triple``
+runs once per distinct key, on the first state having it, and numpy spreads the verdicts.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from itertools import combinations
+from math import lcm
+from typing import Sequence
+
+import numpy as np
+
+from lts2smv.abstraction.labels import (Arc, Chord, StateLabeler, _chord_points, _common, _det3, _triangle_inside,
+                                        _window_line, three_choices)
+
+MEET, NO, UNSURE = 0, 1, 2
+VERDICT = {"meet": MEET, "no": NO, "unsure": UNSURE}
+CODES = 81  # order_code values
+SHAPES = 16  # _window_shape values
+BOUND = 1e-13  # > 25 u: entry errors (t rounded, one product, one sum) and the expansion's rounding
+ROWS = 100_000  # states per slice: bounds the (state, choice) arrays
+
+
+def order_code(p: Arc, q: Arc) -> int:
+    """The order of two arcs' end points: the signs of the four differences, base 3."""
+    code = 0
+    for u in p:
+        for v in q:
+            code = 3 * code + (u > v) - (u < v) + 1
+    return code
+
+
+def ordered_choices(k: int, meets: Sequence[frozenset]) -> list[tuple[int, ...]]:
+    """The pocket choices, one per robot, meeting pairwise, in the order the covering tries them.
+
+    ``meets`` per pair slot (i < j, lexicographic). Three robots: ``three_choices``'s order;
+    more: lexicographic, the order of ``StateLabeler._covering_many``'s search.
+    """
+    if k == 3:
+        return three_choices(*meets)
+    slot = {s: p for p, s in enumerate(combinations(range(k), 2))}
+    partial = sorted(meets[slot[(0, 1)]])
+    for r in range(2, k):
+        cand = sorted({y for _, y in meets[slot[(0, r)]]})
+        partial = [c + (x,) for c in partial for x in cand if all((c[i], x) in meets[slot[(i, r)]] for i in range(r))]
+    return partial
+
+
+def _distinct(columns: Sequence[np.ndarray], radices: Sequence[int]) -> tuple[list, np.ndarray, np.ndarray]:
+    """The distinct rows of ``columns`` (as ints, or tuples when their mixed-radix number would
+    overflow int64), the first row of each, and each row's number among them."""
+    bound = 1
+    for radix in radices:
+        bound *= radix
+    if bound < 1 << 63:
+        key = np.zeros(len(columns[0]), dtype=np.int64)
+        for col, radix in zip(columns, radices):
+            key = key * radix + col
+        uniq, first, inv = np.unique(key, return_index=True, return_inverse=True)
+        return uniq.tolist(), first, inv.reshape(-1)
+    uniq, first, inv = np.unique(np.stack(columns, axis=1), axis=0, return_index=True, return_inverse=True)
+    return [tuple(u) for u in uniq.tolist()], first, inv.reshape(-1)
+
+
+class CoverArrays:
+    """Covering of the open states of ``label_matrix`` (every pair slot has meeting pockets)."""
+
+    def __init__(self, labeler: StateLabeler, matrix: np.ndarray, cells, witness_of):
+        ev, k = labeler.ev, labeler.k
+        self.labeler, self.k, self.matrix, self.cells, self.witness_of = labeler, k, matrix, cells, witness_of
+        self.slot = {s: p for p, s in enumerate(combinations(range(k), 2))}
+        self.triples = list(combinations(range(k), 3))
+        self.set_ids, self.sets = _meet_sets(cells.meets)
+        self.lines = WindowLines(ev)
+        self.shape = np.array([_window_shape(labeler, a, x) for a, pockets in enumerate(ev.pockets)
+                               for x in range(len(pockets))], dtype=np.int64)
+        self.sides: dict = {}  # situation -> (common, inside, sign of D) at one state having it
+        self.turns: dict = {}  # window triple -> whether D can change sign in its box
+
+    def covering(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
+        """(covering of each of ``rows``, [(row, windows)] of those whose covering is unsure)."""
+        out = np.ones(len(rows), dtype=bool)
+        unsure: list = []
+        for lo in range(0, len(rows), ROWS):
+            part = rows[lo:lo + ROWS]
+            cover, why = self._slice(part)
+            out[lo:lo + len(part)] = cover
+            unsure.extend(why)
+        return out, unsure
+
+    def _slice(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
+        k = self.k
+        combo = np.stack([self.set_ids[p][self.cells.cell_of[rows, p]] for p in range(len(self.slot))], axis=1)
+        kinds, kind_of = np.unique(combo, axis=0, return_inverse=True)
+        kind_of = kind_of.reshape(-1)
+        lists = [ordered_choices(k, [self.sets[p][c] for p, c in enumerate(kind.tolist())]) for kind in kinds]
+        counts = np.array([len(c) for c in lists], dtype=np.int64)
+        table = np.array([c for cs in lists for c in cs], dtype=np.int64).reshape(-1, k)
+        starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
+        per_row = counts[kind_of]
+        flat_row = np.repeat(np.arange(len(rows)), per_row)
+        row_start = np.concatenate(([0], np.cumsum(per_row)[:-1]))
+        picks = table[starts[kind_of][flat_row] + np.arange(len(flat_row)) - row_start[flat_row]]
+        state = rows[flat_row]
+        params = np.array([[float(t) for t in self.witness_of(r)] for r in rows.tolist()], dtype=np.float64).reshape(-1, k)
+        verdict = np.stack([self._verdicts(rs, state, picks, params[flat_row]) for rs in self.triples], axis=1)
+        meets = (verdict == MEET).all(axis=1)
+        covering = np.bincount(flat_row[meets], minlength=len(rows)) == 0
+        opened = ~(verdict == NO).any(axis=1) & (verdict == UNSURE).any(axis=1) & covering[flat_row]
+        first_rows, first = np.unique(flat_row[opened], return_index=True)
+        at = np.flatnonzero(opened)[first]
+        unsure = []
+        ev, keys = self.labeler.ev, self.matrix
+        for r, f in zip(first_rows.tolist(), at.tolist()):
+            rs = self.triples[int(np.argmax(verdict[f] == UNSURE))]
+            unsure.append((int(rows[r]), tuple((i, ev.pockets[int(keys[rows[r], i])][int(picks[f, i])].pivot) for i in rs)))
+        return covering, unsure
+
+    def _verdicts(self, rs: tuple[int, int, int], state: np.ndarray, picks: np.ndarray, params: np.ndarray) -> np.ndarray:
+        """The verdict of triple ``rs`` in each (state, choice) row (``StateLabeler._triple``'s).
+
+        One exact ``_common`` and ``_triangle_inside`` per distinct situation (the three windows'
+        shapes and pairwise order codes); each row's inside count follows from the sign of D at
+        its witness (certified in floats, else exact) against the sign where it was computed.
+        """
+        cells, lines = self.cells, self.lines
+        cols = list(rs)
+        wins = [lines.base[self.matrix[state, i]] + picks[:, i] for i in cols]
+        codes = [cells.codes[self.slot[(i, j)]][cells.cell_of[state, self.slot[(i, j)]], picks[:, i], picks[:, j]]
+                 for i, j in combinations(rs, 2)]
+        situations, first, of = _distinct([self.shape[w] for w in wins] + codes, [SHAPES] * 3 + [CODES] * 3)
+        sign = lines.signs(wins, params[:, cols])
+        known = sign != 0
+        # a state with a certified sign per situation, where the exact computation is done
+        known_of = of[known]
+        order = np.argsort(known_of, kind="stable")
+        firsts = np.flatnonzero(np.r_[True, known_of[order][1:] != known_of[order][:-1]]) if len(order) else order
+        rep = np.full(len(situations), -1, dtype=np.int64)
+        rep[known_of[order][firsts]] = np.flatnonzero(known)[order][firsts]
+        common = np.zeros(len(situations), dtype=bool)
+        inside = np.zeros(len(situations), dtype=np.int8)
+        rep_sign = np.zeros(len(situations), dtype=np.int8)  # 0: no state with a certified sign
+        for u, key in enumerate(situations):
+            hit = self.sides.get(key)
+            if hit is None and rep[u] >= 0:
+                f = int(rep[u])
+                hit = self.sides[key] = self._sides(rs, int(state[f]), picks[f])
+            if hit is not None:
+                common[u], inside[u], rep_sign[u] = hit
+            else:
+                common[u] = self._common(rs, int(state[first[u]]), picks[first[u]])
+        verdict = np.full(len(state), -1, dtype=np.int8)
+        common_row = common[of]
+        verdict[common_row] = MEET
+        ready = ~common_row & known & (rep_sign[of] != 0)
+        count = np.where(sign == rep_sign[of], inside[of], 3 - inside[of])
+        verdict[ready & ((count == 1) | (count == 2))] = MEET
+        flat = np.flatnonzero(ready & ((count == 0) | (count == 3)))
+        if len(flat):
+            turn = self._turns([w[flat] for w in wins], state[flat], picks[flat], rs)
+            verdict[flat] = np.where(turn, UNSURE, np.where(count[flat] == 3, MEET, NO))
+        for f in np.flatnonzero(verdict < 0).tolist():  # no certified sign: exactly, as StateLabeler does
+            verdict[f] = self._verdict(rs, int(state[f]), picks[f])
+        return verdict
+
+    def _turns(self, wins, state, picks, rs) -> np.ndarray:
+        """Per row, whether D of its three windows can change sign in their box (cached per triple)."""
+        W = self.lines.count
+        key = (wins[0] * W + wins[1]) * W + wins[2]
+        uniq, first, inv = np.unique(key, return_index=True, return_inverse=True)
+        todo = np.array([u for u, kv in enumerate(uniq.tolist()) if kv not in self.turns], dtype=np.int64)
+        if len(todo):
+            fresh = self.lines.can_turn([w[first[todo]] for w in wins])
+            for u, f, t in zip(todo.tolist(), first[todo].tolist(), fresh):
+                if t is None:
+                    row = int(state[f])
+                    t = self.labeler.concurrency_can_change([int(self.matrix[row, i]) for i in rs], [int(picks[f, i]) for i in rs])
+                self.turns[int(uniq[u])] = bool(t)
+        return np.array([self.turns[kv] for kv in uniq.tolist()], dtype=bool)[inv.reshape(-1)]
+
+    def _exact(self, rs, row: int, pick):
+        intervals = [int(a) for a in self.matrix[row, :self.k]]
+        params = self.witness_of(row)
+        arcs = {r: self.labeler._arcs(intervals[r], params[r]) for r in rs}
+        return intervals, params, arcs, tuple(int(pick[r]) for r in rs)
+
+    def _common(self, rs, row: int, pick) -> bool:
+        _, _, arcs, pockets = self._exact(rs, row, pick)
+        return _common(tuple(arcs[r][x] for r, x in zip(rs, pockets)), self.labeler.total)
+
+    def _sides(self, rs, row: int, pick) -> tuple[bool, int, int]:
+        """(common part of the arcs, inside count, sign of D) of a triple in one state, exactly."""
+        intervals, params, arcs, pockets = self._exact(rs, row, pick)
+        ev = self.labeler.ev
+        trio_arcs = tuple(arcs[r][x] for r, x in zip(rs, pockets))
+        if _common(trio_arcs, self.labeler.total):
+            return True, 0, 0
+        trio = tuple(Chord(arc, _chord_points(ev, intervals[r], params[r], x, arc)) for r, x, arc in zip(rs, pockets, trio_arcs))
+        d = _det3(*(_window_line(ev, intervals[r], x, params[r]) for r, x in zip(rs, pockets)))
+        return False, _triangle_inside(*trio), (d > 0) - (d < 0)
+
+    def _verdict(self, rs, row: int, pick) -> int:
+        intervals, params, arcs, pockets = self._exact(rs, row, pick)
+        return VERDICT[self.labeler._triple(rs, pockets, intervals, params, arcs)]
+
+
+class WindowLines:
+    """Each window's line as an affine function of its robot's edge parameter, integer coefficients.
+
+    The line through the robot and the pivot is ``alpha + t gamma`` (coordinates scaled to
+    integers: a positive factor, so D keeps its sign). D in floats is certified when larger than
+    ``BOUND`` times the sum of the absolute products of its expansion.
+    """
+
+    def __init__(self, ev):
+        scale = 1
+        for v in ev.vertices:
+            scale = lcm(scale, Fraction(v.x).denominator, Fraction(v.y).denominator)
+        pts = [(int(v.x * scale), int(v.y * scale)) for v in ev.vertices]
+        alpha, gamma, lo, hi, base = [], [], [], [], []
+        for iv, pockets in zip(ev.intervals, ev.pockets):
+            base.append(len(alpha))
+            r0, r1 = pts[iv.edge], pts[(iv.edge + 1) % ev.n]
+            for pocket in pockets:
+                p = pts[pocket.pivot]
+                l0, l1 = _line(r0, p), _line(r1, p)
+                alpha.append(l0)
+                gamma.append(tuple(b - a for a, b in zip(l0, l1)))
+                lo.append(float(iv.lo))
+                hi.append(float(iv.hi))
+        self.count = len(alpha)
+        self.base = np.array(base, dtype=np.int64)
+        self.exact = all(abs(c) < 1 << 52 for row in alpha + gamma for c in row)  # floats hold them exactly
+        self.alpha = np.array(alpha, dtype=np.float64).reshape(-1, 3)
+        self.gamma = np.array(gamma, dtype=np.float64).reshape(-1, 3)
+        self.ends = np.stack([np.array(lo), np.array(hi)], axis=1).reshape(-1, 2)
+
+    def signs(self, wins: Sequence[np.ndarray], params: np.ndarray) -> np.ndarray:
+        """Sign of D per row at the given parameters (one column per window), 0 when not certified."""
+        if not self.exact:
+            return np.zeros(len(wins[0]), dtype=np.int8)
+        lines, sizes = [], []
+        for n, w in enumerate(wins):
+            t = params[:, n:n + 1]
+            lines.append(self.alpha[w] + t * self.gamma[w])
+            sizes.append(np.abs(self.alpha[w]) + np.abs(t) * np.abs(self.gamma[w]))
+        d = _det(*lines)
+        bound = BOUND * _det(*sizes, plus=True)
+        return np.where(d > bound, 1, np.where(d < -bound, -1, 0)).astype(np.int8)
+
+    def can_turn(self, wins: Sequence[np.ndarray]) -> list:
+        """Per window triple: whether D can change sign at the box corners; None when not certified."""
+        signs = []
+        for corner in range(8):
+            params = np.stack([self.ends[w, (corner >> (2 - n)) & 1] for n, w in enumerate(wins)], axis=1)
+            signs.append(self.signs(wins, params))
+        signs = np.stack(signs, axis=1)
+        certified = (signs != 0).all(axis=1)
+        turn = (signs != signs[:, :1]).any(axis=1)
+        return [bool(t) if c else None for t, c in zip(turn.tolist(), certified.tolist())]
+
+
+def _line(r: tuple[int, int], p: tuple[int, int]) -> tuple[int, int, int]:
+    """``labels._window_line`` in integers: the line through r and p."""
+    return (p[1] - r[1], r[0] - p[0], p[0] * r[1] - p[1] * r[0])
+
+
+def _det(a: np.ndarray, b: np.ndarray, c: np.ndarray, plus: bool = False) -> np.ndarray:
+    """Row-wise 3x3 determinant of lines a, b, c (or, with ``plus``, the sum of its terms' sizes)."""
+    m = 1.0 if plus else -1.0
+    return (a[:, 0] * (b[:, 1] * c[:, 2] + m * b[:, 2] * c[:, 1])
+            + m * a[:, 1] * (b[:, 0] * c[:, 2] + m * b[:, 2] * c[:, 0])
+            + a[:, 2] * (b[:, 0] * c[:, 1] + m * b[:, 1] * c[:, 0]))
+
+
+def _window_shape(labeler: StateLabeler, a: int, x: int) -> int:
+    """A window's arc facts fixed in its interval: reversed, start before end, start or end at 0."""
+    iv = labeler.ev.intervals[a]
+    s, e = labeler._arcs_at(a, (iv.lo + iv.hi) / 2)[x]
+    pivot = labeler.ev.pockets[a][x].pivot
+    return (s != pivot) + 2 * (s < e) + 4 * (s == 0) + 8 * (e == 0)
+
+
+def _meet_sets(meets_of: list[list[frozenset]]) -> tuple[list[np.ndarray], list[list[frozenset]]]:
+    """Per pair slot: each cell's number among the distinct meet sets, and those sets."""
+    ids, sets = [], []
+    for meets in meets_of:
+        number: dict[frozenset, int] = {}
+        ids.append(np.array([number.setdefault(m, len(number)) for m in meets], dtype=np.int64))
+        sets.append(list(number))
+    return ids, sets
