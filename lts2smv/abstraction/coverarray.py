@@ -13,7 +13,7 @@ runs once per distinct key, on the first state having it, and numpy spreads the 
 from __future__ import annotations
 
 from fractions import Fraction
-from itertools import combinations
+from itertools import chain, combinations
 from math import lcm
 from typing import Sequence
 
@@ -83,7 +83,9 @@ class CoverArrays:
         self.lines = WindowLines(ev)
         self.shape = np.array([_window_shape(labeler, a, x) for a, pockets in enumerate(ev.pockets)
                                for x in range(len(pockets))], dtype=np.int64)
-        self.sides: dict = {}  # situation -> (common, inside, sign of D) at one state having it
+        self.commons: dict = {}  # situation -> whether the arcs share a point
+        self.sides: dict = {}  # situation -> (inside, sign of D) at one state having it
+        self.choice_lists: dict = {}  # meet sets per slot -> ordered_choices
         self.turns: dict = {}  # window triple -> whether D can change sign in its box
 
     def covering(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
@@ -99,10 +101,9 @@ class CoverArrays:
 
     def _slice(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
         k = self.k
-        combo = np.stack([self.set_ids[p][self.cells.cell_of[rows, p]] for p in range(len(self.slot))], axis=1)
-        kinds, kind_of = np.unique(combo, axis=0, return_inverse=True)
-        kind_of = kind_of.reshape(-1)
-        lists = [ordered_choices(k, [self.sets[p][c] for p, c in enumerate(kind.tolist())]) for kind in kinds]
+        combo = [self.set_ids[p][self.cells.cell_of[rows, p]] for p in range(len(self.slot))]
+        kinds, first, kind_of = _distinct(combo, [len(sets) for sets in self.sets])
+        lists = [self._choices(kind, [int(c[f]) for c in combo]) for kind, f in zip(kinds, first.tolist())]
         counts = np.array([len(c) for c in lists], dtype=np.int64)
         table = np.array([c for cs in lists for c in cs], dtype=np.int64).reshape(-1, k)
         starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
@@ -111,8 +112,8 @@ class CoverArrays:
         row_start = np.concatenate(([0], np.cumsum(per_row)[:-1]))
         picks = table[starts[kind_of][flat_row] + np.arange(len(flat_row)) - row_start[flat_row]]
         state = rows[flat_row]
-        params = np.array([[float(t) for t in self.witness_of(r)] for r in rows.tolist()], dtype=np.float64).reshape(-1, k)
-        verdict = np.stack([self._verdicts(rs, state, picks, params[flat_row]) for rs in self.triples], axis=1)
+        params = Params(self.witness_of, rows, k)
+        verdict = np.stack([self._verdicts(rs, state, picks, params, flat_row) for rs in self.triples], axis=1)
         meets = (verdict == MEET).all(axis=1)
         covering = np.bincount(flat_row[meets], minlength=len(rows)) == 0
         opened = ~(verdict == NO).any(axis=1) & (verdict == UNSURE).any(axis=1) & covering[flat_row]
@@ -125,7 +126,14 @@ class CoverArrays:
             unsure.append((int(rows[r]), tuple((i, ev.pockets[int(keys[rows[r], i])][int(picks[f, i])].pivot) for i in rs)))
         return covering, unsure
 
-    def _verdicts(self, rs: tuple[int, int, int], state: np.ndarray, picks: np.ndarray, params: np.ndarray) -> np.ndarray:
+    def _choices(self, kind, sets: list[int]) -> list[tuple[int, ...]]:
+        hit = self.choice_lists.get(kind)
+        if hit is None:
+            hit = self.choice_lists[kind] = ordered_choices(self.k, [self.sets[p][c] for p, c in enumerate(sets)])
+        return hit
+
+    def _verdicts(self, rs: tuple[int, int, int], state: np.ndarray, picks: np.ndarray, params: "Params",
+                  flat_row: np.ndarray) -> np.ndarray:
         """The verdict of triple ``rs`` in each (state, choice) row (``StateLabeler._triple``'s).
 
         One exact ``_common`` and ``_triangle_inside`` per distinct situation (the three windows'
@@ -138,7 +146,10 @@ class CoverArrays:
         codes = [cells.codes[self.slot[(i, j)]][cells.cell_of[state, self.slot[(i, j)]], picks[:, i], picks[:, j]]
                  for i, j in combinations(rs, 2)]
         situations, first, of = _distinct([self.shape[w] for w in wins] + codes, [SHAPES] * 3 + [CODES] * 3)
-        sign = lines.signs(wins, params[:, cols])
+        common = np.array([self._common(key, rs, int(state[f]), picks[f]) for key, f in zip(situations, first.tolist())], dtype=bool)
+        sign = np.zeros(len(state), dtype=np.int8)
+        need = np.flatnonzero(~common[of])
+        sign[need] = lines.signs([w[need] for w in wins], params.at(flat_row[need])[:, cols])
         known = sign != 0
         # a state with a certified sign per situation, where the exact computation is done
         known_of = of[known]
@@ -146,18 +157,17 @@ class CoverArrays:
         firsts = np.flatnonzero(np.r_[True, known_of[order][1:] != known_of[order][:-1]]) if len(order) else order
         rep = np.full(len(situations), -1, dtype=np.int64)
         rep[known_of[order][firsts]] = np.flatnonzero(known)[order][firsts]
-        common = np.zeros(len(situations), dtype=bool)
         inside = np.zeros(len(situations), dtype=np.int8)
         rep_sign = np.zeros(len(situations), dtype=np.int8)  # 0: no state with a certified sign
         for u, key in enumerate(situations):
+            if common[u]:
+                continue
             hit = self.sides.get(key)
             if hit is None and rep[u] >= 0:
                 f = int(rep[u])
                 hit = self.sides[key] = self._sides(rs, int(state[f]), picks[f])
             if hit is not None:
-                common[u], inside[u], rep_sign[u] = hit
-            else:
-                common[u] = self._common(rs, int(state[first[u]]), picks[first[u]])
+                inside[u], rep_sign[u] = hit
         verdict = np.full(len(state), -1, dtype=np.int8)
         common_row = common[of]
         verdict[common_row] = MEET
@@ -193,24 +203,41 @@ class CoverArrays:
         arcs = {r: self.labeler._arcs(intervals[r], params[r]) for r in rs}
         return intervals, params, arcs, tuple(int(pick[r]) for r in rs)
 
-    def _common(self, rs, row: int, pick) -> bool:
-        _, _, arcs, pockets = self._exact(rs, row, pick)
-        return _common(tuple(arcs[r][x] for r, x in zip(rs, pockets)), self.labeler.total)
+    def _common(self, key, rs, row: int, pick) -> bool:
+        """Whether the three arcs share a point (cached per situation)."""
+        hit = self.commons.get(key)
+        if hit is None:
+            _, _, arcs, pockets = self._exact(rs, row, pick)
+            hit = self.commons[key] = _common(tuple(arcs[r][x] for r, x in zip(rs, pockets)), self.labeler.total)
+        return hit
 
-    def _sides(self, rs, row: int, pick) -> tuple[bool, int, int]:
-        """(common part of the arcs, inside count, sign of D) of a triple in one state, exactly."""
+    def _sides(self, rs, row: int, pick) -> tuple[int, int]:
+        """(inside count, sign of D) of a triple of pairwise crossing chords in one state, exactly."""
         intervals, params, arcs, pockets = self._exact(rs, row, pick)
         ev = self.labeler.ev
         trio_arcs = tuple(arcs[r][x] for r, x in zip(rs, pockets))
-        if _common(trio_arcs, self.labeler.total):
-            return True, 0, 0
         trio = tuple(Chord(arc, _chord_points(ev, intervals[r], params[r], x, arc)) for r, x, arc in zip(rs, pockets, trio_arcs))
         d = _det3(*(_window_line(ev, intervals[r], x, params[r]) for r, x in zip(rs, pockets)))
-        return False, _triangle_inside(*trio), (d > 0) - (d < 0)
+        return _triangle_inside(*trio), (d > 0) - (d < 0)
 
     def _verdict(self, rs, row: int, pick) -> int:
         intervals, params, arcs, pockets = self._exact(rs, row, pick)
         return VERDICT[self.labeler._triple(rs, pockets, intervals, params, arcs)]
+
+
+class Params:
+    """The witnesses' parameters in floats, converted only for the states asked for (once each)."""
+
+    def __init__(self, witness_of, rows: np.ndarray, k: int):
+        self.witness_of, self.rows, self.k = witness_of, rows, k
+        self.values = np.full((len(rows), k), np.nan)
+
+    def at(self, local: np.ndarray) -> np.ndarray:
+        todo = np.unique(local[np.isnan(self.values[local, 0])])
+        if len(todo):
+            got = map(self.witness_of, self.rows[todo].tolist())
+            self.values[todo] = np.fromiter(map(float, chain.from_iterable(got)), np.float64, len(todo) * self.k).reshape(-1, self.k)
+        return self.values[local]
 
 
 class WindowLines:
