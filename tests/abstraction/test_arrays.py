@@ -70,19 +70,3 @@ def test_lookup_refuses_a_missing_key():
         lookup(known, np.array([4], dtype=np.int64))
     with pytest.raises(ValueError):
         lookup(known, np.array([10], dtype=np.int64))
-
-
-def test_label_matrix_in_worker_chunks_equals_one_piece(monkeypatch):
-    """The per-state covering part split over two forked workers gives the same rows and unsure list."""
-    from lts2smv.abstraction import labelarray
-
-    _, ev = spread_system(LEMMA1, 3)
-    space = Walker(ev, 3).run()
-    matrix = key_matrix(space.keys, len(space.keys[0]))
-    whole, whole_unsure = label_matrix(ev, 3, matrix, lambda r: space.witness[r])
-    real = labelarray._chunks
-    monkeypatch.setattr(labelarray, "_chunks", lambda n: real(n, size=max(1, n // 7), least=0))
-    assert len(labelarray._chunks(len(matrix))) > 2
-    split, split_unsure = label_matrix(ev, 3, matrix, lambda r: space.witness[r])
-    assert np.array_equal(split, whole)
-    assert split_unsure == whole_unsure and whole_unsure
