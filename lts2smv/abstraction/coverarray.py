@@ -27,7 +27,8 @@ VERDICT = {"meet": MEET, "no": NO, "unsure": UNSURE}
 CODES = 81  # order_code values
 SHAPES = 16  # _window_shape values
 BOUND = 1e-13  # > 25 u: entry errors (t rounded, one product, one sum) and the expansion's rounding
-ROWS = 100_000  # states per slice: bounds the (state, choice) arrays
+ROWS = 100_000  # states per slice
+CHOICES = 2_000_000  # at most this many (state, choice) rows per slice (unless one state has more)
 
 
 def order_code(p: Arc, q: Arc) -> int:
@@ -108,6 +109,10 @@ class CoverArrays:
         table = np.array([c for cs in lists for c in cs], dtype=np.int64).reshape(-1, k)
         starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
         per_row = counts[kind_of]
+        if per_row.sum() > CHOICES and len(rows) > 1:  # halves, to bound the flat arrays' memory
+            half = len(rows) // 2
+            (c0, w0), (c1, w1) = self._slice(rows[:half]), self._slice(rows[half:])
+            return np.concatenate([c0, c1]), w0 + w1
         flat_row = np.repeat(np.arange(len(rows)), per_row)
         row_start = np.concatenate(([0], np.cumsum(per_row)[:-1]))
         picks = table[starts[kind_of][flat_row] + np.arange(len(flat_row)) - row_start[flat_row]]

@@ -66,13 +66,19 @@ def test_every_state_of_four_robot_systems_equals_state_labeler(path, k):
 
 
 def test_slices_give_the_same_rows(monkeypatch):
-    """Slices of a few states (caches shared across them) give the rows of one slice."""
+    """Slices of fewer states (halved when their choices are many; caches shared across them)
+    give the rows and unsure list of one slice."""
     _, ev = spread_system(polygon("examples/lemma1_counterexample.json"), 3)
     space = Walker(ev, 3).run()
     matrix = key_matrix(space.keys, len(space.keys[0]))
     whole, whole_unsure = label_matrix(ev, 3, matrix, lambda r: space.witness[r])
-    monkeypatch.setattr(coverarray, "ROWS", 997)
+    calls = []
+    real = coverarray.CoverArrays._slice
+    monkeypatch.setattr(coverarray.CoverArrays, "_slice", lambda self, rows: calls.append(len(rows)) or real(self, rows))
+    monkeypatch.setattr(coverarray, "ROWS", 20_000)
+    monkeypatch.setattr(coverarray, "CHOICES", 20_000)
     split, split_unsure = label_matrix(ev, 3, matrix, lambda r: space.witness[r])
+    assert len(calls) > 4 and min(calls) < max(calls)  # several slices, some of them halved
     assert np.array_equal(split, whole)
     assert split_unsure == whole_unsure and whole_unsure
 
