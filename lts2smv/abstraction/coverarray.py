@@ -1,14 +1,14 @@
-"""Covering of many states at once: each triple's verdict once per distinct window situation.
+"""Covering of many states at once: triple verdicts from facts computed once per situation.
 
-Whether three chosen pockets share a point ("meet", "no", or "unsure" when their windows can
-turn concurrent in the box of intervals) depends only on the three windows (interval and
-pocket) and the order of their arcs' end points: the arcs' common part is read off that
-order; the three booleans of ``labels._triangle_inside`` flip together where the window
-lines turn concurrent, so "one or two" is fixed by the order too, and "none or all three"
-matters only where the determinant's sign is fixed on the whole box. The order of two
-robots' arc end points is a pair-cell fact (``order_code``, one per cell and meeting pocket
-pair), so every (state, choice, triple) row gets a small integer key; ``StateLabeler._triple``
-runs once per distinct key, on the first state having it, and numpy spreads the verdicts.
+A triple of chosen pockets gets ``StateLabeler._triple``'s verdict: "meet", "no" or "unsure".
+Whether its arcs share a point depends only on each arc's shape in its interval and on the
+order of every two arcs' end points (``order_code``, a pair-cell fact): together, the triple's
+situation. The chords' crossing directions and pocket sides are fixed by that order too, so the
+three booleans of ``_triangle_inside`` flip together exactly where the determinant D of the
+three window lines changes sign: a state's count is the count at any state of its situation,
+or 3 minus it where D's sign differs. So each (state, choice, triple) row needs only D's sign
+at its witness (floats with a certified error bound, else exact); the exact ``_common`` and
+``_triangle_inside`` run once per situation, ``concurrency_can_change`` once per window triple.
 """
 from __future__ import annotations
 
