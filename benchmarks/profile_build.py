@@ -50,11 +50,6 @@ def main(argv: list[str]) -> None:
     _wrap(space.Space, "transitions", "transition dedupe", spent)
     _wrap(build, "reachable", "reachable part", spent)
     _wrap(build, "state_labels", "labels", spent)
-    from lts2smv.abstraction import labelarray
-    from lts2smv import workers
-
-    real_chunks = workers.run_chunks
-    labelarray.run_chunks = lambda fn, chunks, ctx, n=1, progress=None: real_chunks(fn, chunks, ctx, 1, progress)  # CPU seen here
     _wrap(build, "sequence_rows", "  sequence text rows", spent)
     _wrap(build, "witness_rows", "  witness text rows", spent)
     _wrap(build, "_assemble", "assemble", spent)
