@@ -88,6 +88,8 @@ class CoverArrays:
         self.sides: dict = {}  # situation -> (inside, sign of D) at one state having it
         self.choice_lists: dict = {}  # meet sets per slot -> ordered_choices
         self.turns: dict = {}  # window triple -> whether D can change sign in its box
+        if self.lines.count ** 3 >= 1 << 63:
+            raise ValueError(f"{self.lines.count} windows: window triples do not fit int64 keys")
 
     def covering(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
         """(covering of each of ``rows``, [(row, windows)] of those whose covering is unsure)."""
@@ -181,13 +183,13 @@ class CoverArrays:
         verdict[ready & ((count == 1) | (count == 2))] = MEET
         flat = np.flatnonzero(ready & ((count == 0) | (count == 3)))
         if len(flat):
-            turn = self._turns([w[flat] for w in wins], state[flat], picks[flat], rs)
+            turn = self._turns([w[flat] for w in wins])
             verdict[flat] = np.where(turn, UNSURE, np.where(count[flat] == 3, MEET, NO))
         for f in np.flatnonzero(verdict < 0).tolist():  # no certified sign: exactly, as StateLabeler does
             verdict[f] = self._verdict(rs, int(state[f]), picks[f])
         return verdict
 
-    def _turns(self, wins, state, picks, rs) -> np.ndarray:
+    def _turns(self, wins) -> np.ndarray:
         """Per row, whether D of its three windows can change sign in their box (cached per triple)."""
         W = self.lines.count
         key = (wins[0] * W + wins[1]) * W + wins[2]
@@ -197,8 +199,7 @@ class CoverArrays:
             fresh = self.lines.can_turn([w[first[todo]] for w in wins])
             for u, f, t in zip(todo.tolist(), first[todo].tolist(), fresh):
                 if t is None:
-                    row = int(state[f])
-                    t = self.labeler.concurrency_can_change([int(self.matrix[row, i]) for i in rs], [int(picks[f, i]) for i in rs])
+                    t = self.lines.can_turn_exactly([int(w[f]) for w in wins])
                 self.turns[int(uniq[u])] = bool(t)
         return np.array([self.turns[kv] for kv in uniq.tolist()], dtype=bool)[inv.reshape(-1)]
 
@@ -267,14 +268,15 @@ class WindowLines:
                 l0, l1 = _line(r0, p), _line(r1, p)
                 alpha.append(l0)
                 gamma.append(tuple(b - a for a, b in zip(l0, l1)))
-                lo.append(float(iv.lo))
-                hi.append(float(iv.hi))
+                lo.append(iv.lo)
+                hi.append(iv.hi)
+        self.exact_lines = [(a, g, (Fraction(l), Fraction(h))) for a, g, l, h in zip(alpha, gamma, lo, hi)]
         self.count = len(alpha)
         self.base = np.array(base, dtype=np.int64)
         self.exact = all(abs(c) < 1 << 52 for row in alpha + gamma for c in row)  # floats hold them exactly
         self.alpha = np.array(alpha, dtype=np.float64).reshape(-1, 3)
         self.gamma = np.array(gamma, dtype=np.float64).reshape(-1, 3)
-        self.ends = np.stack([np.array(lo), np.array(hi)], axis=1).reshape(-1, 2)
+        self.ends = np.array([[float(l), float(h)] for l, h in zip(lo, hi)], dtype=np.float64).reshape(-1, 2)
 
     def signs(self, wins: Sequence[np.ndarray], params: np.ndarray) -> np.ndarray:
         """Sign of D per row at the given parameters (one column per window), 0 when not certified."""
@@ -299,6 +301,22 @@ class WindowLines:
         certified = (signs != 0).all(axis=1)
         turn = (signs != signs[:, :1]).any(axis=1)
         return [bool(t) if c else None for t, c in zip(turn.tolist(), certified.tolist())]
+
+
+    def can_turn_exactly(self, wins: Sequence[int]) -> bool:
+        """``StateLabeler.concurrency_can_change`` in integers: D times positive denominators at
+        the eight corners of the box."""
+        ends = []
+        for w in wins:
+            a, g, box = self.exact_lines[w]
+            ends.append([tuple(t.denominator * x + t.numerator * y for x, y in zip(a, g)) for t in box])
+        signs = set()
+        for l0 in ends[0]:
+            for l1 in ends[1]:
+                for l2 in ends[2]:
+                    d = _det3(l0, l1, l2)
+                    signs.add((d > 0) - (d < 0))
+        return len(signs) != 1 or 0 in signs
 
 
 def _line(r: tuple[int, int], p: tuple[int, int]) -> tuple[int, int, int]:

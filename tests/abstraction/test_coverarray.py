@@ -139,3 +139,24 @@ def _table1_sample(name: str, k: int, n: int = 20_000):
 def test_table1_sampled_states_equal_state_labeler(name, k):
     fast, _ = _table1_sample(name, k)
     assert fast[:, 1].any() and not fast[:, 1].all()
+
+
+def test_corner_signs_in_integers_equal_concurrency_can_change():
+    """``WindowLines.can_turn_exactly`` (integers) and the float ``can_turn`` where it is certified
+    equal ``StateLabeler.concurrency_can_change`` (rationals) on random window triples."""
+    from lts2smv.abstraction.labels import StateLabeler
+
+    _, ev = spread_system(polygon("examples/twisted_star4.json"), 3)
+    lines, labeler = WindowLines(ev), StateLabeler(ev, 3)
+    windows = [(a, x) for a, pockets in enumerate(ev.pockets) for x in range(len(pockets))]
+    rng = np.random.default_rng(5)
+    trios = [[windows[i] for i in rng.integers(0, len(windows), 3)] for _ in range(300)]
+    ids = [[int(lines.base[a] + x) for a, x in trio] for trio in trios]
+    floats = lines.can_turn([np.array([t[n] for t in ids]) for n in range(3)])
+    seen = set()
+    for trio, w, f in zip(trios, ids, floats):
+        want = labeler.concurrency_can_change([a for a, _ in trio], [x for _, x in trio])
+        assert lines.can_turn_exactly(w) == want
+        assert f is None or f == want
+        seen.add((want, f is None))
+    assert {w for w, _ in seen} == {True, False} and {u for _, u in seen} == {True, False}  # both kinds, both paths
