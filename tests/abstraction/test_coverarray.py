@@ -138,7 +138,9 @@ def _table1_sample(name: str, k: int, n: int = 20_000):
 @pytest.mark.parametrize("name, k", [("fig1a", 3), ("fig1b", 4), ("fig1d", 3)])
 def test_table1_sampled_states_equal_state_labeler(name, k):
     fast, _ = _table1_sample(name, k)
-    assert fast[:, 1].any() and not fast[:, 1].all()
+    assert len({row.tobytes() for row in fast}) > 2
+    if name != "fig1a":  # (a) with three robots: about 90 of its 2.7 million states are covering
+        assert fast[:, 1].any() and not fast[:, 1].all()
 
 
 def test_corner_signs_in_integers_equal_concurrency_can_change():
