@@ -179,20 +179,35 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
                   warn: Callable[[str], None] | None = None, on_shard: Callable[[dict], None] | None = None,
                   on_merge: Callable[[int], None] | None = None, task: Callable[[ShardJob], dict] = run_shard,
                   figures: list | None = None, on_plan: Callable[[int, int], None] | None = None,
-                  stages: dict | None = None) -> LTS:
+                  stages: dict | None = None, refined_task: Callable[[ShardJob], dict] | None = None) -> LTS:
     """The LTS of a sharded build under a built-in policy: shards on Dask, then the low-memory merge.
 
-    Same folder handling and callbacks as ``sharded_walk``; the LTS's big arrays are memory-mapped
+    When some reachable state's covering is undecided, the shards' refined walks run on Dask too
+    (``refined_task``, by default ``run_refined_shard``) and ``refined_shards`` merges them. Same
+    folder handling and callbacks as ``sharded_walk``; the LTS's big arrays are memory-mapped
     temporary files (already unlinked, so removing the folder does not touch them).
     """
-    from lts2smv.abstraction.refined_build import build_refined
+    from lts2smv.abstraction.refined_shards import refined_from_shards, run_refined_shard
     from lts2smv.abstraction.shard_merge import merged_lts
 
-    def refined(config0) -> LTS:
-        return build_refined(system, ev, policy, config0, False, warn, None)
+    refined_task = refined_task or run_refined_shard
+
+    def refined_jobs(jobs: list[ShardJob]) -> None:
+        """The shards' refined walks, on Dask like the shards."""
+        count = workers or os.cpu_count() or 1
+        with dask_client(scheduler, min(count, len(jobs))) as client:
+            resume = (f"rerun the same command to resume (the complete shards in {folder} are kept)" if keep else
+                      "rerun with --shard-dir DIR to keep complete shards for a resume")
+            got = run_jobs(client, jobs, lambda _f: None, resume, refined_task)
+        if figures is not None:
+            figures.extend(got)
 
     try:
         plan = run_missing_shards(system, ev, n, folder, keep, scheduler, workers, on_shard, task, figures, on_plan)
+
+        def refined(config0) -> LTS:
+            return refined_from_shards(system, ev, policy, plan, folder, config0, warn, refined_jobs)
+
         try:
             return merged_lts(system, ev, plan, folder, policy, nudge, warn, on_merge, refined, stages)
         except ShardFileError as err:

@@ -36,10 +36,13 @@ class RefineRecorder:
         self.keys: list[tuple[int, tuple[bool, ...]]] = []
         self.configs: list[Config] = []
         self.found: dict[tuple[int, int, int], tuple[Config, tuple[int, Fraction]]] = {}
+        self.candidates: frozenset | None = None  # if known: the only plain states that can be split
 
     # -- per plain state ---------------------------------------------------------------------
     def triples_of(self, x: int) -> tuple[Triple, ...]:
         hit = self.triples.get(x)
+        if hit is None and self.candidates is not None and x not in self.candidates:
+            return ()
         if hit is None:
             key = self.space.keys[x]
             k = self.k

@@ -44,13 +44,14 @@ def _allowed_for(policy: str, names, ev: Events, acts, view_of):
     return policy_filter(policy, resolve_policy(policy), names, ev, acts, view_of)
 
 
-def _walk_refined(ev: Events, k: int, config0, certify: bool, progress, complete: bool = True):
+def _walk_refined(ev: Events, k: int, config0, certify: bool, progress, complete: bool = True, walked=None):
     """Walk with the refinement hook; the recorder, the plain space, the refined start state and rows.
 
     ``complete`` adds the walks from every cell of the refined arrangement (``refined_walks``);
-    without them (tests only) refined transitions that need such a cell are missing.
+    without them (tests only) refined transitions that need such a cell are missing. ``walked``:
+    the (walker, recorder) of those walks when they were made elsewhere (``refined_shards``).
     """
-    walker, rec = refined_walk(ev, k, certify, progress, complete)
+    walker, rec = walked if walked is not None else refined_walk(ev, k, certify, progress, complete)
     space = walker.space
     plain = space.transitions()
     # Every plain state gets its refined identity; unsplit ones keep values ().
@@ -113,11 +114,11 @@ def _certificates(rec, ev: Events, rows: np.ndarray, old_of: list[int], idle: in
 
 
 def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None,
-                  complete: bool = True) -> LTS:
+                  complete: bool = True, walked=None) -> LTS:
     """Walk again with the refinement hook, assemble refined states and transitions, BFS, labels."""
     k = len(system.robots)
     names = system.names
-    rec, space, start, rows = _walk_refined(ev, k, config0, certify, progress, complete)
+    rec, space, start, rows = _walk_refined(ev, k, config0, certify, progress, complete, walked)
     n_ref = len(rec.keys)
     offsets = np.searchsorted(rows[:, 0], np.arange(n_ref + 1))
     labeler = StateLabeler(ev, k)

@@ -273,7 +273,8 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     """The LTS of a sharded build from its shard files, without holding all transitions at once.
 
     Only the built-in policies (``BUILTIN_MOVES``). ``refined(config0)`` builds the LTS when some
-    reachable state's covering is unsure and k = 3 or 4 (as ``build_lts`` does). ``stages``, if given,
+    reachable state's covering is unsure and k = 3 or 4 (as ``build_lts`` does); by default the
+    shards' refined walks run in this process (``refined_shards``). ``stages``, if given,
     gets the time at the end of each step and the counts (for benchmarks).
     """
 
@@ -315,10 +316,10 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     if stages is not None:
         stages.update(walked=merged.n, reachable=size, transitions_walked=len(merged.rows), unsure=len(unsure))
     if unsure:  # some covering is not decided by the sequence: the refined build splits those states
-        if refined is None:
-            from lts2smv.abstraction.refined_build import build_refined
+        if refined is None:  # the shards' refined walks, run in this process
+            from lts2smv.abstraction.refined_shards import refined_from_shards
 
-            return build_refined(system, ev, policy, tuple(zip(intervals0, params0)), False, warn, None)
+            return refined_from_shards(system, ev, policy, plan, folder, tuple(zip(intervals0, params0)), warn)
         return refined(tuple(zip(intervals0, params0)))
     trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
     mark("renumbered")

@@ -175,8 +175,10 @@ def run_shard(job: ShardJob) -> dict:
             "pid": os.getpid()}
 
 
-def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[int], None] | None = None) -> Walker:
-    """The walked free space of all shards, read one at a time in shard order, roles exchanged.
+def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[int], None] | None = None,
+                 before_exchange: Callable[[Walker], None] | None = None) -> Walker:
+    """The walked free space of all shards, read one at a time in shard order, roles exchanged
+    (``before_exchange(walker)`` may set the walker's recorder first: the refined build's).
 
     Every shard must be present and pass its checks; the states of different shards must be
     distinct (they are, by the partition), so the result is never a silently smaller space.
@@ -200,6 +202,8 @@ def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[
         space.dst.frombytes((rows[:, 2] + offset).astype(np.int64).tobytes())
         if progress:
             progress(len(intervals))
+    if before_exchange is not None:
+        before_exchange(walker)
     if plan.k > 1:
         walker.roles.exchange(space, walker.recorder)
     return walker

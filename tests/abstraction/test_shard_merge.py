@@ -125,22 +125,19 @@ def test_missing_or_foreign_shards_are_refused(tmp_path):
         merged_lts(system, ev, plan, tmp_path, nudge=True)
 
 
-def test_undecided_states_hand_the_build_to_the_refined_build(tmp_path):
+def test_undecided_states_hand_the_build_to_the_refined_shards(tmp_path):
     """k = 3 with states whose covering the sequence does not decide (the Lemma 1 example): the
-    merge finds them among the reachable states and the refined build answers, as without shards."""
+    merge finds them among the reachable states, the shards' refined walks run (in this process)
+    and their merge gives the single-process refined LTS, byte for byte."""
     from lts2smv.abstraction.events import compute_events
-    from lts2smv.abstraction.refined_build import build_refined
+    from lts2smv.abstraction.refined_shards import refined_name
     from lts2smv.system import load_system
 
     system = load_system(EXAMPLES / "lemma1_counterexample.json")
     ev = compute_events(system)
     plain = build_lts(system, events=ev)
     plan = shards_of(tmp_path, system, ev, 3)
-    asked = []
-
-    def refined(config0):
-        asked.append(config0)
-        return build_refined(system, ev, "free", config0, False, None, None)
-
-    merged = merged_lts(system, ev, plan, tmp_path, refined=refined)
-    assert len(asked) == 1 and same_bytes(tmp_path, plain, merged)
+    merged = merged_lts(system, ev, plan, tmp_path)
+    assert all((tmp_path / refined_name(i)).exists() for i in range(3))
+    assert len(plain.sequences[0]) and any("]" in t for seq in plain.sequences for t in seq)  # split states exist
+    assert same_bytes(tmp_path, plain, merged)

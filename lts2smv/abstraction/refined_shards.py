@@ -1,0 +1,183 @@
+"""The refined build of a sharded build: refined walks per shard on the workers, merged in the driver.
+
+Why a shard's refined work is its own (docs/refinement.md, docs/scale.md): the refinement hook
+records pieces only on robot 0's walks between two states of the same walk, and every such walk has
+robot 1 fixed in one interval b, so the pieces of shard (b range) link states of that shard only;
+the walks from the refined cells of a split box (b, c) or (b1, b2, b3) fix robot 1 in b too. Robot 0's
+refined rows of the whole system are therefore the union of the shards'. The single-process build
+numbers refined states in order of creation: the plain walks' (b ascending), then the refined cells'
+walks (boxes ascending, so b ascending), then the role exchange's, then the unsplit plain states.
+Each shard keeps its creations in order, split at the phase boundary, and the merge lays them out
+phase by phase, shard by shard: exactly the single-process order. The role exchange, the refined
+ids of the unsplit states and everything after run in the driver as ``build_refined`` does.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import pickle
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.refined import RefineRecorder
+from lts2smv.abstraction.refined_walks import Hook, walk_refined_cells
+from lts2smv.abstraction.shard_files import ShardFileError, read_meta, read_shard, shard_name
+from lts2smv.abstraction.shards import PeakRss, ShardJob, ShardPlan, _events, merge_shards
+from lts2smv.abstraction.space import unique_rows
+from lts2smv.abstraction.statespace import Walker
+from lts2smv.lts import LTS
+
+
+@dataclass(frozen=True)
+class RefinedPart:
+    """One shard's refined walk: split triples, refined states and robot 0's refined rows, local ids.
+
+    ``keys[:n_walk]`` (and ``found[:f_walk]``) were created by the plain walks, the rest by the
+    walks from the refined cells; ``found`` is in insertion order.
+    """
+
+    n_plain: int
+    triples: dict
+    keys: list
+    configs: list
+    n_walk: int
+    found: list
+    f_walk: int
+
+
+def refined_name(i: int) -> str:
+    return f"refined-{i:04d}.pkl"
+
+
+def write_part(path: Path, part: RefinedPart, meta: dict) -> None:
+    """Pickle the part with its meta and the SHA-256 of its bytes; temporary name, then renamed."""
+    body = pickle.dumps(part, protocol=pickle.HIGHEST_PROTOCOL)
+    meta = {**meta, "sha256": hashlib.sha256(body).hexdigest()}
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as handle:
+        pickle.dump((meta, body), handle, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(tmp, path)
+
+
+def read_part(path: Path, expect: dict) -> RefinedPart:
+    """The part of a refined shard file written by this build, or ShardFileError."""
+    try:
+        with open(path, "rb") as handle:
+            meta, body = pickle.load(handle)
+    except (OSError, EOFError, pickle.UnpicklingError, ValueError, TypeError) as err:
+        raise ShardFileError(f"{path.name} is missing or unreadable ({type(err).__name__})") from None
+    if not isinstance(meta, dict) or any(meta.get(k) != v for k, v in expect.items()):
+        raise ShardFileError(f"{path.name} belongs to another build or shard")
+    if hashlib.sha256(body).hexdigest() != meta.get("sha256"):
+        raise ShardFileError(f"{path.name} fails its checksum")
+    return pickle.loads(body)
+
+
+def run_refined_shard(job: ShardJob) -> dict:
+    """A shard's refined walk on a worker (its plain shard file must exist): written next to it."""
+    start, cpu = time.perf_counter(), time.process_time()
+    plain_path = Path(job.path)
+    expect = {"build": job.build, "shard": job.index, "intervals": list(job.intervals)}
+    with PeakRss() as rss:
+        data, meta = read_shard(plain_path, expect)
+        part = refined_part(_events(job), len(job.system.robots), job.intervals, data.unsure, len(data.keys),
+                            len(data.rows))
+        write_part(plain_path.with_name(refined_name(job.index)), part, {**expect, "plain_sha256": meta["sha256"]})
+    return {"shard": job.index, "intervals": list(job.intervals), "refined": len(part.keys), "found": len(part.found),
+            "seconds": time.perf_counter() - start, "cpu": time.process_time() - cpu, "peak_rss": rss.peak,
+            "pid": os.getpid()}
+
+
+def refined_part(ev: Events, k: int, intervals: Sequence[int], unsure, n_plain: int, n_rows: int) -> RefinedPart:
+    """The refined walk of the shard's intervals; ``unsure`` are its states whose covering the
+    labels left undecided (the only ones that can have split triples)."""
+    if len(unsure) == 0:  # no split state: no piece is recorded and no split box exists
+        return RefinedPart(n_plain, {}, [], [], 0, [], 0)
+    walker = Walker(ev, k)
+    rec = RefineRecorder(ev, k, walker.space)
+    rec.candidates = frozenset(int(x) for x in unsure)
+    walker.recorder = Hook(rec)
+    walker.run(movers=[0], only=intervals)
+    n_walk, f_walk = len(rec.keys), len(rec.found)
+    triples = {x: t for x in sorted(rec.candidates) if (t := rec.triples_of(x))}
+    walk_refined_cells(walker, rec, k)
+    space = walker.space
+    if len(space.keys) != n_plain or len(unique_rows(space.walked_rows(), n_plain)) != n_rows:
+        raise ShardFileError(f"intervals {intervals[0]}-{intervals[-1]}: the refined walks found plain states or "
+                             f"moves the plain walks missed")
+    return RefinedPart(n_plain, triples, rec.keys, rec.configs, n_walk, list(rec.found.items()), f_walk)
+
+
+def refined_recorder(ev: Events, k: int, space, parts: Sequence[RefinedPart]) -> RefineRecorder:
+    """The single-process build's recorder after the walks, from the shards' parts (module docstring)."""
+    rec = RefineRecorder(ev, k, space)
+    offsets, at = [], 0
+    for part in parts:
+        offsets.append(at)
+        at += part.n_plain
+    if at != len(space.keys):
+        raise ShardFileError(f"the refined shards hold {at} plain states, the shards {len(space.keys)}")
+    for part, off in zip(parts, offsets):
+        rec.triples.update((x + off, t) for x, t in part.triples.items())
+    rec.candidates = frozenset(rec.triples)
+    first, second = [], []  # per part: global id of its first state of each phase
+    n0 = sum(p.n_walk for p in parts)
+    at0, at1 = 0, n0
+    for part in parts:
+        first.append(at0)
+        second.append(at1)
+        at0 += part.n_walk
+        at1 += len(part.keys) - part.n_walk
+    for phase in (0, 1):
+        for part, off in zip(parts, offsets):
+            span = range(part.n_walk) if phase == 0 else range(part.n_walk, len(part.keys))
+            for r in span:
+                x, values = part.keys[r]
+                rec.ids[(x + off, values)] = len(rec.keys)
+                rec.keys.append((x + off, values))
+                rec.configs.append(part.configs[r])
+    for phase in (0, 1):
+        for i, part in enumerate(parts):
+            def g(r: int, i=i, part=part) -> int:
+                return first[i] + r if r < part.n_walk else second[i] + r - part.n_walk
+
+            span = part.found[:part.f_walk] if phase == 0 else part.found[part.f_walk:]
+            for (s, a, d), value in span:
+                rec.found[(g(s), a, g(d))] = value
+    return rec
+
+
+def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder: Path, config0, warn=None,
+                        run: Callable[[list[ShardJob]], None] | None = None) -> LTS:
+    """The refined LTS of a sharded build: the refined shard files missing are made by ``run(jobs)``
+    (in this process by default), then merged; byte for byte ``build_refined``'s LTS."""
+    from lts2smv.abstraction.refined_build import build_refined
+
+    expects, jobs = [], []
+    for i, intervals in enumerate(plan.shards):
+        plain = read_meta(folder / shard_name(i))
+        expects.append({"build": plan.build, "shard": i, "intervals": list(intervals), "plain_sha256": plain.get("sha256")})
+        try:
+            read_part(folder / refined_name(i), expects[i])
+        except ShardFileError:
+            jobs.append(ShardJob(system, plan.build, i, intervals, str((folder / shard_name(i)).resolve())))
+    if jobs:
+        if run is None:
+            for job in jobs:
+                run_refined_shard(job)
+        else:
+            run(jobs)
+    parts = [read_part(folder / refined_name(i), expect) for i, expect in enumerate(expects)]
+    k = plan.k
+    hook: list = []
+
+    def before_exchange(walker: Walker) -> None:
+        rec = refined_recorder(ev, k, walker.space, parts)
+        walker.recorder = Hook(rec)
+        hook.append(rec)
+
+    walker = merge_shards(ev, plan, folder, before_exchange=before_exchange)
+    return build_refined(system, ev, policy, config0, False, warn, None, walked=(walker, hook[0]))
