@@ -41,6 +41,8 @@ class RobotWalk:
         self.space = Space(events, k)
         self._thresholds: dict = {}
         self._walked: set = set()
+        self._arcs: dict = {}  # (mover, intervals, fixed bits, partners' parameters) -> (ids, samples) of an active interval
+        self._mids = [(iv.lo + iv.hi) / 2 for iv in events.intervals]
         self.recorder = None  # a certificates.Recorder when transitions are to be certified
 
     # -- pair bits -------------------------------------------------------------------------
@@ -172,13 +174,11 @@ class RobotWalk:
     def _quiet_id(self, frame: _Frame, a: int) -> int:
         """The state with robot m at the middle of interval a, where it meets none of the others."""
         frame.intervals[frame.m] = a
-        iv = self.ev.intervals[a]
-        frame.params[frame.m] = (iv.lo + iv.hi) / 2
+        frame.params[frame.m] = self._mids[a]
         return self.space.add((*frame.intervals, *frame.base), tuple(frame.params))
 
     def _mid(self, a: int) -> tuple[int, Fraction]:
-        iv = self.ev.intervals[a]
-        return (a, (iv.lo + iv.hi) / 2)
+        return (a, self._mids[a])
 
     def _end(self, a: int) -> tuple[int, Fraction]:
         iv = self.ev.intervals[a]
@@ -201,8 +201,18 @@ class RobotWalk:
         space, ev, m = self.space, self.ev, frame.m
         arcs_of: dict[int, list[int]] = {}
         samples_of: dict[int, list[Fraction]] = {}
+        memo = self._arcs if self.recorder is None else None
         for a in sorted(active):
             frame.intervals[m] = a
+            if memo is not None:
+                # The arcs of a depend on the fixed robots' intervals and bits and on the parameters of
+                # a's partners only; met before, its states exist and its moves are recorded already.
+                partners = self.geo.partner_sets[a]
+                seen = (m, *frame.intervals, *frame.base, *(s for b, s in fixed.values() if b in partners))
+                hit = memo.get(seen)
+                if hit is not None:
+                    arcs_of[a], samples_of[a] = hit
+                    continue
             ids = []
             ts = []
             for t, bits in self.interval_arcs(m, a, fixed, frame.base):
@@ -219,6 +229,10 @@ class RobotWalk:
                     self._link(frame, x, y)
             arcs_of[a] = ids
             samples_of[a] = ts
+            if memo is not None:
+                if len(memo) > 1_000_000:
+                    memo.clear()
+                memo[seen] = (ids, ts)
         return arcs_of, samples_of
 
     def _join(self, frame: _Frame, arcs_of: dict, samples_of: dict) -> None:

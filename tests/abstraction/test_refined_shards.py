@@ -1,0 +1,101 @@
+"""The sharded refined build (``refined_shards``) gives the single-process refined LTS, byte for byte.
+
+Fast: the refined shard file's identity checks, and the layout of the shards' refined states and
+rows in the single-process creation order (hand case). Slow: the Lemma 1 example with three robots
+and the twisted star with four, in process and through ``build --shards`` on a 2-worker LocalCluster,
+against ``build`` without shards (the in-process Lemma 1 case is in test_shard_merge.py).
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+
+import pytest
+from typer.testing import CliRunner
+
+from lts2smv.abstraction.build import build_lts
+from lts2smv.abstraction.events import compute_events
+from lts2smv.abstraction.refined_shards import RefinedPart, read_part, refined_name, refined_recorder, write_part
+from lts2smv.abstraction.shard_files import ShardFileError, shard_name
+from lts2smv.abstraction.shard_merge import merged_lts
+from lts2smv.abstraction.shards import ShardJob, plan_shards, run_shard
+from lts2smv.cli import app
+from lts2smv.lts_writers import write_npz
+from lts2smv.system import load_system
+from repo_paths import EXAMPLES
+
+EXPECT = {"build": "b" * 64, "shard": 1, "intervals": [3, 4], "plain_sha256": "c" * 64}
+
+
+def tiny_part(n_plain=3) -> RefinedPart:
+    cfg = ((0, Fraction(1, 3)), (2, Fraction(1, 2)))
+    return RefinedPart(n_plain, {1: ((("t",),),)}, [(1, (True,)), (2, ()), (1, (False,))], [cfg, cfg, cfg], 2,
+                       [((0, 0, 1), (cfg, (0, Fraction(2, 5)))), ((2, 1, 0), (cfg, (0, Fraction(1, 4))))], 1)
+
+
+def test_part_file_round_trip_and_refusals(tmp_path):
+    path = tmp_path / refined_name(1)
+    write_part(path, tiny_part(), EXPECT)
+    assert read_part(path, EXPECT) == tiny_part()
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]  # no temporary file left
+    with pytest.raises(ShardFileError, match="another build"):
+        read_part(path, {**EXPECT, "plain_sha256": "d" * 64})  # its plain shard was recomputed differently
+    raw = bytearray(path.read_bytes())
+    raw[-10] ^= 0xFF
+    path.write_bytes(bytes(raw))
+    with pytest.raises(ShardFileError, match="checksum|unreadable"):
+        read_part(path, EXPECT)
+    with pytest.raises(ShardFileError, match="missing"):
+        read_part(tmp_path / refined_name(2), EXPECT)
+
+
+class _Space:
+    def __init__(self, n):
+        self.keys = [None] * n
+
+
+def test_refined_states_are_laid_out_as_the_single_process_creates_them():
+    """Plain walks of every shard first (b ascending), then the refined cells' walks: ids and rows."""
+    ev = compute_events(load_system(EXAMPLES / "lshape.json"))
+    a, b = tiny_part(3), tiny_part(4)  # states: a 0,1 | b 0,1 (plain walks), a 2 | b 2 (refined cells)
+    rec = refined_recorder(ev, 2, _Space(7), [a, b])
+    assert rec.keys == [(1, (True,)), (2, ()), (4, (True,)), (5, ()), (1, (False,)), (4, (False,))]
+    assert [rec.ids[key] for key in rec.keys] == list(range(6))
+    # a's row 0->1 and b's (offset 2) 0->1 come from the plain walks; then a's 2->0 and b's 2->0.
+    assert list(rec.found) == [(0, 0, 1), (2, 0, 3), (4, 1, 0), (5, 1, 2)]
+    assert rec.triples == {1: a.triples[1], 4: b.triples[1]} and rec.triples_of(0) == ()
+    with pytest.raises(ShardFileError, match="plain states"):
+        refined_recorder(ev, 2, _Space(8), [a, b])
+
+
+# -- end to end (slow: each single-process refined build takes minutes here) --------------------------
+def _same_file(tmp_path, a, b) -> bool:
+    write_npz(a, tmp_path / "a.lts.npz")
+    write_npz(b, tmp_path / "b.lts.npz")
+    return (tmp_path / "a.lts.npz").read_bytes() == (tmp_path / "b.lts.npz").read_bytes()
+
+
+@pytest.mark.slow
+def test_twisted_star_four_robots_in_process(tmp_path):
+    system = load_system(EXAMPLES / "twisted_star4.json")
+    ev = compute_events(system)
+    plan = plan_shards(system, ev, 4)
+    for i, intervals in enumerate(plan.shards):
+        run_shard(ShardJob(system, plan.build, i, intervals, str(tmp_path / shard_name(i))))
+    merged = merged_lts(system, ev, plan, tmp_path)
+    assert any((tmp_path / refined_name(i)).exists() for i in range(4))
+    assert _same_file(tmp_path, build_lts(system, events=ev), merged)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("example, n", [("lemma1_counterexample.json", 3), ("twisted_star4.json", 5)])
+def test_sharded_refined_build_on_a_local_cluster(tmp_path, example, n):
+    pytest.importorskip("distributed", reason="dask.distributed is the shards extra: pip install -e '.[shards]'")
+    runner = CliRunner()
+    plain, sharded = tmp_path / "plain.lts.npz", tmp_path / "sharded.lts.npz"
+    system = str(EXAMPLES / example)
+    assert runner.invoke(app, ["build", system, "-o", str(plain)]).exit_code == 0
+    result = runner.invoke(app, ["build", system, "-o", str(sharded), "--shards", str(n), "--workers", "2",
+                                 "--shard-dir", str(tmp_path / "sd")])
+    assert result.exit_code == 0, result.stderr
+    assert sorted(p.name for p in (tmp_path / "sd").glob("refined-*.pkl")) == [refined_name(i) for i in range(n)]
+    assert plain.read_bytes() == sharded.read_bytes()

@@ -1,0 +1,45 @@
+"""The walker's memo of active-interval arcs (``RobotWalk._arcs``) changes nothing but the repeats.
+
+A walk that meets an active interval under the same fixed intervals, fixed bits and partners'
+parameters as an earlier walk skips it; the states, their ids and witnesses and the set of moves
+must be those of the walker without the memo (a dict that never keeps anything).
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from lts2smv.abstraction.space import unique_rows
+from lts2smv.abstraction.statespace import Walker
+from repo_paths import EXAMPLES, POLYGONS
+from spread_systems import spread_system
+
+
+class Forgetful(dict):
+    def __setitem__(self, key, value) -> None:
+        pass
+
+
+def walked(ev, k, memo: bool, only=None):
+    walker = Walker(ev, k)
+    if not memo:
+        walker._arcs = Forgetful()
+    space = walker.run(only=only)
+    return space, walker
+
+
+@pytest.mark.parametrize("name, k, only, skips", [("lshape", 4, None, False), ("fig1b", 3, None, True),
+                                                  ("fig1b", 4, [3], True)])
+def test_memo_gives_the_same_space(name, k, only, skips):
+    folder = EXAMPLES if name == "lshape" else POLYGONS
+    _, ev = spread_system(json.loads((folder / f"{name}.json").read_text())["polygon"], k)
+    (a, wa), (b, _) = walked(ev, k, True, only), walked(ev, k, False, only)
+    assert len(wa._arcs) > 0
+    assert np.array_equal(a.key_matrix(), b.key_matrix())
+    assert list(a.witness) == list(b.witness) and [type(x) for w in a.witness for x in w] == [type(x) for w in b.witness for x in w]
+    n = len(a.keys)
+    assert np.array_equal(unique_rows(a.walked_rows(), n), unique_rows(b.walked_rows(), n))
+    assert np.array_equal(a.transitions(), b.transitions())
+    assert (len(a.walked_rows()) < len(b.walked_rows())) == skips  # repeats were skipped
