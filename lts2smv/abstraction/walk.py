@@ -40,7 +40,7 @@ class RobotWalk:
         self.slot_index = {s: n for n, s in enumerate(self.slots)}
         self.space = Space(events, k)
         self._thresholds: dict = {}
-        self._walked: set = set()
+        self._walked: dict = {}  # (mover, fixed intervals, fixed bits) -> the ids of its quiet states, once walked
         self._arcs: dict = {}  # (mover, intervals, fixed bits, partners' parameters) -> (ids, samples) of an active interval
         self._mids = [(iv.lo + iv.hi) / 2 for iv in events.intervals]
         self.recorder = None  # a certificates.Recorder when transitions are to be certified
@@ -157,11 +157,11 @@ class RobotWalk:
         for b, _ in fixed.values():
             active.update(self.geo.partners[b])
         fixed_key = (m, *(intervals[o] for o in sorted(fixed)), *frame.base)
-        if fixed_key not in self._walked:
-            self._walked.add(fixed_key)
-            self._walk_quiet(frame, active)
+        quiet = self._walked.get(fixed_key)
+        if quiet is None:
+            quiet = self._walked[fixed_key] = self._walk_quiet(frame, active)
         arcs_of, samples_of = self._walk_active(frame, active, fixed)
-        self._join(frame, arcs_of, samples_of)
+        self._join(frame, arcs_of, samples_of, quiet)
 
     def _link(self, frame: _Frame, x: int, y: int, before=None, after=None, crossing=None) -> None:
         """Record the clockwise move x -> y of robot m and its counter-clockwise reverse."""
@@ -177,6 +177,12 @@ class RobotWalk:
         frame.params[frame.m] = self._mids[a]
         return self.space.add((*frame.intervals, *frame.base), tuple(frame.params))
 
+    def _at_quiet(self, frame: _Frame, a: int, quiet: dict[int, int]) -> int:
+        """``_quiet_id`` of a state made by this fixed configuration's quiet walk: looked up, not added."""
+        frame.intervals[frame.m] = a
+        frame.params[frame.m] = self._mids[a]
+        return quiet[a]
+
     def _mid(self, a: int) -> tuple[int, Fraction]:
         return (a, self._mids[a])
 
@@ -184,8 +190,8 @@ class RobotWalk:
         iv = self.ev.intervals[a]
         return (iv.edge, iv.hi)
 
-    def _walk_quiet(self, frame: _Frame, active: set) -> None:
-        """States and moves between consecutive intervals where m meets none of the others."""
+    def _walk_quiet(self, frame: _Frame, active: set) -> dict[int, int]:
+        """States and moves between consecutive intervals where m meets none of the others; their ids."""
         count = len(self.ev.intervals)
         ids = {}
         for a in range(count):
@@ -195,6 +201,7 @@ class RobotWalk:
             nxt = (a + 1) % count
             if a in ids and nxt in ids and (a != nxt):
                 self._link(frame, ids[a], ids[nxt], self._mid(a), self._mid(nxt), self._end(a))
+        return ids
 
     def _walk_active(self, frame: _Frame, active: set, fixed: Fixed) -> tuple[dict, dict]:
         """Arcs and moves inside the intervals where m meets a fixed robot: ids and samples per interval."""
@@ -235,8 +242,8 @@ class RobotWalk:
                 memo[seen] = (ids, ts)
         return arcs_of, samples_of
 
-    def _join(self, frame: _Frame, arcs_of: dict, samples_of: dict) -> None:
-        """Moves across the ends of the active intervals, to the next arc or quiet interval."""
+    def _join(self, frame: _Frame, arcs_of: dict, samples_of: dict, quiet: dict[int, int]) -> None:
+        """Moves across the ends of the active intervals, to the next arc or quiet interval (``quiet``: their ids)."""
         count = len(self.ev.intervals)
         for a, ids in arcs_of.items():
             nxt = (a + 1) % count
@@ -245,7 +252,7 @@ class RobotWalk:
             if following is not None:
                 self._link(frame, ids[-1], following[0], last, (nxt, samples_of[nxt][0]), self._end(a))
             else:
-                self._link(frame, ids[-1], self._quiet_id(frame, nxt), last, self._mid(nxt), self._end(a))
+                self._link(frame, ids[-1], self._at_quiet(frame, nxt, quiet), last, self._mid(nxt), self._end(a))
             prev = (a - 1) % count
             if prev not in arcs_of:
-                self._link(frame, self._quiet_id(frame, prev), ids[0], self._mid(prev), (a, samples_of[a][0]), self._end(prev))
+                self._link(frame, self._at_quiet(frame, prev, quiet), ids[0], self._mid(prev), (a, samples_of[a][0]), self._end(prev))
