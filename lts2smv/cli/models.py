@@ -92,7 +92,13 @@ def export_cmd(
 
         return export_open_cmd(source, fmt, out, policy, bool(ltl or ctl or invar or spec_file), fair, encoding, algorithm)
     encoding = _encoding(encoding)
-    lts, product = _load_any(source, policy, algorithm, cache_dir, no_cache)
+    lts = product = None
+    if fmt == "prism" and algorithm is None and source.suffix == ".npz":
+        from lts2smv.exporting.npz_stream import streamed_lts
+
+        lts = streamed_lts(source)  # the arrays read block by block (docs/scale.md)
+    if lts is None:
+        lts, product = _load_any(source, policy, algorithm, cache_dir, no_cache)
     props = _properties(lts, ltl, ctl, invar, spec_file)
     if product is not None and fmt in ("prism", "prism-lang"):
         from lts2smv.algorithms.mdp import export_prism, export_prism_lang

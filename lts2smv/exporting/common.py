@@ -67,7 +67,9 @@ def wrap_terms(terms: Sequence[str], joiner: str) -> list[str]:
 
 def require_total(lts: LTS, fmt: str) -> None:
     has_succ = np.zeros(lts.num_states, dtype=bool)
-    has_succ[lts.transitions[:, 0]] = True
+    trans = lts.transitions
+    for lo in range(0, len(trans), 1 << 20):  # in blocks: the transitions may be streamed (npz_stream)
+        has_succ[np.asarray(trans[lo:lo + (1 << 20)])[:, 0]] = True
     if not has_succ.all():
         s = int(np.flatnonzero(~has_succ)[0])
         raise ExportError(

@@ -40,9 +40,10 @@ def export(lts: LTS, fmt: str, out: Path, properties: Sequence[Property] = (), *
         return {paths[0]: generate("nusmv.smv.j2", nusmv_context(lts, properties, fair, translate), paths[0])}
     if fmt == "prism":  # the four files appear together or not at all
         written = {}
+        context = prism_context(lts, properties)  # each template reads its own rows
         with file_set(paths) as temps:
             for path, template in zip(paths, ("prism.tra.j2", "prism.sta.j2", "prism.lab.j2", "prism.props.j2")):
-                written[path] = generate(template, prism_context(lts, properties), temps[path], shown=path)
+                written[path] = generate(template, context, temps[path], shown=path)
         return written
     if fmt == "prism-lang":
         return {paths[0]: generate("prism_lang.prism.j2", prism_lang_context(lts, properties), paths[0])}

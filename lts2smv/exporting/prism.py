@@ -8,21 +8,28 @@ import numpy as np
 from lts2smv.lts import LTS
 from lts2smv.exporting.formulas import to_prism, to_storm
 from lts2smv.properties import Property, display
-from lts2smv.exporting.common import Names, comment, require_total, state_slices, wrap_terms, names_for, runs
+from lts2smv.exporting.common import Names, comment, require_total, wrap_terms, names_for, runs
 
 
 ROWS = 1 << 16  # rows turned into Python values at a time: the explicit files stream in any size
 
 
 def _prism_rows(lts: LTS, names: Names) -> Iterator[tuple[int, int, int, str]]:
-    starts = state_slices(lts)
+    """(source, choice, target, action) per row; the rows are sorted by source, so a row's choice is
+    its distance from its source's first row, carried from block to block."""
     trans = lts.transitions
     acts = names.actions
+    src_before, first_before = -1, 0
     for lo in range(0, len(trans), ROWS):
         part = np.asarray(trans[lo:lo + ROWS])
-        choice = np.arange(lo, lo + len(part)) - starts[part[:, 0]]
-        for (s, a, d), c in zip(part.tolist(), choice.tolist()):
+        at = np.arange(lo, lo + len(part))
+        src = part[:, 0]
+        starts = np.concatenate(([src[0] != src_before], src[1:] != src[:-1]))
+        first = np.maximum.accumulate(np.where(starts, at, -1))
+        first[first < 0] = first_before
+        for (s, a, d), c in zip(part.tolist(), (at - first).tolist()):
             yield s, c, d, acts[a]
+        src_before, first_before = int(src[-1]), int(first[-1])
 
 
 def _sta_rows(lts: LTS) -> Iterator[tuple[int, str]]:
