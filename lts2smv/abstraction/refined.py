@@ -20,6 +20,7 @@ import numpy as np
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import Chord, StateLabeler, _chord_points, _det3, _triangle_inside, _window_line
 
+CACHE = 1_000_000  # entries of each of the recorder's geometry caches
 Triple = tuple[tuple[int, int], ...]  # (robot, pocket index in its interval) of three robots, in robot order
 Config = tuple[tuple[int, Fraction], ...]
 
@@ -37,6 +38,9 @@ class RefineRecorder:
         self.configs: list[Config] = []
         self.found: dict[tuple[int, int, int], tuple[Config, tuple[int, Fraction]]] = {}
         self.candidates: frozenset | None = None  # if known: the only plain states that can be split
+        # Both depend on the triple's three robots only; the walks meet the same ones many times.
+        self._unseen: dict = {}
+        self._roots: dict = {}
 
     # -- per plain state ---------------------------------------------------------------------
     def triples_of(self, x: int) -> tuple[Triple, ...]:
@@ -56,7 +60,16 @@ class RefineRecorder:
 
     def values(self, x: int, config: Config) -> tuple[bool, ...]:
         """For each split triple of x: whether its triangle lies in all three pockets at ``config``."""
-        return tuple(triangle_unseen(self.labeler, config, t) for t in self.triples_of(x))
+        out = []
+        for trio in self.triples_of(x):
+            key = (trio, *(config[r] for r, _ in robots_of(trio)))
+            hit = self._unseen.get(key)
+            if hit is None:
+                if len(self._unseen) > CACHE:
+                    self._unseen.clear()
+                hit = self._unseen[key] = triangle_unseen(self.labeler, config, trio)
+            out.append(hit)
+        return tuple(out)
 
     def state(self, x: int, config: Config) -> int:
         key = (x, self.values(x, config))
@@ -111,7 +124,12 @@ class RefineRecorder:
         for trio in triples:
             if m not in (r for r, _ in trio):
                 continue  # the walker is not in this triple: its value is constant along the walk
-            r = concurrency_root(self.ev, base, m, a, trio)
+            key = (m, a, trio, *(base[q] for q, _ in robots_of(trio) if q != m))
+            r = self._roots.get(key, self)
+            if r is self:
+                if len(self._roots) > CACHE:
+                    self._roots.clear()
+                r = self._roots[key] = concurrency_root(self.ev, base, m, a, trio)
             if r is not None:
                 roots.add(r)
         ordered = sorted((r for r in roots if t0 < r < end or end < r < t0), reverse=end < t0)
