@@ -35,12 +35,13 @@ from lts2smv.abstraction.shard_labels import shard_labels, why_trio
 from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
+from lts2smv.abstraction.textarray import indexed_witness_rows, sequence_rows
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS, TextRows
 from lts2smv.naming import actions, propositions
 from lts2smv.system import RobotSystem
 
-CHUNK = 1 << 19  # states per step of the search and of the renumbering
+CHUNK = 1 << 17  # states per step of the search and of the renumbering (about 6 rows each: some 10 MB per temporary)
 
 
 class Scratch:
@@ -215,6 +216,10 @@ class Merged:
         self.rows = np.memmap(out, dtype=np.int64, mode="r", shape=(total,)) if total else np.zeros(0, np.int64)
         self.starts = np.concatenate(([0], np.cumsum(self.count))).astype(np.int64)
 
+    def drop_rows(self) -> None:
+        """Free the transition codes, per-state counts and the key lookup once the rows are renumbered."""
+        self.rows = self.starts = self.count = self.lookup = None
+
     def gather(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(index into ``states``, action, destination) of every row of the given states, in order."""
         sizes = self.count[states]
@@ -223,6 +228,19 @@ class Merged:
         code = np.asarray(self.rows[firsts + np.arange(total)])
         which = np.repeat(np.arange(len(states)), sizes)
         return which, (code // self.n) % self.acts, code % self.n
+
+
+class _KeysInOrder:
+    """``keys[order]`` as int64 rows, made slice by slice (for ``sequence_rows``)."""
+
+    def __init__(self, keys: np.ndarray, order: np.ndarray):
+        self.keys, self.order = keys, order
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    def __getitem__(self, part: slice) -> np.ndarray:
+        return np.asarray(self.keys[self.order[part]], np.int64)
 
 
 def _key_dtype(ev: Events):
@@ -322,6 +340,8 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
             return refined_from_shards(system, ev, policy, plan, folder, tuple(zip(intervals0, params0)), warn)
         return refined(tuple(zip(intervals0, params0)))
     trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
+    del new_id, allowed
+    merged.drop_rows()
     mark("renumbered")
     acts_out = acts + (("idle",) if dead.any() else ())
     return _assembled(system, ev, merged, order, start, params0, policy, acts_out, labels, trans, scratch)
@@ -364,7 +384,7 @@ def _renumbered(merged: Merged, order: np.ndarray, new_id: np.ndarray, ok: np.nd
 
 def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarray, start: int, params0: Sequence,
                policy: str, acts, labels: np.ndarray, trans: np.ndarray, scratch: Scratch) -> LTS:
-    """The LTS over memory-mapped arrays; sequences and witnesses are texts made batch by batch."""
+    """The LTS over memory-mapped arrays; sequences and witnesses as piece rows (``textarray``), as ``build_lts`` makes them."""
     names = system.names
     k, size = len(names), len(order)
     intervals = scratch.array(np.int32, (size, k))
@@ -383,18 +403,15 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
     def params(old: int, row) -> tuple:
         return tuple(params0) if old == start else tuple(values[j] for j in row)
 
-    def sequence_batch(lo: int, hi: int) -> list[str]:
-        return [text.sequence_json(tuple(r)) for r in merged.keys[order[lo:hi]].tolist()]
-
-    def witness_batch(lo: int, hi: int) -> list[str]:
-        olds = order[lo:hi]
-        rows = merged.keys[olds, :k].tolist()
-        wits = merged.witness[olds].tolist()
-        return [text.witness_json(r, params(o, w)) for o, r, w in zip(olds.tolist(), rows, wits)]
-
     def witness(i: int):
         old = int(order[i])
         return text.witness(key(i)[:k], params(old, merged.witness[old].tolist()))
+
+    seq_rows = sequence_rows(text, _KeysInOrder(merged.keys, order))
+    index = np.asarray(merged.witness[order])
+    index[order == start] = np.arange(len(values), len(values) + k)  # the start's own parameters, not its walk sample
+    wit_rows = indexed_witness_rows(text, intervals, index, list(values) + list(params0))
+    del index
 
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
@@ -403,11 +420,11 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
         policy=policy,
         actions=acts,
         propositions=propositions(names),
-        sequences=TextRows(size, lambda i: text.sequence(key(i)), lambda i: text.sequence_json(key(i)), sequence_batch),
+        sequences=TextRows(size, lambda i: text.sequence(key(i)), seq_rows.text, seq_rows.texts, seq_rows.joined, seq_rows.total_length),
         labels=labels,
         robot_edges=edges,
         robot_intervals=intervals,
-        witnesses=TextRows(size, witness, lambda i: witness_batch(i, i + 1)[0], witness_batch),
+        witnesses=TextRows(size, witness, wit_rows.text, wit_rows.texts, wit_rows.joined, wit_rows.total_length),
         initial=0,
         transitions=trans,
     )

@@ -42,7 +42,7 @@ class RobotWalk:
         self._thresholds: dict = {}
         self._walked: dict = {}  # (mover, fixed intervals, fixed bits) -> the ids of its quiet states, once walked
         self._arcs: dict = {}  # (mover, intervals, fixed bits, partners' parameters) -> (ids, samples) of an active interval
-        self._mids = [(iv.lo + iv.hi) / 2 for iv in events.intervals]
+        self._mids = [(iv.lo + iv.hi) / 2 for iv in events.intervals]  # each interval's quiet sample
         self.recorder = None  # a certificates.Recorder when transitions are to be certified
 
     # -- pair bits -------------------------------------------------------------------------
@@ -177,7 +177,7 @@ class RobotWalk:
         frame.params[frame.m] = self._mids[a]
         return self.space.add((*frame.intervals, *frame.base), tuple(frame.params))
 
-    def _at_quiet(self, frame: _Frame, a: int, quiet: dict[int, int]) -> int:
+    def _at_quiet(self, frame: _Frame, a: int, quiet: list[int]) -> int:
         """``_quiet_id`` of a state made by this fixed configuration's quiet walk: looked up, not added."""
         frame.intervals[frame.m] = a
         frame.params[frame.m] = self._mids[a]
@@ -190,17 +190,23 @@ class RobotWalk:
         iv = self.ev.intervals[a]
         return (iv.edge, iv.hi)
 
-    def _walk_quiet(self, frame: _Frame, active: set) -> dict[int, int]:
+    def _walk_quiet(self, frame: _Frame, active: set) -> list[int]:
         """States and moves between consecutive intervals where m meets none of the others; their ids."""
         count = len(self.ev.intervals)
-        ids = {}
-        for a in range(count):
-            if a not in active:
-                ids[a] = self._quiet_id(frame, a)
-        for a in range(count):
-            nxt = (a + 1) % count
-            if a in ids and nxt in ids and (a != nxt):
-                self._link(frame, ids[a], ids[nxt], self._mid(a), self._mid(nxt), self._end(a))
+        ids = [self._quiet_id(frame, a) if a not in active else -1 for a in range(count)]
+        if self.recorder is not None:
+            for a in range(count):
+                nxt = (a + 1) % count
+                if ids[a] >= 0 and ids[nxt] >= 0 and a != nxt:
+                    self._link(frame, ids[a], ids[nxt], self._mid(a), self._mid(nxt), self._end(a))
+            return ids
+        space, cw, ccw = self.space, 2 * frame.m, 2 * frame.m + 1
+        src, act, dst = space.src.append, space.act.append, space.dst.append
+        for a in range(count if count > 1 else 0):  # the rows _link records, without the certificate arguments
+            x, y = ids[a], ids[(a + 1) % count]
+            if x >= 0 and y >= 0:
+                src(x); act(cw); dst(y)
+                src(y); act(ccw); dst(x)
         return ids
 
     def _walk_active(self, frame: _Frame, active: set, fixed: Fixed) -> tuple[dict, dict]:
@@ -242,7 +248,7 @@ class RobotWalk:
                 memo[seen] = (ids, ts)
         return arcs_of, samples_of
 
-    def _join(self, frame: _Frame, arcs_of: dict, samples_of: dict, quiet: dict[int, int]) -> None:
+    def _join(self, frame: _Frame, arcs_of: dict, samples_of: dict, quiet: list[int]) -> None:
         """Moves across the ends of the active intervals, to the next arc or quiet interval (``quiet``: their ids)."""
         count = len(self.ev.intervals)
         for a, ids in arcs_of.items():
