@@ -68,15 +68,17 @@ class TextRows(SequenceABC):
 
     ``value(i)`` is the i-th value, ``text(i)`` its compact JSON (what ``json.dumps`` gives).
     ``joined(lo, hi)``, if given, is ``",".join(texts lo..hi-1)`` as bytes and ``total()`` the
-    length of all texts joined so (the NPZ writer then streams without a temporary file).
+    length of all texts joined so. ``table``, if given, holds the rows as ids into a table of
+    texts (``lts_npz.PieceRows`` or ``PointRows``): what the NPZ writer stores.
     """
 
     checked = False  # set by a reader that checked every value's type while reading
 
     def __init__(self, size: int, value: Callable[[int], object], text: Callable[[int], str],
                  batch: Callable[[int, int], list[str]] | None = None,
-                 joined: Callable[[int, int], bytes] | None = None, total: Callable[[], int] | None = None):
-        self._size, self._value, self._text = size, value, text
+                 joined: Callable[[int, int], bytes] | None = None, total: Callable[[], int] | None = None,
+                 table: object = None):
+        self._size, self._value, self._text, self.table = size, value, text, table
         self._batch = batch or (lambda lo, hi: [text(i) for i in range(lo, hi)])
         self._joined = joined or (lambda lo, hi: ",".join(self._batch(lo, hi)).encode())
         self.total = total
@@ -333,6 +335,42 @@ def _read_npz(path: Path, source: str) -> tuple[dict, dict, object, object]:
     return head, arrays, sequences, witnesses
 
 
+def npz_layout(path: Path) -> int:
+    """2 for the layout of ``lts_npz`` (sequences as piece ids), 1 for the JSON-text header of schema 1."""
+    with zipfile.ZipFile(path) as zf:
+        return 2 if "sequence_ids.npy" in zf.namelist() else 1
+
+
+def read_npz2(path: Path, source: str, on_certificate: Callable | None = None, head: dict | None = None
+              ) -> tuple[dict, dict, TextRows, TextRows]:
+    """(header, arrays, sequences, witnesses) of a layout-2 NPZ file, every table checked; the
+    certificates, if any, go to ``on_certificate(item, start, end)`` one at a time (the header
+    read so far in ``head``), else kept."""
+    from lts2smv.lts_header import header_text, walk_header
+    from lts2smv.lts_npz import SCHEMA_NPZ, read_tables
+    from lts2smv.lts_schema import LtsFileError, check_header
+
+    head = {} if head is None else head
+    certificates: list = []
+    with np.load(path, allow_pickle=False) as data:
+        for key in ("header",) + _NPZ_ARRAYS:
+            if key not in data.files:
+                raise LtsFileError(f"the array {key!r} is missing")
+        keep = on_certificate or (lambda item, start, end: certificates.append(item))
+        walk_header(header_text(data["header"]), {"certificates": keep}, head)
+        check_header(head, source, SCHEMA_NPZ)
+        arrays = {k: data[k] for k in _NPZ_ARRAYS}
+        seq, wit = read_tables(head, data, len(head["system"]["names"]))
+    if head.get("num_states") != len(seq) or head.get("num_transitions") != len(arrays["transitions"]):
+        raise LtsFileError("num_states and num_transitions must count the states and transition rows")
+    if "certificates" in head and on_certificate is None:
+        head["certificates"] = certificates
+    sequences = TextRows(len(seq), seq.value, seq.text, seq.texts, table=seq)
+    witnesses = TextRows(len(wit), wit.value, wit.text, wit.texts, table=wit)
+    sequences.checked = witnesses.checked = True
+    return head, arrays, sequences, witnesses
+
+
 def _read_json(path: Path, source: str) -> tuple[dict, dict, list, list]:
     """(header, arrays, sequences, witnesses) of a JSON file, its header and state records checked."""
     from lts2smv.lts_schema import check_header, json_tables
@@ -372,8 +410,9 @@ def lts_of_parts(head: dict, arrays: dict, sequences: list, witnesses: list, wit
 def read_lts(path: Path | str, lazy: bool = True) -> LTS:
     """Read and validate an LTS written by ``write_json`` or ``write_npz`` (the one LTS loader).
 
-    An ``.npz``'s sequences and witnesses are read when first used (``lazy``, the default), or
-    now; either way their text is kept once, never as lists of Python strings.
+    A layout-2 ``.npz`` keeps its sequences and witnesses as id arrays (``lts_npz``); a schema-1
+    one's JSON texts are read when first used (``lazy``, the default), or now; either way their
+    text is kept once, never as lists of Python strings.
 
     Checks the schema, the system block, names, shapes and every index, so that a damaged or
     hand-edited file is one InputError line, never a wrong model or a crash later."""
@@ -382,6 +421,8 @@ def read_lts(path: Path | str, lazy: bool = True) -> LTS:
     path = Path(path)
     source = str(path)
     try:
+        if path.suffix == ".npz" and npz_layout(path) == 2:
+            return lts_of_parts(*read_npz2(path, source))
         if path.suffix == ".npz":
             parts = _read_npz_deferred(path, source) if lazy else None
             return lts_of_parts(*(parts or _read_npz(path, source)))

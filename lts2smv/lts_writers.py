@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import io
 import json
-import tempfile
 from pathlib import Path
 from typing import Iterator
+
+import numpy as np
 
 from lts2smv.lts import LTS, SCHEMA, TextRows
 from lts2smv.outputs import atomic_write
@@ -106,83 +107,31 @@ def write_json(lts: LTS, path: Path) -> None:
     _atomic_write(path, write)
 
 
-def _rows_chunks(rows, texts: Iterator[str]) -> Iterator[bytes]:
-    """``",".join`` of the rows' JSON texts in pieces."""
-    if isinstance(rows, TextRows):
-        for n, chunk in enumerate(rows.joined_chunks()):
-            yield chunk if not n else b"," + chunk
-        return
-    batch: list[str] = []
-    first = True
-    for text in texts:
-        batch.append(text)
-        if len(batch) == 10_000:
-            yield (("" if first else ",") + ",".join(batch)).encode()
-            batch, first = [], False
-    if batch:
-        yield (("" if first else ",") + ",".join(batch)).encode()
-
-
-def _header_parts(lts: LTS) -> tuple[bytes, bytes]:
-    """The header JSON's fixed texts before the sequences and between them and the witnesses."""
-    return (_dump(_head(lts))[:-1] + ',"sequences":[').encode(), b'],"witnesses":['
-
-
-def _header_chunks(lts: LTS) -> Iterator[bytes]:
-    """The NPZ header's JSON text in pieces: what ``json.dumps(header)`` gives, never all at once."""
-    start, middle = _header_parts(lts)
-    yield start
-    yield from _rows_chunks(lts.sequences, _sequence_texts(lts))
-    yield middle
-    yield from _rows_chunks(lts.witnesses, _witness_texts(lts))
-    if lts.certificates is not None:
-        yield b'],"certificates":['
-        certs = lts.certificates
-        for lo in range(0, len(certs), 10_000):
-            texts = ",".join(_dump(_certificate_json(c)) for c in certs[lo:lo + 10_000])
-            yield (("," if lo else "") + texts).encode()
-    yield b"]}"
-
-
-def _header_size(lts: LTS) -> int | None:
-    """Length of the header JSON, if known without making it (rows that know their text lengths, no certificates)."""
-    rows = (lts.sequences, lts.witnesses)
-    if lts.certificates is not None or not all(isinstance(r, TextRows) and r.total is not None for r in rows):
-        return None
-    return sum(map(len, _header_parts(lts))) + sum(r.total() for r in rows) + len(b"]}")
-
-
 def _certificate_json(cert):
     return None if cert is None else [[list(p) for p in cert[0]], list(cert[1])]
 
 
 def write_npz(lts: LTS, path: Path) -> None:
-    """The same content as the JSON form, as arrays (sequences and witnesses as JSON text).
+    """The same content as the JSON form, as arrays: layout 2 (``lts_npz``), members deflated in threads.
 
-    The file is what ``np.savez_compressed`` writes, but the header's JSON is streamed (through
-    a temporary file unless its length is known beforehand), so it is never held in memory
-    whole, and the members are compressed concurrently (``npzstream``).
+    Sequences and witnesses are ids into tables of text pieces and points (the build's own
+    tables, or made here), transitions int32 when every entry fits.
     """
-    from lts2smv.npzstream import write_members
+    from lts2smv.lts_npz import SCHEMA_NPZ, header_text, sequence_table, witness_table
+    from lts2smv.npzstream import Converted, write_members
 
-    arrays = {
+    seq, wit = sequence_table(lts.sequences), witness_table(lts.witnesses, len(lts.names))
+    head = {**_head(lts), "schema": SCHEMA_NPZ, "num_states": lts.num_states, "num_transitions": int(len(lts.transitions))}
+    certs = None if lts.certificates is None else [_dump(_certificate_json(c)) for c in lts.certificates]
+    small = max(lts.num_states, len(lts.actions)) <= np.iinfo(np.int32).max
+    members = {
+        "header": np.frombuffer(header_text(head, seq, wit, certs), np.uint8),
         "labels": lts.labels,
         "robot_edges": lts.robot_edges,
         "robot_intervals": lts.robot_intervals,
-        "transitions": lts.transitions,
+        "transitions": Converted(lts.transitions, np.int32) if small else lts.transitions,
+        "sequence_ids": seq.flat,
+        "sequence_offsets": seq.offsets,
+        "witness_ids": wit.ids,
     }
-    size = _header_size(lts)
-
-    def write(handle) -> None:
-        if size is not None:
-            write_members(handle, size, _header_chunks(lts), arrays)
-            return
-        with tempfile.TemporaryFile(dir=Path(path).parent or ".") as tmp:
-            total = 0
-            for chunk in _header_chunks(lts):
-                tmp.write(chunk)
-                total += len(chunk)
-            tmp.seek(0)
-            write_members(handle, total, iter(lambda: tmp.read(16 << 20), b""), arrays)
-
-    _atomic_write(path, write)
+    _atomic_write(path, lambda handle: write_members(handle, members))

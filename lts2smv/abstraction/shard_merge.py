@@ -9,13 +9,14 @@ ids (4 or 8 bytes per state). Then, one shard at a time, every walked row and it
 become int64 row codes, appended to one bucket file per source shard; each bucket, sorted and
 deduplicated, is the next stretch of the sorted transition table (on disk). The reachable part,
 the renumbered transitions (sorted chunk by chunk of new ids) and the LTS arrays are memory
-mapped, and the writers stream the sequences and witnesses from the keys and witness indices.
+mapped; the sequences and witnesses become the NPZ's id tables (``textarray``) block by block.
 
 The result is byte-identical to ``build_lts`` without shards (tests/abstraction/test_shards.py).
 Held in memory for the whole merge: the sorted codes and their ids (12 bytes per state), the
 per-state row counts and offsets (16), the order, ``new_id`` and the search's ``seen`` mask (17)
-and the labels (one byte per proposition), about 50 bytes per state; everything else is one
-shard or bucket at a time or memory-mapped temporary files.
+and the labels (one byte per proposition), about 50 bytes per state, and the sequence and
+witness id tables (4 bytes per piece, 8 per state, 4 per robot: about 50 more for k = 3);
+everything else is one shard or bucket at a time or memory-mapped temporary files.
 """
 from __future__ import annotations
 
@@ -35,6 +36,7 @@ from lts2smv.abstraction.shard_labels import shard_labels, why_trio
 from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
+from lts2smv.abstraction.textarray import sequence_rows, witness_points
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS, TextRows
 from lts2smv.naming import actions, propositions
@@ -382,19 +384,14 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
     def params(old: int, row) -> tuple:
         return tuple(params0) if old == start else tuple(values[j] for j in row)
 
-    def sequence_batch(lo: int, hi: int) -> list[str]:
-        return [text.sequence_json(tuple(r)) for r in merged.keys[order[lo:hi]].tolist()]
-
-    def witness_batch(lo: int, hi: int) -> list[str]:
-        olds = order[lo:hi]
-        rows = merged.keys[olds, :k].tolist()
-        wits = merged.witness[olds].tolist()
-        return [text.witness_json(r, params(o, w)) for o, r, w in zip(olds.tolist(), rows, wits)]
-
     def witness(i: int):
         old = int(order[i])
         return text.witness(key(i)[:k], params(old, merged.witness[old].tolist()))
 
+    seq_rows = sequence_rows(text, _KeyRows(merged.keys, order))
+    numbers = np.asarray(merged.witness[order], np.int64)
+    numbers[order == start] = np.arange(len(values), len(values) + k)
+    wit_rows = witness_points(text, intervals, numbers, list(values) + list(params0))
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
         robots=witness(0),
@@ -402,11 +399,24 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
         policy=policy,
         actions=acts,
         propositions=propositions(names),
-        sequences=TextRows(size, lambda i: text.sequence(key(i)), lambda i: text.sequence_json(key(i)), sequence_batch),
+        sequences=TextRows(size, lambda i: text.sequence(key(i)), seq_rows.text, seq_rows.texts, table=seq_rows),
         labels=labels,
         robot_edges=edges,
         robot_intervals=intervals,
-        witnesses=TextRows(size, witness, lambda i: witness_batch(i, i + 1)[0], witness_batch),
+        witnesses=TextRows(size, witness, wit_rows.text, wit_rows.texts, table=wit_rows),
         initial=0,
         transitions=trans,
     )
+
+
+class _KeyRows:
+    """The merged keys in the new state order, a block of rows at a time (what ``sequence_rows`` reads)."""
+
+    def __init__(self, keys: np.ndarray, order: np.ndarray):
+        self.keys, self.order = keys, order
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        return np.asarray(self.keys[self.order[rows]])

@@ -18,47 +18,7 @@ import numpy as np
 from gmpy2 import mpq
 
 from lts2smv.abstraction.statetext import StateText
-
-
-class PieceRows:
-    """Texts as runs of ids into ``pieces``: text i joins pieces[flat[offsets[i]:offsets[i + 1]]]."""
-
-    def __init__(self, pieces: list[str], flat: np.ndarray, offsets: np.ndarray):
-        self.pieces = np.empty(len(pieces), dtype=object)
-        self.pieces[:] = [p.encode("ascii") for p in pieces]
-        self.flat, self.offsets = flat, offsets
-        self._lengths = np.array([len(p) for p in self.pieces], dtype=np.int64)
-
-    @classmethod
-    def of_matrix(cls, pieces: list[str], ids: np.ndarray) -> "PieceRows":
-        """From one row of ids per state, piece 0 (which must be "") dropped."""
-        keep = ids != 0
-        offsets = np.zeros(len(ids) + 1, np.int64)
-        np.cumsum(keep.sum(axis=1), out=offsets[1:])
-        return cls(pieces, ids[keep].astype(np.int32), offsets)
-
-    def __len__(self) -> int:
-        return len(self.offsets) - 1
-
-    def text(self, i: int) -> str:
-        return b"".join(self.pieces[self.flat[self.offsets[i]:self.offsets[i + 1]]].tolist()).decode("ascii")
-
-    def texts(self, lo: int, hi: int) -> list[str]:
-        return [self.text(i) for i in range(lo, hi)]
-
-    def joined(self, lo: int, hi: int) -> bytes:
-        """``",".join(texts(lo, hi))`` as bytes."""
-        if hi <= lo:
-            return b""
-        base = self.offsets[lo]
-        parts = self.pieces[self.flat[base:self.offsets[hi]]]
-        parts = np.insert(parts, self.offsets[lo + 1:hi] - base, b",")
-        return b"".join(parts.tolist())
-
-    def total_length(self) -> int:
-        """Length of ``joined(0, len(self))``."""
-        uses = np.bincount(self.flat, minlength=len(self._lengths))
-        return int(uses @ self._lengths) + max(0, len(self) - 1)
+from lts2smv.lts_npz import PieceRows, PointRows, canonical_points
 
 
 class _Pieces:
@@ -228,11 +188,11 @@ def _point_text(text: StateText):
     return point
 
 
-def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Sequence]) -> PieceRows:
-    """The witness texts (``text.witness_json``) of states with these intervals and parameters.
+def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Sequence]) -> PointRows:
+    """The witness points (``text.witness_json``) of states with these intervals and parameters.
 
     Parameters are numbered once per distinct value (one dict lookup each, in C), the points
-    formatted once per distinct (interval, parameter number).
+    formatted once per distinct (interval, parameter number) and numbered by first appearance.
     """
     n, k = intervals.shape
     number: dict = {}
@@ -242,14 +202,12 @@ def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Seq
         for t in dict.fromkeys(column):
             number.setdefault(t, len(number))
         columns.append(np.fromiter(map(number.__getitem__, column), dtype=np.int64, count=n))
-    values = list(number)
-    codes = np.stack(columns, axis=1) + intervals.astype(np.int64) * max(1, len(values))
-    distinct, inv = np.unique(codes, return_inverse=True)
+    return witness_points(text, intervals, np.stack(columns, axis=1).reshape(n, k), list(number))
+
+
+def witness_points(text: StateText, intervals: np.ndarray, numbers: np.ndarray, values: list) -> PointRows:
+    """The points of robots in ``intervals`` at parameters ``values[numbers]`` (both n x k)."""
+    base = max(1, len(values))
     point = _point_text(text)
-    pieces = ["", "[", ",", "]"] + [point(a, values[t]) for a, t in zip(*map(np.ndarray.tolist, np.divmod(distinct, max(1, len(values)))))]
-    ids = np.empty((n, 2 * k + 1), np.int32)
-    ids[:, 0] = 1
-    ids[:, 2:2 * k:2] = 2
-    ids[:, 2 * k] = 3
-    ids[:, 1:2 * k:2] = 4 + inv.reshape(n, k)
-    return PieceRows.of_matrix(pieces, ids)
+    codes = numbers.astype(np.int64) + intervals.astype(np.int64) * base
+    return canonical_points(codes, lambda c: point(c // base, values[c % base]))

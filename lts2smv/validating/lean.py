@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from lts2smv.errors import InputError
-from lts2smv.lts import LTS, lts_of_parts, npz_parts, read_lts
+from lts2smv.lts import LTS, lts_of_parts, npz_layout, npz_parts, read_lts, read_npz2
 
 
 
@@ -101,7 +101,10 @@ def read_lean(path: Path | str) -> tuple[LTS, CertificateTable | None]:
             raise ValueError(f"certificates[{len(flat) // (k + 1)}] must be [[{k} robot points], crossing point] or null")
 
     try:
-        arrays = npz_parts(path, str(path), {"sequences": sequence, "witnesses": witness, "certificates": certificate}, head)
+        if npz_layout(path) == 2:  # sequences and witnesses already id arrays
+            _, arrays, sequences, witnesses = read_npz2(path, str(path), certificate, head)
+        else:
+            arrays = npz_parts(path, str(path), {"sequences": sequence, "witnesses": witness, "certificates": certificate}, head)
         k = len(head["system"]["names"])
         lts = lts_of_parts(head, arrays, sequences, witnesses, with_certificates=False)
         rows = len(arrays["transitions"])
