@@ -2,8 +2,8 @@
 
     python benchmarks/profile_build.py SYSTEM.json OUT.lts.npz [--cprofile N]
 
-Each stage's function is wrapped with a CPU-time counter; the sequence and witness texts are
-timed in a pass of their own before the writer (which makes them again, so "write" includes them).
+Each stage's function is wrapped with a CPU-time counter ("sequence id rows" and "witness point
+rows" are the NPZ's id tables, made inside "assemble"; "write" is the zip of the arrays).
 (cProfile's per-call overhead
 distorts Python-heavy stages several times, so it is only an option, for the N top functions).
 """
@@ -55,8 +55,8 @@ def main(argv: list[str]) -> None:
 
     real_chunks = workers.run_chunks
     labelarray.run_chunks = lambda fn, chunks, ctx, n=1, progress=None: real_chunks(fn, chunks, ctx, 1, progress)  # CPU seen here
-    _wrap(build, "sequence_rows", "  sequence text rows", spent)
-    _wrap(build, "witness_rows", "  witness text rows", spent)
+    _wrap(build, "sequence_rows", "  sequence id rows", spent)
+    _wrap(build, "witness_rows", "  witness point rows", spent)
     _wrap(build, "_assemble", "assemble", spent)
     _wrap(lts_module, "write_npz", "write", spent)
     _wrap(lts_module, "write_json", "write", spent)
@@ -66,11 +66,6 @@ def main(argv: list[str]) -> None:
     if prof:
         prof.enable()
     lts = build.build_lts(system, nudge=True)
-    for label, rows in (("  sequences text", lts.sequences), ("  witnesses text", lts.witnesses)):
-        begin = time.process_time()
-        for _ in rows.joined_chunks():
-            pass
-        spent[label] = time.process_time() - begin  # a pass of its own, before the writer's (which repeats it)
     (lts_module.write_npz if out.suffix == ".npz" else lts_module.write_json)(lts, out)
     if prof:
         prof.disable()

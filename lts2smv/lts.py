@@ -67,21 +67,16 @@ class TextRows(SequenceABC):
     """Per-state values made when asked for, with the JSON text the writers stream.
 
     ``value(i)`` is the i-th value, ``text(i)`` its compact JSON (what ``json.dumps`` gives).
-    ``joined(lo, hi)``, if given, is ``",".join(texts lo..hi-1)`` as bytes and ``total()`` the
-    length of all texts joined so. ``table``, if given, holds the rows as ids into a table of
-    texts (``lts_npz.PieceRows`` or ``PointRows``): what the NPZ writer stores.
+    ``table``, if given, holds the rows as ids into a table of texts (``lts_npz.PieceRows`` or
+    ``PointRows``): what the NPZ writer stores.
     """
 
     checked = False  # set by a reader that checked every value's type while reading
 
     def __init__(self, size: int, value: Callable[[int], object], text: Callable[[int], str],
-                 batch: Callable[[int, int], list[str]] | None = None,
-                 joined: Callable[[int, int], bytes] | None = None, total: Callable[[], int] | None = None,
-                 table: object = None):
+                 batch: Callable[[int, int], list[str]] | None = None, table: object = None):
         self._size, self._value, self._text, self.table = size, value, text, table
         self._batch = batch or (lambda lo, hi: [text(i) for i in range(lo, hi)])
-        self._joined = joined or (lambda lo, hi: ",".join(self._batch(lo, hi)).encode())
-        self.total = total
 
     def __len__(self) -> int:
         return self._size
@@ -104,11 +99,6 @@ class TextRows(SequenceABC):
         """Every row's JSON text in order, made ``step`` rows at a time."""
         for lo in range(0, self._size, step):
             yield from self._batch(lo, min(self._size, lo + step))
-
-    def joined_chunks(self, step: int = 20_000) -> Iterator[bytes]:
-        """``",".join`` of every row's JSON text as bytes, ``step`` rows a piece (no separator between pieces)."""
-        for lo in range(0, self._size, step):
-            yield self._joined(lo, min(self._size, lo + step))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, SequenceABC) or isinstance(other, str):

@@ -2,11 +2,10 @@
 
 Every state's sequence is recomputed from its witness by ``configuration_sequence`` (positions of
 all points in Fractions, sorted), and every file is compared with what the plain writers
-(one ``json.dumps`` of everything, ``np.savez_compressed``) give.
+(one ``json.dumps`` of everything; ``np.savez_compressed`` of schema 1, read back) give.
 """
 from __future__ import annotations
 
-import io
 import json
 from pathlib import Path
 
@@ -17,9 +16,10 @@ from lts2smv.abstraction.build import build_lts
 from lts2smv.geometry.boundary import locate
 from lts2smv.geometry.exact import format_number, parse_number
 from lts2smv.geometry.predicates import Point
-from lts2smv.lts import LTS, SCHEMA, TextRows
+from lts2smv.lts import LTS, SCHEMA, TextRows, read_lts
 from lts2smv.lts_writers import _state_record, write_json, write_npz
 from lts2smv.abstraction.sequence import configuration_sequence
+from old_npz import write_old_npz
 from spread_systems import spread_system as midpoint_system
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -70,26 +70,6 @@ def plain(lts: LTS) -> LTS:
     )
 
 
-def reference_npz(lts: LTS) -> bytes:
-    header = {
-        "schema": SCHEMA,
-        "system": lts.system_dict(),
-        "actions": list(lts.actions),
-        "propositions": list(lts.propositions),
-        "initial": lts.initial,
-        "sequences": [list(q) for q in lts.sequences],
-        "witnesses": [[list(p) for p in w] for w in lts.witnesses],
-    }
-    out = io.BytesIO()
-    np.savez_compressed(
-        out,
-        header=np.frombuffer(json.dumps(header, separators=(",", ":")).encode(), dtype=np.uint8),
-        labels=lts.labels, robot_edges=lts.robot_edges, robot_intervals=lts.robot_intervals,
-        transitions=lts.transitions,
-    )
-    return out.getvalue()
-
-
 def reference_json(lts: LTS) -> bytes:
     dump = lambda obj: json.dumps(obj, separators=(",", ":"), ensure_ascii=True)
     head = {
@@ -106,12 +86,18 @@ def test_writers_equal_the_plain_writers(tmp_path):
     system, ev = midpoint_system(LSHAPE, 3)
     lts = build_lts(system, nudge=True, events=ev)
     slow = plain(lts)
+    write_old_npz(slow, tmp_path / "old.lts.npz")
+    old = read_lts(tmp_path / "old.lts.npz")
     for which in (lts, slow):
         write_npz(which, tmp_path / "a.lts.npz")
-        assert (tmp_path / "a.lts.npz").read_bytes() == reference_npz(slow)
+        back = read_lts(tmp_path / "a.lts.npz")
+        assert list(back.sequences) == list(old.sequences) and list(back.witnesses) == list(old.witnesses)
+        assert np.array_equal(back.transitions, old.transitions) and np.array_equal(back.labels, old.labels)
         write_json(which, tmp_path / "a.lts.json")
         assert (tmp_path / "a.lts.json").read_bytes() == reference_json(slow)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.lts.json", "a.lts.npz"]
+        write_json(back, tmp_path / "a.lts.json")
+        assert (tmp_path / "a.lts.json").read_bytes() == reference_json(slow)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.lts.json", "a.lts.npz", "old.lts.npz"]
 
 
 def test_witness_points_are_exact():

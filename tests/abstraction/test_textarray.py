@@ -1,9 +1,10 @@
 """Texts of many states at once (``textarray``) against ``StateText`` state by state, and the
-threaded NPZ writer (``npzstream``) against ``np.savez_compressed`` byte for byte."""
+threaded NPZ writer (``npzstream``) against ``np.savez_compressed`` byte for byte (at its level)."""
 from __future__ import annotations
 
 import io
 import json
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,7 @@ from lts2smv.abstraction.keyarray import key_matrix
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.textarray import sequence_rows, witness_rows
-from lts2smv.npzstream import write_members
+from lts2smv.npzstream import Converted, write_members
 from spread_systems import spread_system
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -43,9 +44,11 @@ def test_piece_rows_equal_per_state_texts(polygon, k):
     assert [wit.text(i) for i in range(n)] == want_wit
     assert want_seq == [json.dumps(list(slow.sequence(key)), separators=(",", ":")) for key in keys]
     for rows, want in ((seq, want_seq), (wit, want_wit)):
-        assert rows.joined(0, n) == ",".join(want).encode()
-        assert rows.joined(1, min(n, 10)) == ",".join(want[1:10]).encode()
-        assert rows.total_length() == len(",".join(want))
+        assert rows.texts(0, n) == want and rows.texts(1, min(n, 10)) == want[1:10]
+    flat = wit.ids.reshape(-1)
+    _, first = np.unique(flat, return_index=True)
+    assert np.array_equal(flat[np.sort(first)], np.arange(len(wit.points)))  # points numbered by first appearance
+    assert len(set(wit.points)) == len(wit.points)
     if k > 1:
         assert len(set(want_seq)) == n  # every state has its own sequence: nothing compared vacuously
 
@@ -69,17 +72,24 @@ def test_threaded_members_are_savez_compressed_bytes():
     rng = np.random.default_rng(5)
     header = ("[" + ",".join(f'"p{int(x)}"' for x in rng.integers(0, 50, 300_000)) + "]").encode()
     arrays = {
+        "header": np.frombuffer(header, np.uint8),
         "labels": rng.integers(0, 2, (5000, 7)).astype(bool),
         "robot_edges": rng.integers(0, 9, (5000, 3)).astype(np.int32),
         "transitions": np.sort(rng.integers(0, 10**6, (200_000, 3)), axis=0).astype(np.int64),
     }
-    want = _savez_bytes({"header": np.frombuffer(header, np.uint8), **arrays})
     got = io.BytesIO()
-    pieces = [header[i:i + 7777] for i in range(0, len(header), 7777)]
-    write_members(got, len(header), iter(pieces), arrays)
-    assert got.getvalue() == want
+    write_members(got, arrays, level=zlib.Z_DEFAULT_COMPRESSION)
+    assert got.getvalue() == _savez_bytes(arrays)
+    narrow = {**arrays, "transitions": arrays["transitions"].astype(np.int32)}
+    got = io.BytesIO()
+    write_members(got, {**arrays, "transitions": Converted(arrays["transitions"], np.int32, rows=777)}, level=zlib.Z_DEFAULT_COMPRESSION)
+    assert got.getvalue() == _savez_bytes(narrow)
 
 
-def test_a_wrong_announced_header_length_is_an_error():
-    with pytest.raises(ValueError, match="announced"):
-        write_members(io.BytesIO(), 10, iter([b"abc"]), {"labels": np.zeros(3, bool)})
+def test_a_failing_member_is_an_error():
+    class Broken(Converted):
+        def write_to(self, fid):
+            raise OSError("disk full")
+
+    with pytest.raises(OSError, match="disk full"):
+        write_members(io.BytesIO(), {"labels": np.zeros(3, bool), "x": Broken(np.zeros(3), np.int32)})
