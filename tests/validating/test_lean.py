@@ -9,21 +9,22 @@ import pytest
 
 from lts2smv.abstraction.build import build_lts
 from lts2smv.errors import InputError
-from lts2smv.lts import read_lts
+from lts2smv.lts import TextRows, read_lts
 from lts2smv.lts_writers import write_npz
 from lts2smv.system import parse_system
 from lts2smv.validating.certificates import check_certificates
 from lts2smv.validating.context import TransitionSet
 from lts2smv.validating.lean import read_lean
+from old_npz import write_old_npz
 
 LSHAPE3 = {"polygon": [[0, 0], [6, 0], [6, 4], [3, 4], [3, 2], [0, 2]], "robots": [[1, 0], [6, "5/2"], ["9/2", 4]]}
 
 
-@pytest.fixture(scope="module")
-def saved(tmp_path_factory):
+@pytest.fixture(scope="module", params=["layout2", "schema1"])
+def saved(tmp_path_factory, request):
     lts = build_lts(parse_system(LSHAPE3, "lshape3"), certify=True)
     path = tmp_path_factory.mktemp("lean") / "l3.lts.npz"
-    write_npz(lts, path)
+    (write_npz if request.param == "layout2" else write_old_npz)(lts, path)
     return lts, path
 
 
@@ -36,8 +37,10 @@ def test_lean_read_has_the_same_content(saved):
     assert (lean.names, lean.actions, lean.propositions, lean.initial) == (full.names, full.actions, full.propositions, full.initial)
     assert lean.certificates is None and len(table) == len(full.certificates)
     assert all(table[i] == full.certificates[i] for i in range(len(table)))
-    # the strings are shared: one object per distinct token
-    assert len({id(t) for q in lean.sequences for t in q}) == len({t for q in lean.sequences for t in q})
+    if isinstance(lean.sequences, TextRows):  # layout 2: id tables, decoded when asked
+        assert lean.sequences.table is not None and lean.witnesses.table is not None
+    else:  # schema 1: the strings are shared, one object per distinct token
+        assert len({id(t) for q in lean.sequences for t in q}) == len({t for q in lean.sequences for t in q})
     report = check_certificates(lean, workers=1, certificates=table)
     assert report.violations == 0 and report.confirmed == report.transitions == len(full.transitions)
 
@@ -53,7 +56,8 @@ def test_lean_read_of_a_damaged_file_is_one_input_error(saved, tmp_path):
         "not_a_certificate": header.replace(b'"certificates":[[', b'"certificates":[7,[', 1),
         "too_few": header.replace(b'"certificates":[null,', b'"certificates":[', 1) if b'"certificates":[null,' in header
         else header.replace(b'"certificates":[[', b'"certificates":[null,[', 1),
-        "bad_token": header.replace(b'"sequences":[[', b'"sequences":[[7,', 1),
+        "bad_token": header.replace(b'"sequences":[[', b'"sequences":[[7,', 1) if b'"sequences":[[' in header
+        else header.replace(b'"sequence_pieces":["', b'"sequence_pieces":[7,"', 1),
     }
     for name, data in damaged.items():
         assert data != header, name
