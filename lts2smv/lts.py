@@ -333,28 +333,11 @@ def npz_layout(path: Path) -> int:
 
 def read_npz2(path: Path, source: str, on_certificate: Callable | None = None, head: dict | None = None
               ) -> tuple[dict, dict, TextRows, TextRows]:
-    """(header, arrays, sequences, witnesses) of a layout-2 NPZ file, every table checked; the
-    certificates, if any, go to ``on_certificate(item, start, end)`` one at a time (the header
-    read so far in ``head``), else kept."""
-    from lts2smv.lts_header import header_text, walk_header
-    from lts2smv.lts_npz import SCHEMA_NPZ, read_tables
-    from lts2smv.lts_schema import LtsFileError, check_header
+    """(header, arrays, sequences, witnesses) of a layout-2 NPZ file, every table checked
+    (``lts_npz.read_parts``; certificates to ``on_certificate`` one at a time, else kept)."""
+    from lts2smv.lts_npz import read_parts
 
-    head = {} if head is None else head
-    certificates: list = []
-    with np.load(path, allow_pickle=False) as data:
-        for key in ("header",) + _NPZ_ARRAYS:
-            if key not in data.files:
-                raise LtsFileError(f"the array {key!r} is missing")
-        keep = on_certificate or (lambda item, start, end: certificates.append(item))
-        walk_header(header_text(data["header"]), {"certificates": keep}, head)
-        check_header(head, source, SCHEMA_NPZ)
-        arrays = {k: data[k] for k in _NPZ_ARRAYS}
-        seq, wit = read_tables(head, data, len(head["system"]["names"]))
-    if head.get("num_states") != len(seq) or head.get("num_transitions") != len(arrays["transitions"]):
-        raise LtsFileError("num_states and num_transitions must count the states and transition rows")
-    if "certificates" in head and on_certificate is None:
-        head["certificates"] = certificates
+    head, arrays, seq, wit = read_parts(path, source, _NPZ_ARRAYS, on_certificate, head)
     sequences = TextRows(len(seq), seq.value, seq.text, seq.texts, table=seq)
     witnesses = TextRows(len(wit), wit.value, wit.text, wit.texts, table=wit)
     sequences.checked = witnesses.checked = True

@@ -163,6 +163,31 @@ def _array(data, name: str, kind: str, ndim: int) -> np.ndarray:
     return arr
 
 
+def read_parts(path, source: str, arrays: tuple[str, ...], on_certificate=None, head: dict | None = None
+               ) -> tuple[dict, dict, PieceRows, PointRows]:
+    """(header, the named arrays, sequences, witnesses) of a layout-2 file, every table checked; the
+    certificates, if any, go to ``on_certificate(item, start, end)`` one at a time (the header
+    read so far in ``head``), else kept."""
+    from lts2smv.lts_header import header_text, walk_header
+    from lts2smv.lts_schema import check_header
+
+    head = {} if head is None else head
+    certificates: list = []
+    with np.load(path, allow_pickle=False) as data:
+        for key in ("header",) + arrays:
+            _need(key in data.files, f"the array {key!r} is missing")
+        keep = on_certificate or (lambda item, start, end: certificates.append(item))
+        walk_header(header_text(data["header"]), {"certificates": keep}, head)
+        check_header(head, source, SCHEMA_NPZ)
+        out = {k: data[k] for k in arrays}
+        seq, wit = read_tables(head, data, len(head["system"]["names"]))
+    _need(head.get("num_states") == len(seq) and head.get("num_transitions") == len(out["transitions"]),
+          "num_states and num_transitions must count the states and transition rows")
+    if "certificates" in head and on_certificate is None:
+        head["certificates"] = certificates
+    return head, out, seq, wit
+
+
 def read_tables(head: dict, data, k: int) -> tuple[PieceRows, PointRows]:
     """The sequence and witness tables of a layout-2 file (its decoded header and open ``np.load``), checked."""
     pieces, points = head.get("sequence_pieces"), head.get("witness_points")
