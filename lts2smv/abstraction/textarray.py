@@ -12,6 +12,7 @@ length is known before any text is made.
 """
 from __future__ import annotations
 
+from itertools import chain
 from typing import Sequence
 
 import numpy as np
@@ -191,18 +192,17 @@ def _point_text(text: StateText):
 def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Sequence]) -> PointRows:
     """The witness points (``text.witness_json``) of states with these intervals and parameters.
 
-    Parameters are numbered once per distinct value (one dict lookup each, in C), the points
+    Parameters are numbered once per distinct value (one dict lookup each, all in C), the points
     formatted once per distinct (interval, parameter number) and numbered by first appearance.
     """
     n, k = intervals.shape
-    number: dict = {}
-    columns = []
-    for r in range(k):
-        column = [w[r] for w in witnesses]
-        for t in dict.fromkeys(column):
-            number.setdefault(t, len(number))
-        columns.append(np.fromiter(map(number.__getitem__, column), dtype=np.int64, count=n))
-    return witness_points(text, intervals, np.stack(columns, axis=1).reshape(n, k), list(number))
+    flat = list(chain.from_iterable(witnesses))
+    if len(flat) != n * k:
+        raise ValueError(f"{len(flat)} witness parameters for {n} states of {k} robots")
+    values = list(dict.fromkeys(flat))
+    number = dict(zip(values, range(len(values))))
+    numbers = np.fromiter(map(number.__getitem__, flat), dtype=np.int64, count=n * k).reshape(n, k)
+    return witness_points(text, intervals, numbers, values)
 
 
 def witness_points(text: StateText, intervals: np.ndarray, numbers: np.ndarray, values: list) -> PointRows:
