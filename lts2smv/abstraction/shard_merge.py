@@ -15,7 +15,7 @@ The result is byte-identical to ``build_lts`` without shards (tests/abstraction/
 Held in memory for the whole merge: the sorted codes and their ids (12 bytes per state), the
 per-state row counts and offsets (16), the order, ``new_id`` and the search's ``seen`` mask (17)
 and the labels (one byte per proposition), about 50 bytes per state, and the sequence and
-witness id tables (4 bytes per piece, 8 per state, 4 per robot: about 50 more for k = 3);
+witness id tables (4 bytes per piece, 8 per state, 4 per robot: about 90 more for (a), k = 3);
 everything else is one shard or bucket at a time or memory-mapped temporary files.
 """
 from __future__ import annotations
