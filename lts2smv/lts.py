@@ -326,9 +326,12 @@ def _read_npz(path: Path, source: str) -> tuple[dict, dict, object, object]:
 
 
 def npz_layout(path: Path) -> int:
-    """2 for the layout of ``lts_npz`` (sequences as piece ids), 1 for the JSON-text header of schema 1."""
+    """2 for the layout of ``lts_npz`` (any of its id tables present), 1 for the JSON-text header of schema 1."""
+    from lts2smv.lts_npz import TABLE_ARRAYS
+
     with zipfile.ZipFile(path) as zf:
-        return 2 if "sequence_ids.npy" in zf.namelist() else 1
+        names = set(zf.namelist())
+    return 2 if any(t + ".npy" in names for t in TABLE_ARRAYS) else 1
 
 
 def read_npz2(path: Path, source: str, on_certificate: Callable | None = None, head: dict | None = None

@@ -149,6 +149,7 @@ def _poke(name, index, value):
     (_poke("witness_ids", (4, 1), lambda a: -1), "states[4].witness must list 2 points"),
     (lambda arrays: arrays.pop("witness_ids"), "the array 'witness_ids' is missing"),
     (lambda arrays: arrays.pop("sequence_offsets"), "the array 'sequence_offsets' is missing"),
+    (lambda arrays: arrays.pop("sequence_ids"), "the array 'sequence_ids' is missing"),
     (lambda arrays: arrays.pop("transitions"), "the array 'transitions' is missing"),
     (lambda arrays: _header(lambda h: h["sequence_pieces"].__setitem__(int(arrays["sequence_ids"][0]), '[1'))(arrays),
      "states[0].sequence must be a list of strings"),
