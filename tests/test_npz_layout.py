@@ -198,3 +198,21 @@ def test_members_are_deflated(tmp_path):
     assert [i.filename for i in infos] == ["header.npy", "labels.npy", "robot_edges.npy", "robot_intervals.npy", "transitions.npy",
                                            "sequence_ids.npy", "sequence_offsets.npy", "witness_ids.npy"]
     assert all(i.compress_type == zipfile.ZIP_DEFLATED and i.compress_size < i.file_size for i in infos)
+
+
+def test_storm_answers_the_same_on_both_layouts(tmp_path):
+    from checker_tools import need_storm
+    from lts2smv.checking.checkers import check
+
+    need_storm()
+    system, ev = spread_system(LSHAPE, 3)
+    lts = build_lts(system, nudge=True, events=ev)
+    write_npz(lts, tmp_path / "n.lts.npz")
+    write_old_npz(lts, tmp_path / "o.lts.npz")
+    write_json(lts, tmp_path / "j.lts.json")
+    answers = []
+    for name in ("n.lts.npz", "o.lts.npz", "j.lts.json"):
+        read = read_lts(tmp_path / name)
+        props = [parse_property(p, "ltl", read.propositions) for p in ("G connectivity", "F covering")]
+        answers.append([(r.holds, r.backend) for r in check(read, props, backends=["storm"])])
+    assert answers[0] == answers[1] == answers[2] and len(answers[0]) == 2
