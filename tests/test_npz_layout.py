@@ -56,8 +56,8 @@ def exports(lts: LTS, folder) -> dict[str, bytes]:
     return out
 
 
-@pytest.fixture(scope="module", params=[(LSHAPE, 2, "free", False), (LSHAPE, 3, "free", False), (FIG1B, 3, "cw", False),
-                                        (LSHAPE, 2, "free", True)], ids=["lshape2", "lshape3", "fig1b3cw", "certified"])
+@pytest.fixture(scope="module", params=[(LSHAPE, 2, "free", False), (LSHAPE, 3, "free", False), (FIG1B, 2, "cw", False),
+                                        (LSHAPE, 2, "free", True)], ids=["lshape2", "lshape3", "fig1b2cw", "certified"])
 def built(request):
     polygon, k, policy, certify = request.param
     system, ev = spread_system(polygon, k)
@@ -216,3 +216,10 @@ def test_storm_answers_the_same_on_both_layouts(tmp_path):
         props = [parse_property(p, "ltl", read.propositions) for p in ("G connectivity", "F covering")]
         answers.append([(r.holds, r.backend) for r in check(read, props, backends=["storm"])])
     assert answers[0] == answers[1] == answers[2] and len(answers[0]) == 2
+
+
+@pytest.mark.slow
+def test_a_bigger_system_reads_the_same_from_every_file(tmp_path):
+    """fig1b with three robots, one-direction policy (about 45 s): the larger piece tables and shared gaps."""
+    system, ev = spread_system(FIG1B, 3)
+    test_new_old_and_json_files_hold_the_same_lts(tmp_path, build_lts(system, policy="cw", nudge=True, events=ev))
