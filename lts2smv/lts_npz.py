@@ -80,16 +80,26 @@ class PointRows:
         return () if not row or row[0] < 0 else tuple(self._values[j] for j in row)
 
 
-def canonical_points(codes: np.ndarray, text_of) -> PointRows:
-    """Point ids numbered by first appearance (row by row) of the texts ``text_of(code)`` of ``codes``."""
-    flat = codes.reshape(-1)
-    distinct, first, inv = np.unique(flat, return_index=True, return_inverse=True)
-    order = np.argsort(first, kind="stable")
+def canonical_points(codes, text_of, out: np.ndarray | None = None, chunk: int = 1 << 20) -> PointRows:
+    """Point ids numbered by first appearance (row by row) of the texts ``text_of(code)`` of ``codes``
+    (n x k, sliced ``chunk`` rows at a time); the ids go to ``out`` (int32, n x k) if given."""
+    n = len(codes)
     number: dict[str, int] = {}
-    new_of = np.empty(len(distinct), np.int32)
-    for j in order.tolist():
-        new_of[j] = number.setdefault(text_of(int(distinct[j])), len(number))
-    return PointRows(list(number), new_of[inv.reshape(-1)].reshape(codes.shape))
+    seen: dict[int, int] = {}
+    for lo in range(0, n, chunk):
+        block = np.asarray(codes[lo:lo + chunk])
+        if out is None:
+            out = np.empty((n, block.shape[1]), np.int32)
+        distinct, first, inv = np.unique(block.reshape(-1), return_index=True, return_inverse=True)
+        ids = np.empty(len(distinct), np.int32)
+        for j in np.argsort(first, kind="stable").tolist():
+            c = int(distinct[j])
+            hit = seen.get(c)
+            if hit is None:
+                hit = seen[c] = number.setdefault(text_of(c), len(number))
+            ids[j] = hit
+        out[lo:lo + len(block)] = ids[inv.reshape(-1)].reshape(block.shape)
+    return PointRows(list(number), out if out is not None else np.zeros((0, 0), np.int32))
 
 
 def sequence_table(rows) -> PieceRows:

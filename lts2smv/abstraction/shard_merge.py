@@ -14,9 +14,9 @@ mapped; the sequences and witnesses become the NPZ's id tables (``textarray``) b
 The result is byte-identical to ``build_lts`` without shards (tests/abstraction/test_shards.py).
 Held in memory for the whole merge: the sorted codes and their ids (12 bytes per state), the
 per-state row counts and offsets (16), the order, ``new_id`` and the search's ``seen`` mask (17)
-and the labels (one byte per proposition), about 50 bytes per state, and the sequence and
-witness id tables (4 bytes per piece, 8 per state, 4 per robot: about 90 more for (a), k = 3);
-everything else is one shard or bucket at a time or memory-mapped temporary files.
+and the labels (one byte per proposition), about 50 bytes per state; everything else is one
+shard or bucket at a time or memory-mapped temporary files (so are the sequence and witness id
+tables, written a block of states at a time).
 """
 from __future__ import annotations
 
@@ -388,10 +388,9 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
         old = int(order[i])
         return text.witness(key(i)[:k], params(old, merged.witness[old].tolist()))
 
-    seq_rows = sequence_rows(text, _KeyRows(merged.keys, order))
-    numbers = np.asarray(merged.witness[order], np.int64)
-    numbers[order == start] = np.arange(len(values), len(values) + k)
-    wit_rows = witness_points(text, intervals, numbers, list(values) + list(params0))
+    seq_rows = sequence_rows(text, _KeyRows(merged.keys, order), spill=scratch.file())
+    numbers = _WitnessNumbers(merged.witness, order, start, len(values))
+    wit_rows = witness_points(text, intervals, numbers, list(values) + list(params0), scratch.array(np.int32, (size, k)))
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
         robots=witness(0),
@@ -420,3 +419,20 @@ class _KeyRows:
 
     def __getitem__(self, rows: slice) -> np.ndarray:
         return np.asarray(self.keys[self.order[rows]])
+
+
+class _WitnessNumbers:
+    """Each state's witness value indices in the new order; the start state's parameters are the
+    values after the merged ones (``params0`` appended)."""
+
+    def __init__(self, witness: np.ndarray, order: np.ndarray, start: int, base: int):
+        self.witness, self.order, self.start, self.base = witness, order, start, base
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        olds = self.order[rows]
+        out = np.asarray(self.witness[olds], np.int64)
+        out[olds == self.start] = np.arange(self.base, self.base + out.shape[1])
+        return out

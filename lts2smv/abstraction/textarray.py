@@ -153,20 +153,30 @@ def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rows[rep], rep, inv.reshape(-1)
 
 
-def sequence_rows(text: StateText, matrix: np.ndarray, chunk: int = 100_000) -> PieceRows:
-    """The sequence texts of the keys in ``matrix`` (one row per state), as ``text.sequence_json`` gives."""
+def sequence_rows(text: StateText, matrix, chunk: int = 100_000, spill=None) -> PieceRows:
+    """The sequence texts of the keys in ``matrix`` (one row per state, sliced by rows), as
+    ``text.sequence_json`` gives; with ``spill`` (a binary temporary file) the ids are written
+    there block by block and memory-mapped, not held."""
     n = len(matrix)
     tables = _SequenceTables(text, text.k)
     flats, counts = [], []
     for lo in range(0, n, chunk):
-        ids = tables.ids(matrix[lo:lo + chunk])
+        ids = tables.ids(np.asarray(matrix[lo:lo + chunk]))
         keep = ids != 0
-        flats.append(ids[keep].astype(np.int32))
+        flat = ids[keep].astype(np.int32)
+        if spill is None:
+            flats.append(flat)
+        else:
+            spill.write(flat.tobytes())
         counts.append(keep.sum(axis=1))
     offsets = np.zeros(n + 1, np.int64)
     if n:
         np.cumsum(np.concatenate(counts), out=offsets[1:])
-    flat = np.concatenate(flats) if flats else np.zeros(0, np.int32)
+    if spill is not None and offsets[-1]:
+        spill.flush()
+        flat = np.memmap(spill, dtype=np.int32, mode="r", shape=(int(offsets[-1]),))
+    else:
+        flat = np.concatenate(flats) if flats else np.zeros(0, np.int32)
     return PieceRows(tables.table.texts, flat, offsets)
 
 
@@ -205,9 +215,22 @@ def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Seq
     return witness_points(text, intervals, numbers, values)
 
 
-def witness_points(text: StateText, intervals: np.ndarray, numbers: np.ndarray, values: list) -> PointRows:
-    """The points of robots in ``intervals`` at parameters ``values[numbers]`` (both n x k)."""
+def witness_points(text: StateText, intervals, numbers, values: list, out: np.ndarray | None = None) -> PointRows:
+    """The points of robots in ``intervals`` at parameters ``values[numbers]`` (both n x k, sliced by
+    rows); the ids go to ``out`` if given."""
     base = max(1, len(values))
     point = _point_text(text)
-    codes = numbers.astype(np.int64) + intervals.astype(np.int64) * base
-    return canonical_points(codes, lambda c: point(c // base, values[c % base]))
+    return canonical_points(_Codes(intervals, numbers, base), lambda c: point(c // base, values[c % base]), out)
+
+
+class _Codes:
+    """interval * base + parameter number, a block of rows at a time."""
+
+    def __init__(self, intervals, numbers, base: int):
+        self.intervals, self.numbers, self.base = intervals, numbers, base
+
+    def __len__(self) -> int:
+        return len(self.intervals)
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        return np.asarray(self.numbers[rows], np.int64) + np.asarray(self.intervals[rows], np.int64) * self.base
