@@ -14,6 +14,7 @@ from lts2smv.abstraction.keyarray import key_matrix
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.textarray import sequence_rows, witness_rows
+from lts2smv.lts_npz import canonical_points
 from lts2smv.npzstream import Converted, write_members
 from spread_systems import spread_system
 
@@ -49,6 +50,9 @@ def test_piece_rows_equal_per_state_texts(polygon, k):
     _, first = np.unique(flat, return_index=True)
     assert np.array_equal(flat[np.sort(first)], np.arange(len(wit.points)))  # points numbered by first appearance
     assert len(set(wit.points)) == len(wit.points)
+    perm = np.random.default_rng(7).permutation(len(wit.points))  # codes in another order, numbered block by block
+    blocks = canonical_points(perm[wit.ids] * 3 + 1, lambda c: wit.points[int(np.flatnonzero(perm == c // 3)[0])], chunk=13)
+    assert blocks.points == wit.points and np.array_equal(blocks.ids, wit.ids)
     if k > 1:
         assert len(set(want_seq)) == n  # every state has its own sequence: nothing compared vacuously
 
