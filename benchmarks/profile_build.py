@@ -2,8 +2,8 @@
 
     python benchmarks/profile_build.py SYSTEM.json OUT.lts.npz [--cprofile N] [--one-process]
 
-Each stage's function is wrapped with a CPU-time counter; the sequence and witness texts are
-timed in a pass of their own before the writer (which makes them again, so "write" includes them).
+Each stage's function is wrapped with a CPU-time counter ("sequence id rows" and "witness point
+rows" are the NPZ's id tables, made inside "assemble"; "write" is the zip of the arrays).
 A big system walks in forked workers (``local_shards``): their stage is the workers' CPU (user +
 system of the waited-for children) plus the driver's; ``--one-process`` forces the one-process path.
 (cProfile's per-call overhead
@@ -72,8 +72,8 @@ def main(argv: list[str]) -> None:
     _wrap(space.Space, "transitions", "transition dedupe", spent)
     _wrap(build, "reachable", "reachable part", spent)
     _wrap(build, "state_labels", "labels", spent)
-    _wrap(build, "sequence_rows", "  sequence text rows", spent)
-    _wrap(build, "witness_rows", "  witness text rows", spent)
+    _wrap(build, "sequence_rows", "  sequence id rows", spent)
+    _wrap(build, "witness_rows", "  witness point rows", spent)
     _wrap(build, "_assemble", "assemble", spent)
     from lts2smv.abstraction import local_shards, shard_merge
 
@@ -83,8 +83,8 @@ def main(argv: list[str]) -> None:
     _wrap(shard_merge.Merged, "__init__", "merge: shards read, rows coded", spent)
     _wrap(shard_merge, "reachable_order", "reachable part", spent)
     _wrap(shard_merge, "_renumbered", "renumbered rows", spent)
-    _wrap(shard_merge, "sequence_rows", "  sequence text rows", spent)
-    _wrap(shard_merge, "indexed_witness_rows", "  witness text rows", spent)
+    _wrap(shard_merge, "sequence_rows", "  sequence id rows", spent)
+    _wrap(shard_merge, "witness_points", "  witness point rows", spent)
     _wrap(shard_merge, "_assembled", "assemble", spent)
     _wrap(lts_module, "write_npz", "write", spent)
     _wrap(lts_module, "write_json", "write", spent)
@@ -95,11 +95,6 @@ def main(argv: list[str]) -> None:
     if prof:
         prof.enable()
     lts = build.build_lts(system, nudge=True)
-    for label, rows in (("  sequences text", lts.sequences), ("  witnesses text", lts.witnesses)):
-        begin = time.process_time()
-        for _ in rows.joined_chunks():
-            pass
-        spent[label] = time.process_time() - begin  # a pass of its own, before the writer's (which repeats it)
     (lts_module.write_npz if out.suffix == ".npz" else lts_module.write_json)(lts, out)
     if prof:
         prof.disable()

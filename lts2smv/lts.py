@@ -67,19 +67,16 @@ class TextRows(SequenceABC):
     """Per-state values made when asked for, with the JSON text the writers stream.
 
     ``value(i)`` is the i-th value, ``text(i)`` its compact JSON (what ``json.dumps`` gives).
-    ``joined(lo, hi)``, if given, is ``",".join(texts lo..hi-1)`` as bytes and ``total()`` the
-    length of all texts joined so (the NPZ writer then streams without a temporary file).
+    ``table``, if given, holds the rows as ids into a table of texts (``lts_npz.PieceRows`` or
+    ``PointRows``): what the NPZ writer stores.
     """
 
     checked = False  # set by a reader that checked every value's type while reading
 
     def __init__(self, size: int, value: Callable[[int], object], text: Callable[[int], str],
-                 batch: Callable[[int, int], list[str]] | None = None,
-                 joined: Callable[[int, int], bytes] | None = None, total: Callable[[], int] | None = None):
-        self._size, self._value, self._text = size, value, text
+                 batch: Callable[[int, int], list[str]] | None = None, table: object = None):
+        self._size, self._value, self._text, self.table = size, value, text, table
         self._batch = batch or (lambda lo, hi: [text(i) for i in range(lo, hi)])
-        self._joined = joined or (lambda lo, hi: ",".join(self._batch(lo, hi)).encode())
-        self.total = total
 
     def __len__(self) -> int:
         return self._size
@@ -102,11 +99,6 @@ class TextRows(SequenceABC):
         """Every row's JSON text in order, made ``step`` rows at a time."""
         for lo in range(0, self._size, step):
             yield from self._batch(lo, min(self._size, lo + step))
-
-    def joined_chunks(self, step: int = 20_000) -> Iterator[bytes]:
-        """``",".join`` of every row's JSON text as bytes, ``step`` rows a piece (no separator between pieces)."""
-        for lo in range(0, self._size, step):
-            yield self._joined(lo, min(self._size, lo + step))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, SequenceABC) or isinstance(other, str):
@@ -333,6 +325,28 @@ def _read_npz(path: Path, source: str) -> tuple[dict, dict, object, object]:
     return head, arrays, sequences, witnesses
 
 
+def npz_layout(path: Path) -> int:
+    """2 for the layout of ``lts_npz`` (any of its id tables present), 1 for the JSON-text header of schema 1."""
+    from lts2smv.lts_npz import TABLE_ARRAYS
+
+    with zipfile.ZipFile(path) as zf:
+        names = set(zf.namelist())
+    return 2 if any(t + ".npy" in names for t in TABLE_ARRAYS) else 1
+
+
+def read_npz2(path: Path, source: str, on_certificate: Callable | None = None, head: dict | None = None
+              ) -> tuple[dict, dict, TextRows, TextRows]:
+    """(header, arrays, sequences, witnesses) of a layout-2 NPZ file, every table checked
+    (``lts_npz.read_parts``; certificates to ``on_certificate`` one at a time, else kept)."""
+    from lts2smv.lts_npz import read_parts
+
+    head, arrays, seq, wit = read_parts(path, source, _NPZ_ARRAYS, on_certificate, head)
+    sequences = TextRows(len(seq), seq.value, seq.text, seq.texts, table=seq)
+    witnesses = TextRows(len(wit), wit.value, wit.text, wit.texts, table=wit)
+    sequences.checked = witnesses.checked = True
+    return head, arrays, sequences, witnesses
+
+
 def _read_json(path: Path, source: str) -> tuple[dict, dict, list, list]:
     """(header, arrays, sequences, witnesses) of a JSON file, its header and state records checked."""
     from lts2smv.lts_schema import check_header, json_tables
@@ -372,8 +386,9 @@ def lts_of_parts(head: dict, arrays: dict, sequences: list, witnesses: list, wit
 def read_lts(path: Path | str, lazy: bool = True) -> LTS:
     """Read and validate an LTS written by ``write_json`` or ``write_npz`` (the one LTS loader).
 
-    An ``.npz``'s sequences and witnesses are read when first used (``lazy``, the default), or
-    now; either way their text is kept once, never as lists of Python strings.
+    A layout-2 ``.npz`` keeps its sequences and witnesses as id arrays (``lts_npz``); a schema-1
+    one's JSON texts are read when first used (``lazy``, the default), or now; either way their
+    text is kept once, never as lists of Python strings.
 
     Checks the schema, the system block, names, shapes and every index, so that a damaged or
     hand-edited file is one InputError line, never a wrong model or a crash later."""
@@ -382,6 +397,8 @@ def read_lts(path: Path | str, lazy: bool = True) -> LTS:
     path = Path(path)
     source = str(path)
     try:
+        if path.suffix == ".npz" and npz_layout(path) == 2:
+            return lts_of_parts(*read_npz2(path, source))
         if path.suffix == ".npz":
             parts = _read_npz_deferred(path, source) if lazy else None
             return lts_of_parts(*(parts or _read_npz(path, source)))

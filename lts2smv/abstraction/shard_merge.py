@@ -9,13 +9,14 @@ ids (4 or 8 bytes per state). Then, one shard at a time, every walked row and it
 become int64 row codes, appended to one bucket file per source shard; each bucket, sorted and
 deduplicated, is the next stretch of the sorted transition table (on disk). The reachable part,
 the renumbered transitions (sorted chunk by chunk of new ids) and the LTS arrays are memory
-mapped, and the writers stream the sequences and witnesses from the keys and witness indices.
+mapped; the sequences and witnesses become the NPZ's id tables (``textarray``) block by block.
 
 The result is byte-identical to ``build_lts`` without shards (tests/abstraction/test_shards.py).
 Held in memory for the whole merge: the sorted codes and their ids (12 bytes per state), the
 per-state row counts and offsets (16), the order, ``new_id`` and the search's ``seen`` mask (17)
 and the labels (one byte per proposition), about 50 bytes per state; everything else is one
-shard or bucket at a time or memory-mapped temporary files.
+shard or bucket at a time or memory-mapped temporary files (so are the sequence and witness id
+tables, written a block of states at a time).
 """
 from __future__ import annotations
 
@@ -35,7 +36,7 @@ from lts2smv.abstraction.shard_labels import shard_labels, why_trio
 from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
-from lts2smv.abstraction.textarray import indexed_witness_rows, sequence_rows
+from lts2smv.abstraction.textarray import sequence_rows, witness_points
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS, TextRows
 from lts2smv.naming import actions, propositions
@@ -230,19 +231,6 @@ class Merged:
         return which, (code // self.n) % self.acts, code % self.n
 
 
-class _KeysInOrder:
-    """``keys[order]`` as int64 rows, made slice by slice (for ``sequence_rows``)."""
-
-    def __init__(self, keys: np.ndarray, order: np.ndarray):
-        self.keys, self.order = keys, order
-
-    def __len__(self) -> int:
-        return len(self.order)
-
-    def __getitem__(self, part: slice) -> np.ndarray:
-        return np.asarray(self.keys[self.order[part]], np.int64)
-
-
 def _key_dtype(ev: Events):
     """The narrowest unsigned type holding every interval and pair-bit value of the system's keys."""
     comparisons = max((len(v) for v in ev.comparisons.values()), default=0)
@@ -407,12 +395,9 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
         old = int(order[i])
         return text.witness(key(i)[:k], params(old, merged.witness[old].tolist()))
 
-    seq_rows = sequence_rows(text, _KeysInOrder(merged.keys, order))
-    index = np.asarray(merged.witness[order])
-    index[order == start] = np.arange(len(values), len(values) + k)  # the start's own parameters, not its walk sample
-    wit_rows = indexed_witness_rows(text, intervals, index, list(values) + list(params0))
-    del index
-
+    seq_rows = sequence_rows(text, _KeyRows(merged.keys, order), spill=scratch.file())
+    numbers = _WitnessNumbers(merged.witness, order, start, len(values))
+    wit_rows = witness_points(text, intervals, numbers, list(values) + list(params0), scratch.array(np.int32, (size, k)))
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
         robots=witness(0),
@@ -420,11 +405,41 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
         policy=policy,
         actions=acts,
         propositions=propositions(names),
-        sequences=TextRows(size, lambda i: text.sequence(key(i)), seq_rows.text, seq_rows.texts, seq_rows.joined, seq_rows.total_length),
+        sequences=TextRows(size, lambda i: text.sequence(key(i)), seq_rows.text, seq_rows.texts, table=seq_rows),
         labels=labels,
         robot_edges=edges,
         robot_intervals=intervals,
-        witnesses=TextRows(size, witness, wit_rows.text, wit_rows.texts, wit_rows.joined, wit_rows.total_length),
+        witnesses=TextRows(size, witness, wit_rows.text, wit_rows.texts, table=wit_rows),
         initial=0,
         transitions=trans,
     )
+
+
+class _KeyRows:
+    """The merged keys in the new state order, a block of rows at a time (what ``sequence_rows`` reads)."""
+
+    def __init__(self, keys: np.ndarray, order: np.ndarray):
+        self.keys, self.order = keys, order
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        return np.asarray(self.keys[self.order[rows]])
+
+
+class _WitnessNumbers:
+    """Each state's witness value indices in the new order; the start state's parameters are the
+    values after the merged ones (``params0`` appended)."""
+
+    def __init__(self, witness: np.ndarray, order: np.ndarray, start: int, base: int):
+        self.witness, self.order, self.start, self.base = witness, order, start, base
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        olds = self.order[rows]
+        out = np.asarray(self.witness[olds], np.int64)
+        out[olds == self.start] = np.arange(self.base, self.base + out.shape[1])
+        return out

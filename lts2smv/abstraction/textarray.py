@@ -12,53 +12,14 @@ length is known before any text is made.
 """
 from __future__ import annotations
 
+from itertools import chain
 from typing import Sequence
 
 import numpy as np
 from gmpy2 import mpq
 
 from lts2smv.abstraction.statetext import StateText
-
-
-class PieceRows:
-    """Texts as runs of ids into ``pieces``: text i joins pieces[flat[offsets[i]:offsets[i + 1]]]."""
-
-    def __init__(self, pieces: list[str], flat: np.ndarray, offsets: np.ndarray):
-        self.pieces = np.empty(len(pieces), dtype=object)
-        self.pieces[:] = [p.encode("ascii") for p in pieces]
-        self.flat, self.offsets = flat, offsets
-        self._lengths = np.array([len(p) for p in self.pieces], dtype=np.int64)
-
-    @classmethod
-    def of_matrix(cls, pieces: list[str], ids: np.ndarray) -> "PieceRows":
-        """From one row of ids per state, piece 0 (which must be "") dropped."""
-        keep = ids != 0
-        offsets = np.zeros(len(ids) + 1, np.int64)
-        np.cumsum(keep.sum(axis=1), out=offsets[1:])
-        return cls(pieces, ids[keep].astype(np.int32), offsets)
-
-    def __len__(self) -> int:
-        return len(self.offsets) - 1
-
-    def text(self, i: int) -> str:
-        return b"".join(self.pieces[self.flat[self.offsets[i]:self.offsets[i + 1]]].tolist()).decode("ascii")
-
-    def texts(self, lo: int, hi: int) -> list[str]:
-        return [self.text(i) for i in range(lo, hi)]
-
-    def joined(self, lo: int, hi: int) -> bytes:
-        """``",".join(texts(lo, hi))`` as bytes."""
-        if hi <= lo:
-            return b""
-        base = self.offsets[lo]
-        parts = self.pieces[self.flat[base:self.offsets[hi]]]
-        parts = np.insert(parts, self.offsets[lo + 1:hi] - base, b",")
-        return b"".join(parts.tolist())
-
-    def total_length(self) -> int:
-        """Length of ``joined(0, len(self))``."""
-        uses = np.bincount(self.flat, minlength=len(self._lengths))
-        return int(uses @ self._lengths) + max(0, len(self) - 1)
+from lts2smv.lts_npz import PieceRows, PointRows, canonical_points
 
 
 class _Pieces:
@@ -192,20 +153,30 @@ def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rows[rep], rep, inv.reshape(-1)
 
 
-def sequence_rows(text: StateText, matrix: np.ndarray, chunk: int = 100_000) -> PieceRows:
-    """The sequence texts of the keys in ``matrix`` (one row per state), as ``text.sequence_json`` gives."""
+def sequence_rows(text: StateText, matrix, chunk: int = 100_000, spill=None) -> PieceRows:
+    """The sequence texts of the keys in ``matrix`` (one row per state, sliced by rows), as
+    ``text.sequence_json`` gives; with ``spill`` (a binary temporary file) the ids are written
+    there block by block and memory-mapped, not held."""
     n = len(matrix)
     tables = _SequenceTables(text, text.k)
     flats, counts = [], []
     for lo in range(0, n, chunk):
-        ids = tables.ids(matrix[lo:lo + chunk])
+        ids = tables.ids(np.asarray(matrix[lo:lo + chunk]))
         keep = ids != 0
-        flats.append(ids[keep].astype(np.int32))
+        flat = ids[keep].astype(np.int32)
+        if spill is None:
+            flats.append(flat)
+        else:
+            spill.write(flat.tobytes())
         counts.append(keep.sum(axis=1))
     offsets = np.zeros(n + 1, np.int64)
     if n:
         np.cumsum(np.concatenate(counts), out=offsets[1:])
-    flat = np.concatenate(flats) if flats else np.zeros(0, np.int32)
+    if spill is not None and offsets[-1]:
+        spill.flush()
+        flat = np.memmap(spill, dtype=np.int32, mode="r", shape=(int(offsets[-1]),))
+    else:
+        flat = np.concatenate(flats) if flats else np.zeros(0, np.int32)
     return PieceRows(tables.table.texts, flat, offsets)
 
 
@@ -228,45 +199,38 @@ def _point_text(text: StateText):
     return point
 
 
-def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Sequence]) -> PieceRows:
-    """The witness texts (``text.witness_json``) of states with these intervals and parameters.
+def witness_rows(text: StateText, intervals: np.ndarray, witnesses: Sequence[Sequence]) -> PointRows:
+    """The witness points (``text.witness_json``) of states with these intervals and parameters.
 
-    Parameters are numbered once per distinct value (one dict lookup each, in C), the points
-    formatted once per distinct (interval, parameter number).
+    Parameters are numbered once per distinct value (one dict lookup each, all in C), the points
+    formatted once per distinct (interval, parameter number) and numbered by first appearance.
     """
     n, k = intervals.shape
-    number: dict = {}
-    columns = []
-    for r in range(k):
-        column = [w[r] for w in witnesses]
-        for t in dict.fromkeys(column):
-            number.setdefault(t, len(number))
-        columns.append(np.fromiter(map(number.__getitem__, column), dtype=np.int64, count=n))
-    return indexed_witness_rows(text, intervals, np.stack(columns, axis=1), list(number))
+    flat = list(chain.from_iterable(witnesses))
+    if len(flat) != n * k:
+        raise ValueError(f"{len(flat)} witness parameters for {n} states of {k} robots")
+    values = list(dict.fromkeys(flat))
+    number = dict(zip(values, range(len(values))))
+    numbers = np.fromiter(map(number.__getitem__, flat), dtype=np.int64, count=n * k).reshape(n, k)
+    return witness_points(text, intervals, numbers, values)
 
 
-def indexed_witness_rows(text: StateText, intervals: np.ndarray, index: np.ndarray, values: Sequence) -> PieceRows:
-    """``witness_rows`` of parameters given as indices into ``values`` (one row of k per state)."""
-    n, k = intervals.shape
-    span = max(1, len(values))
-    wide = np.int32 if n and (int(intervals.max()) + 1) * span < 1 << 31 else np.int64
-    codes = index.astype(wide) + intervals.astype(wide) * span  # int32 where it fits: half the memory
-    distinct, inv = _distinct(codes.reshape(-1), (int(intervals.max()) + 1) * span if n else 0)
+def witness_points(text: StateText, intervals, numbers, values: list, out: np.ndarray | None = None) -> PointRows:
+    """The points of robots in ``intervals`` at parameters ``values[numbers]`` (both n x k, sliced by
+    rows); the ids go to ``out`` if given."""
+    base = max(1, len(values))
     point = _point_text(text)
-    pieces = ["", "[", ",", "]"] + [point(a, values[t]) for a, t in zip(*map(np.ndarray.tolist, np.divmod(distinct, span)))]
-    ids = np.empty((n, 2 * k + 1), np.int32)
-    ids[:, 0] = 1
-    ids[:, 2:2 * k:2] = 2
-    ids[:, 2 * k] = 3
-    ids[:, 1:2 * k:2] = 4 + inv.reshape(n, k)
-    return PieceRows(pieces, ids.reshape(-1), np.arange(n + 1, dtype=np.int64) * (2 * k + 1))  # no id is 0: no gaps
+    return canonical_points(_Codes(intervals, numbers, base), lambda c: point(c // base, values[c % base]), out)
 
 
-def _distinct(codes: np.ndarray, limit: int) -> tuple[np.ndarray, np.ndarray]:
-    """``np.unique(codes, return_inverse=True)`` for codes in [0, limit): by a presence table when that is small."""
-    if limit > 4 * len(codes) + (1 << 20):
-        return np.unique(codes, return_inverse=True)
-    present = np.zeros(limit, bool)
-    present[codes] = True
-    rank = np.cumsum(present, dtype=np.int32 if limit < 1 << 31 else np.int64) - 1
-    return np.flatnonzero(present), rank[codes]
+class _Codes:
+    """interval * base + parameter number, a block of rows at a time."""
+
+    def __init__(self, intervals, numbers, base: int):
+        self.intervals, self.numbers, self.base = intervals, numbers, base
+
+    def __len__(self) -> int:
+        return len(self.intervals)
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        return np.asarray(self.numbers[rows], np.int64) + np.asarray(self.intervals[rows], np.int64) * self.base
