@@ -87,14 +87,12 @@ class StreamedLTS:
 
 def streamed_lts(path: Path) -> StreamedLTS | None:
     """The LTS of an ``.npz`` file, arrays streamed; None when it must be read whole (``read_lts``)."""
-    from lts2smv.lts import SCHEMA, _npz_prefix
     from lts2smv.lts_schema import LtsFileError, check_header
 
     try:
-        head, certificates = _npz_prefix(path)
-        if head is None or certificates:
+        head = _small_header(path)
+        if head is None:
             return None
-        check_header(head, str(path), SCHEMA)
         system = head["system"]
         arrays = {name: Member(path, name) for name in ("labels", "robot_edges", "robot_intervals", "transitions")}
         lts = StreamedLTS(tuple(system["names"]), tuple(head["actions"]), tuple(head["propositions"]), int(head["initial"]),
@@ -105,6 +103,28 @@ def streamed_lts(path: Path) -> StreamedLTS | None:
     except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, zipfile.BadZipFile) as err:
         raise InputError(f"{path}: not a readable lts2smv LTS file ({type(err).__name__}: {str(err)[:100]}); "
                          f"rebuild it with 'lts2smv build'") from None
+
+
+def _small_header(path: Path) -> dict | None:
+    """The header's fields other than the sequences, witnesses and certificates, checked; None when
+    only a whole read can give them (a schema-1 header that holds certificates)."""
+    from lts2smv.lts import SCHEMA, _npz_prefix
+    from lts2smv.lts_header import header_text, walk_header
+    from lts2smv.lts_npz import SCHEMA_NPZ, TABLE_ARRAYS
+    from lts2smv.lts_schema import check_header
+
+    with zipfile.ZipFile(path) as zf:
+        layout2 = f"{TABLE_ARRAYS[0]}.npy" in zf.namelist()
+    if layout2:  # a small header: pieces, points, and the certificates skipped one at a time
+        with np.load(path, allow_pickle=False) as data:
+            head = walk_header(header_text(data["header"]), {"certificates": lambda item, start, end: None}, {})
+        check_header(head, str(path), SCHEMA_NPZ)
+        return head
+    head, certificates = _npz_prefix(path)
+    if head is None or certificates:
+        return None
+    check_header(head, str(path), SCHEMA)
+    return head
 
 
 def _checked(lts: StreamedLTS, n_vertices: int) -> bool:

@@ -18,17 +18,19 @@ from lts2smv.exporting.formats import export
 from lts2smv.exporting.npz_stream import Member, streamed_lts
 from lts2smv.lts import read_lts
 from lts2smv.lts_writers import write_npz
+from old_npz import write_old_npz
 from repo_paths import EXAMPLES
 from spread_systems import spread_system
 
 runner = CliRunner()
 
 
-@pytest.fixture(scope="module")
-def npz(tmp_path_factory):
+@pytest.fixture(scope="module", params=["layout 2", "schema 1"])
+def npz(tmp_path_factory, request):
+    """The L-shape with three robots, in both NPZ layouts the streaming export reads."""
     system, ev = spread_system(json.loads((EXAMPLES / "lshape.json").read_text())["polygon"], 3)
     path = tmp_path_factory.mktemp("npz") / "l3.lts.npz"
-    write_npz(build_lts(system, nudge=True, events=ev), path)
+    (write_npz if request.param == "layout 2" else write_old_npz)(build_lts(system, nudge=True, events=ev), path)
     return path
 
 
