@@ -59,8 +59,14 @@ def test_only_big_free_or_one_direction_builds_without_certificates_go_parallel(
     assert parallel_walks(ev, 3, "free", False, True) == 1
 
 
+_REAL_TASK = local_shards.shard_task
+
+
 def _fails(ev, job):
-    raise ValueError("boom")
+    """Shard 0 fails, the others run: the error must name shard 0 whichever worker reports first."""
+    if job.index == 0:
+        raise ValueError("boom")
+    return _REAL_TASK(ev, job)
 
 
 def _dies(ev, job):
