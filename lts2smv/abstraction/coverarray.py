@@ -5,7 +5,9 @@ Whether its arcs share a point depends only on each arc's shape in its interval 
 order of every two arcs' end points (``order_code``, a pair-cell fact): together, the triple's
 situation. The chords' crossing directions and pocket sides are fixed by that order too, so the
 three booleans of ``_triangle_inside`` flip together exactly where the determinant D of the
-three window lines changes sign: a state's count is the count at any state of its situation,
+three window lines changes sign (along chord a the crossings with b and c swap only where
+b and c meet on a, i.e. D = 0: each chord's line is its window's line, and two chords that cross
+cannot turn parallel): a state's count is the count at any state of its situation,
 or 3 minus it where D's sign differs. So each (state, choice, triple) row needs only D's sign
 at its witness (floats with a certified error bound, else exact); the exact ``_common`` and
 ``_triangle_inside`` run once per situation, ``concurrency_can_change`` once per window triple.
