@@ -108,14 +108,12 @@ def streamed_lts(path: Path) -> StreamedLTS | None:
 def _small_header(path: Path) -> dict | None:
     """The header's fields other than the sequences, witnesses and certificates, checked; None when
     only a whole read can give them (a schema-1 header that holds certificates)."""
-    from lts2smv.lts import SCHEMA, _npz_prefix
+    from lts2smv.lts import SCHEMA, _npz_prefix, npz_layout
     from lts2smv.lts_header import header_text, walk_header
-    from lts2smv.lts_npz import SCHEMA_NPZ, TABLE_ARRAYS
+    from lts2smv.lts_npz import SCHEMA_NPZ
     from lts2smv.lts_schema import check_header
 
-    with zipfile.ZipFile(path) as zf:
-        layout2 = f"{TABLE_ARRAYS[0]}.npy" in zf.namelist()
-    if layout2:  # a small header: pieces, points, and the certificates skipped one at a time
+    if npz_layout(path) == 2:  # a small header: pieces, points, and the certificates skipped one at a time
         with np.load(path, allow_pickle=False) as data:
             head = walk_header(header_text(data["header"]), {"certificates": lambda item, start, end: None}, {})
         check_header(head, str(path), SCHEMA_NPZ)
