@@ -24,6 +24,7 @@ import os
 import zipfile
 from dataclasses import dataclass
 from fractions import Fraction
+from itertools import chain
 from pathlib import Path
 from typing import Sequence
 
@@ -89,20 +90,22 @@ def decode_values(raw: np.ndarray) -> tuple[Number, ...]:
 
 
 def payload(space, k: int) -> ShardData:
-    """The walked part of a shard's Space as arrays (witnesses by index into distinct values)."""
+    """The walked part of a shard's Space as arrays (witnesses by index into distinct values,
+    numbered by first appearance; keyed by type too when types mix: mpq(1, 2) == Fraction(1, 2))."""
     n = len(space.keys)
     keys = space.key_matrix().reshape(n, k + k * (k - 1) // 2)
-    table: dict[tuple[type, Number], int] = {}
-    witness = np.empty((n, k), dtype=np.int64)
-    for s, wit in enumerate(space.witness):
-        for r, v in enumerate(wit):
-            if type(v) not in _TAGS:
-                raise TypeError(f"witness parameter {v!r} is neither an mpq nor a Fraction")
-            j = table.get((type(v), v))  # the type too: mpq(1, 2) == Fraction(1, 2)
-            if j is None:
-                j = table[(type(v), v)] = len(table)
-            witness[s, r] = j
-    return ShardData(keys, witness, tuple(v for _, v in table), space.walked_rows())
+    flat = list(chain.from_iterable(space.witness))
+    kinds = set(map(type, flat))
+    strange = kinds - set(_TAGS)
+    if strange:
+        raise TypeError(f"witness parameter of type {next(iter(strange)).__name__} is neither an mpq nor a Fraction")
+    if len(kinds) > 1:
+        flat = list(zip(map(type, flat), flat))
+    distinct = list(dict.fromkeys(flat))
+    number = dict(zip(distinct, range(len(distinct))))
+    witness = np.fromiter(map(number.__getitem__, flat), dtype=np.int64, count=len(flat)).reshape(n, k)
+    values = tuple(v for _, v in distinct) if len(kinds) > 1 else tuple(distinct)
+    return ShardData(keys, witness, values, space.walked_rows())
 
 
 def write_shard(path: Path, data: ShardData, meta: dict) -> dict:

@@ -128,6 +128,23 @@ def test_shard_file_round_trip_and_corruption(tmp_path):
         read_shard(path, {})
 
 
+def test_payload_numbers_values_by_first_appearance_and_keeps_types_apart():
+    space = small_space()
+    half = Fraction(1, 2)
+    space.witness[0] = (mpq(1, 2), half, mpq(1, 2))  # equal values of two types: two entries
+    data = payload(space, 3)
+    expect: dict = {}
+    for wit in space.witness:
+        for v in wit:
+            expect.setdefault((type(v), v), len(expect))
+    assert [(type(v), v) for v in data.values] == list(expect)
+    assert data.witness[0].tolist() == [0, 1, 0]
+    assert [tuple(data.values[j] for j in row) for row in data.witness.tolist()] == space.witness
+    space.witness[1] = (0.5, half, half)
+    with pytest.raises(TypeError, match="float"):
+        payload(space, 3)
+
+
 def test_counts_are_checked_besides_the_checksum(tmp_path):
     data = payload(small_space(), 3)
     path = tmp_path / shard_name(0)
