@@ -74,6 +74,6 @@ def local_build(system: RobotSystem, ev: Events, workers: int, policy: str = "fr
             raise ShardError("a walk worker died (killed, or out of memory); no output file was written; "
                              "free memory and rerun, or build with --shards N --workers 1") from None
         return merged_lts(system, ev, plan, folder, policy, nudge, warn, None,
-                          lambda config0: build_refined(system, ev, policy, config0, False, warn, None))
+                          lambda config0: build_refined(system, ev, policy, config0, False, warn, None), workers=workers)
     finally:
         shutil.rmtree(folder, ignore_errors=True)

@@ -20,6 +20,7 @@ tables, written a block of states at a time).
 """
 from __future__ import annotations
 
+import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -41,6 +42,7 @@ from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS, TextRows
 from lts2smv.naming import actions, propositions
 from lts2smv.system import RobotSystem
+from lts2smv.workers import run_chunks
 
 CHUNK = 1 << 17  # states per step of the search and of the renumbering (about 6 rows each: some 10 MB per temporary)
 
@@ -115,7 +117,7 @@ class IdLookup:
 class Merged:
     """The walked free space of all shards, on disk: keys, witness indices, labels, sorted transitions."""
 
-    def __init__(self, ev: Events, k: int, plan, folder: Path, scratch: Scratch, progress=None):
+    def __init__(self, ev: Events, k: int, plan, folder: Path, scratch: Scratch, progress=None, workers: int = 1):
         self.ev, self.k, self.plan, self.folder = ev, k, plan, folder
         metas = [read_meta(folder / shard_name(i)) for i in range(len(plan.shards))]
         sizes = [int(m.get("states", -1)) for m in metas]
@@ -164,7 +166,7 @@ class Merged:
         if twice is not None:
             a, b = (self.shard_of(x) for x in twice)
             raise ShardFileError(f"{shard_name(b)} repeats states of {shard_name(a)}")
-        self._transitions(scratch)
+        self._transitions(scratch, workers)
 
     def shard_of(self, state: int) -> int:
         return int(np.searchsorted(self.offsets, state, side="right")) - 1
@@ -174,46 +176,28 @@ class Merged:
         with np.load(self.folder / shard_name(i), allow_pickle=False) as z:
             return z["rows"]
 
-    def _transitions(self, scratch: Scratch) -> None:
-        """All rows (robot 0's and their role images), sorted without repeats, as int64 codes on disk."""
-        k, n, acts = self.k, self.n, self.acts
-        geo = Walker(self.ev, k).geo
-        slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
-        slot_index = {s: p for p, s in enumerate(slots)}
-        swap = SwapTable(geo)
-        buckets = [scratch.file() for _ in self.plan.shards]
-        for i in range(len(self.plan.shards)):
-            lo, hi = int(self.offsets[i]), int(self.offsets[i + 1])
-            rows = unique_rows(self.shard_rows(i), max(hi - lo, 1))
-            buckets[i].write(((rows[:, 0] + lo) * acts + rows[:, 1]) * n + rows[:, 2] + lo)
-            keys = np.asarray(self.keys[lo:hi], np.int64)
-            for m in range(1, k):
-                perm = list(range(k))
-                perm[0], perm[m] = m, 0
-                mapped = self.lookup.ids(self.coder.codes(permute_matrix(keys, k, slots, slot_index, perm, swap)))
-                src, dst = mapped[rows[:, 0]], mapped[rows[:, 2]]
-                code = (src * acts + rows[:, 1] + 2 * m) * n + dst
-                where = np.searchsorted(self.offsets, src, side="right") - 1
-                sort = np.argsort(where, kind="stable")
-                where, code = where[sort], code[sort]
-                cuts = np.searchsorted(where, np.arange(len(buckets) + 1))
-                for b in np.flatnonzero(cuts[1:] > cuts[:-1]).tolist():
-                    buckets[b].write(code[cuts[b]:cuts[b + 1]].tobytes())
-        self.count = np.zeros(n, np.int64)
-        total = 0
-        out = scratch.file()
-        for i, handle in enumerate(buckets):
-            handle.seek(0)
-            code = np.sort(np.frombuffer(handle.read(), np.int64))
-            handle.close()
-            if len(code):
-                code = code[np.concatenate(([True], code[1:] != code[:-1]))]
-            lo, hi = int(self.offsets[i]), int(self.offsets[i + 1])
-            self.count[lo:hi] = np.bincount(code // (acts * n) - lo, minlength=hi - lo)
-            out.write(code.tobytes())
-            total += len(code)
-            del code
-        out.flush()
+    def _transitions(self, scratch: Scratch, workers: int) -> None:
+        """All rows (robot 0's and their role images), sorted without repeats, as int64 codes on disk.
+
+        Two passes over the shards, each on up to ``workers`` forked processes: every shard's rows
+        and role images as codes grouped by the source's shard (``_shard_codes``), then each
+        source shard's codes from all shards sorted without repeats (``_bucket_codes``).
+        """
+        parts = Path(tempfile.mkdtemp(dir=self.folder, prefix=".merge-"))
+        try:
+            shards = range(len(self.plan.shards))
+            cuts = run_chunks(_shard_codes, shards, (self, parts), workers)
+            counts = run_chunks(_bucket_codes, shards, (self, parts, cuts), workers)
+            self.count = np.concatenate(counts).astype(np.int64) if counts else np.zeros(0, np.int64)
+            del counts
+            out = scratch.file()
+            for b in shards:
+                with open(parts / f"sorted-{b}", "rb") as handle:
+                    shutil.copyfileobj(handle, out, 1 << 22)
+            out.flush()
+        finally:
+            shutil.rmtree(parts, ignore_errors=True)
+        total = int(self.count.sum())
         self.rows = np.memmap(out, dtype=np.int64, mode="r", shape=(total,)) if total else np.zeros(0, np.int64)
         self.starts = np.concatenate(([0], np.cumsum(self.count))).astype(np.int64)
 
@@ -229,6 +213,54 @@ class Merged:
         code = np.asarray(self.rows[firsts + np.arange(total)])
         which = np.repeat(np.arange(len(states)), sizes)
         return which, (code // self.n) % self.acts, code % self.n
+
+
+def _shard_codes(context: tuple, i: int) -> np.ndarray:
+    """Shard i's robot-0 rows and their role images as row codes, ordered by the source's shard,
+    written to ``parts/codes-i``; the cut of each source shard in that file."""
+    merged, parts = context
+    k, n, acts = merged.k, merged.n, merged.acts
+    geo = Walker(merged.ev, k).geo
+    slots = [(a, b) for a in range(k) for b in range(a + 1, k)]
+    slot_index = {x: p for p, x in enumerate(slots)}
+    swap = SwapTable(geo)
+    lo, hi = int(merged.offsets[i]), int(merged.offsets[i + 1])
+    rows = unique_rows(merged.shard_rows(i), max(hi - lo, 1))
+    codes = [((rows[:, 0] + lo) * acts + rows[:, 1]) * n + rows[:, 2] + lo]
+    sources = [np.full(len(rows), i, np.int64)]
+    keys = np.asarray(merged.keys[lo:hi], np.int64)
+    for m in range(1, k):
+        perm = list(range(k))
+        perm[0], perm[m] = m, 0
+        mapped = merged.lookup.ids(merged.coder.codes(permute_matrix(keys, k, slots, slot_index, perm, swap)))
+        src, dst = mapped[rows[:, 0]], mapped[rows[:, 2]]
+        codes.append((src * acts + rows[:, 1] + 2 * m) * n + dst)
+        sources.append(np.searchsorted(merged.offsets, src, side="right") - 1)
+    code, where = np.concatenate(codes), np.concatenate(sources)
+    del codes, sources
+    sort = np.argsort(where, kind="stable")
+    code, where = code[sort], where[sort]
+    code.tofile(parts / f"codes-{i}")
+    return np.searchsorted(where, np.arange(len(merged.plan.shards) + 1))
+
+
+def _bucket_codes(context: tuple, b: int) -> np.ndarray:
+    """The codes from every shard whose source is in shard b, sorted without repeats, written to
+    ``parts/sorted-b``; the row count of each of shard b's states (int32)."""
+    merged, parts, cuts = context
+    pieces = []
+    for i, cut in enumerate(cuts):
+        if cut[b + 1] > cut[b]:
+            with open(parts / f"codes-{i}", "rb") as handle:
+                handle.seek(8 * int(cut[b]))
+                pieces.append(np.fromfile(handle, np.int64, int(cut[b + 1] - cut[b])))
+    code = np.sort(np.concatenate(pieces)) if pieces else np.zeros(0, np.int64)
+    del pieces
+    if len(code):
+        code = code[np.concatenate(([True], code[1:] != code[:-1]))]
+    code.tofile(parts / f"sorted-{b}")
+    lo, hi = int(merged.offsets[b]), int(merged.offsets[b + 1])
+    return np.bincount(code // (merged.acts * merged.n) - lo, minlength=hi - lo).astype(np.int32)
 
 
 def _key_dtype(ev: Events):
@@ -275,7 +307,7 @@ def reachable_order(merged: Merged, start: int, ok: np.ndarray) -> np.ndarray:
 
 def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str = "free", nudge: bool = False,
                warn: Callable[[str], None] | None = None, progress: Callable[[int], None] | None = None,
-               refined: Callable[[tuple], LTS] | None = None, stages: dict | None = None) -> LTS:
+               refined: Callable[[tuple], LTS] | None = None, stages: dict | None = None, workers: int = 1) -> LTS:
     """The LTS of a sharded build from its shard files, without holding all transitions at once.
 
     Only the built-in policies (``BUILTIN_MOVES``). ``refined(config0)`` builds the LTS when some
@@ -294,7 +326,7 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
     scratch = Scratch(folder)
-    merged = Merged(ev, k, plan, folder, scratch, progress)
+    merged = Merged(ev, k, plan, folder, scratch, progress, workers)
     start_key = Walker(ev, k).key_of(intervals0, params0)
     start = int(merged.lookup.ids(merged.coder.codes(np.array([start_key], np.int64)))[0])
 
