@@ -70,10 +70,10 @@ def local_build(system: RobotSystem, ev: Events, workers: int, policy: str = "fr
         tick = (lambda _done, job: progress(len(job.intervals))) if progress else None
         try:
             run_chunks(_run, jobs, ev, workers, tick)
+            return merged_lts(system, ev, plan, folder, policy, nudge, warn, None,
+                              lambda config0: build_refined(system, ev, policy, config0, False, warn, None), workers=workers)
         except BrokenProcessPool:
-            raise ShardError("a walk worker died (killed, or out of memory); no output file was written; "
+            raise ShardError("a walk or merge worker died (killed, or out of memory); no output file was written; "
                              "free memory and rerun, or build with --shards N --workers 1") from None
-        return merged_lts(system, ev, plan, folder, policy, nudge, warn, None,
-                          lambda config0: build_refined(system, ev, policy, config0, False, warn, None), workers=workers)
     finally:
         shutil.rmtree(folder, ignore_errors=True)

@@ -8,6 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 import lts2smv.abstraction.local_shards as local_shards
+import lts2smv.abstraction.shard_merge as shard_merge
 from lts2smv.abstraction.build import build_lts
 from lts2smv.abstraction.local_shards import parallel_walks
 from lts2smv.cli import app
@@ -73,12 +74,21 @@ def _dies(ev, job):
     os._exit(3)
 
 
-@pytest.mark.parametrize("task, message", [(_fails, r"shard-0000\.npz \(intervals 0-\d+\) failed in a walk worker: ValueError: boom"),
-                                           (_dies, "a walk worker died")])
-def test_a_failing_worker_is_one_error_line_and_no_output(tmp_path, monkeypatch, task, message):
+def _merge_dies(context, shard):
+    os._exit(3)
+
+
+@pytest.mark.parametrize("where, task, message", [
+    ("walk", _fails, r"shard-0000\.npz \(intervals 0-\d+\) failed in a walk worker: ValueError: boom"),
+    ("walk", _dies, "a walk or merge worker died"),
+    ("merge", _merge_dies, "a walk or merge worker died")])
+def test_a_failing_worker_is_one_error_line_and_no_output(tmp_path, monkeypatch, where, task, message):
     system, ev = spread_system(LSHAPE, 3)
     two_workers(monkeypatch)
-    monkeypatch.setattr(local_shards, "shard_task", task)
+    if where == "walk":
+        monkeypatch.setattr(local_shards, "shard_task", task)
+    else:
+        monkeypatch.setattr(shard_merge, "_shard_codes", task)
     with pytest.raises(ShardError, match=message):
         build_lts(system, nudge=True, events=ev)
     path = tmp_path / "lshape3.json"
@@ -87,5 +97,6 @@ def test_a_failing_worker_is_one_error_line_and_no_output(tmp_path, monkeypatch,
     result = runner.invoke(app, ["build", str(path), "--nudge", "-o", str(out)])
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: ") and "walk worker" in lines[0], result.stderr
+    errors = [line for line in lines if not line.startswith("warning: ")]  # the start's nudge may be reported first
+    assert len(errors) == 1 and errors[0].startswith("error: ") and "worker" in errors[0], result.stderr
     assert not out.exists()
