@@ -1,4 +1,4 @@
-"""One process-pool helper: run a function over chunks with a shared read-only context.
+"""Process-pool helpers: a function over chunks with a shared read-only context, or one task in the background.
 
 Workers are forked where the platform allows, so they see the context copy-on-write instead
 of receiving a pickled copy; elsewhere the context is pickled once per worker. A worker that
@@ -79,3 +79,30 @@ def run_chunks(fn: Callable[[C, object], R], chunks: Sequence, context: C, worke
     finally:
         _install(None)
     return results
+
+
+class Background:
+    """``fn(context, task)`` in one forked process while the caller goes on (``result()`` waits for it);
+    run at once, here, when ``fork`` is False or the platform cannot fork."""
+
+    def __init__(self, fn: Callable[[C, object], R], task: object, context: C, fork: bool = True):
+        self._pool = None
+        if not fork or "fork" not in multiprocessing.get_all_start_methods():
+            self._value = fn(context, task)
+            return
+        _install(context)
+        try:
+            self._pool = ProcessPoolExecutor(1, multiprocessing.get_context("fork"), initializer=_start_worker,
+                                             initargs=(None, False))
+            self._future = self._pool.submit(_call_one, fn, task)
+        finally:
+            _install(None)
+
+    def result(self) -> R:
+        """The value (a worker's exception, or ``BrokenProcessPool`` if it died, is raised here)."""
+        if self._pool is None:
+            return self._value
+        try:
+            return self._future.result()
+        finally:
+            _stop(self._pool)

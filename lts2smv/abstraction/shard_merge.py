@@ -40,9 +40,10 @@ from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.textarray import sequence_rows, witness_points
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS, TextRows
+from lts2smv.lts_npz import PieceRows
 from lts2smv.naming import actions, propositions
 from lts2smv.system import RobotSystem
-from lts2smv.workers import run_chunks
+from lts2smv.workers import Background, run_chunks
 
 CHUNK = 1 << 17  # states per step of the search and of the renumbering (about 6 rows each: some 10 MB per temporary)
 
@@ -359,12 +360,19 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
 
             return refined_from_shards(system, ev, policy, plan, folder, tuple(zip(intervals0, params0)), warn)
         return refined(tuple(zip(intervals0, params0)))
-    trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
-    del new_id, allowed
-    merged.drop_rows()
-    mark("renumbered")
-    acts_out = acts + (("idle",) if dead.any() else ())
-    return _assembled(system, ev, merged, order, start, params0, policy, acts_out, labels, trans, scratch)
+    text = StateText(ev, names)
+    spill = Path(tempfile.mkdtemp(dir=folder, prefix=".merge-"))
+    try:  # the sequence ids in a second process while this one renumbers the rows and makes the witnesses
+        sequences = Background(_sequence_ids, spill, (text, merged.keys, order), workers > 1)
+        trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
+        del new_id, allowed
+        merged.drop_rows()
+        mark("renumbered")
+        acts_out = acts + (("idle",) if dead.any() else ())
+        return _assembled(system, ev, merged, order, start, params0, policy, acts_out, labels, trans, scratch, text,
+                          sequences)
+    finally:
+        shutil.rmtree(spill, ignore_errors=True)
 
 
 def _allowed_counts(merged: Merged, ok: np.ndarray) -> np.ndarray:
@@ -403,7 +411,8 @@ def _renumbered(merged: Merged, order: np.ndarray, new_id: np.ndarray, ok: np.nd
 
 
 def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarray, start: int, params0: Sequence,
-               policy: str, acts, labels: np.ndarray, trans: np.ndarray, scratch: Scratch) -> LTS:
+               policy: str, acts, labels: np.ndarray, trans: np.ndarray, scratch: Scratch, text: StateText,
+               sequences: Background) -> LTS:
     """The LTS over memory-mapped arrays; sequences and witnesses as piece rows (``textarray``), as ``build_lts`` makes them."""
     names = system.names
     k, size = len(names), len(order)
@@ -414,7 +423,6 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
         rows = np.asarray(merged.keys[order[lo:lo + CHUNK], :k], np.int32)
         intervals[lo:lo + len(rows)] = rows
         edges[lo:lo + len(rows)] = edge_of[rows]
-    text = StateText(ev, names)
     values = merged.values
 
     def key(i: int) -> tuple:
@@ -427,9 +435,9 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
         old = int(order[i])
         return text.witness(key(i)[:k], params(old, merged.witness[old].tolist()))
 
-    seq_rows = sequence_rows(text, _KeyRows(merged.keys, order), spill=scratch.file())
     numbers = _WitnessNumbers(merged.witness, order, start, len(values))
     wit_rows = witness_points(text, intervals, numbers, list(values) + list(params0), scratch.array(np.int32, (size, k)))
+    seq_rows = _read_sequence_ids(sequences.result(), size)
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
         robots=witness(0),
@@ -445,6 +453,27 @@ def _assembled(system: RobotSystem, ev: Events, merged: Merged, order: np.ndarra
         initial=0,
         transitions=trans,
     )
+
+
+def _sequence_ids(context: tuple, folder: Path) -> tuple[list[str], Path, Path]:
+    """The sequence id rows of the merged keys in the new order: the piece table, and the files of
+    the flat ids and the offsets (written in ``folder``, read back by ``_read_sequence_ids``)."""
+    text, keys, order = context
+    with open(folder / "sequence-ids", "w+b") as spill:
+        rows = sequence_rows(text, _KeyRows(keys, order), spill=spill)
+    np.asarray(rows.offsets, np.int64).tofile(folder / "sequence-offsets")
+    return rows.texts_table, folder / "sequence-ids", folder / "sequence-offsets"
+
+
+def _read_sequence_ids(made: tuple[list[str], Path, Path], size: int) -> PieceRows:
+    """``_sequence_ids``' result as piece rows over memory-mapped ids (its files may go at once)."""
+    pieces, ids, offsets = made
+    offsets = np.fromfile(offsets, np.int64)
+    if len(offsets) != size + 1:
+        raise AssertionError(f"{len(offsets) - 1} sequence rows for {size} states")
+    total = int(offsets[-1])
+    flat = np.memmap(ids, dtype=np.int32, mode="r", shape=(total,)) if total else np.zeros(0, np.int32)
+    return PieceRows(pieces, flat, offsets)
 
 
 class _KeyRows:
