@@ -12,6 +12,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from lts2smv.errors import InputError
+from lts2smv.pages import release
 
 SCHEMA = "lts2smv-lts/1"
 
@@ -41,7 +42,9 @@ def _sorted_rows(transitions) -> tuple[np.ndarray, np.ndarray | None]:
 def _strictly_sorted(trans: np.ndarray, chunk: int = 1 << 20) -> bool:
     """Rows in increasing lexicographic order without repeats (what a cache or file stores): no sort needed."""
     for lo in range(0, len(trans) - 1, chunk):
-        d = np.diff(trans[lo:lo + chunk + 1], axis=0)
+        block = trans[lo:lo + chunk + 1]
+        d = np.diff(block, axis=0)
+        release(block)
         if not np.all((d[:, 0] > 0) | ((d[:, 0] == 0) & ((d[:, 1] > 0) | ((d[:, 1] == 0) & (d[:, 2] > 0))))):
             return False
     return True

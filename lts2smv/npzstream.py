@@ -13,6 +13,8 @@ import zlib
 
 import numpy as np
 
+from lts2smv.pages import release, shared_map
+
 
 class Converted:
     """An array stored as ``dtype``, converted a block of rows at a time (never copied whole)."""
@@ -24,12 +26,16 @@ class Converted:
         shape = tuple(self.array.shape)
         np.lib.format.write_array_header_1_0(fid, {"descr": np.lib.format.dtype_to_descr(self.dtype), "fortran_order": False, "shape": shape})
         for lo in range(0, len(self.array), self.rows):
-            fid.write(np.ascontiguousarray(self.array[lo:lo + self.rows], dtype=self.dtype).tobytes())
+            block = self.array[lo:lo + self.rows]
+            fid.write(np.ascontiguousarray(block, dtype=self.dtype).tobytes())
+            release(block)
 
 
 def _write(fid, member) -> None:
     if isinstance(member, Converted):
         member.write_to(fid)
+    elif shared_map(member) is not None and member.flags.c_contiguous:  # a block at a time, its pages let go
+        Converted(member, member.dtype).write_to(fid)
     else:
         np.lib.format.write_array(fid, np.asanyarray(member), allow_pickle=False)
 

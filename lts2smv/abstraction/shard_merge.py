@@ -42,6 +42,7 @@ from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS, TextRows
 from lts2smv.lts_npz import PieceRows
 from lts2smv.naming import actions, propositions
+from lts2smv.pages import release
 from lts2smv.system import RobotSystem
 from lts2smv.workers import Background, run_chunks
 
@@ -404,6 +405,7 @@ def _renumbered(merged: Merged, order: np.ndarray, new_id: np.ndarray, ok: np.nd
         code = np.sort(np.concatenate((code, (loops * width + idle) * size + loops)))
         rest = code // size
         out[at:at + len(code)] = np.stack([rest // width, rest % width, code % size], axis=1)
+        release(out[at:at + len(code)])
         at += len(code)
     if at != total:
         raise AssertionError(f"{at} transitions renumbered, {total} expected")
