@@ -3,7 +3,9 @@
     python benchmarks/profile_build.py SYSTEM.json OUT.lts.npz [--cprofile N] [--one-process]
 
 Each stage's function is wrapped with a CPU-time counter ("sequence id rows" and "witness point
-rows" are the NPZ's id tables, made inside "assemble"; "write" is the zip of the arrays).
+rows" are the NPZ's id tables, made inside "assemble"; "write" is the zip of the arrays). The
+sequence id rows of a big system are made in a second process while the driver renumbers (their
+line is that process's CPU), and the merge's row codes on the walk workers (counted in its line).
 A big system walks in forked workers (``local_shards``): their stage is the workers' CPU (user +
 system of the waited-for children) plus the driver's; ``--one-process`` forces the one-process path.
 (cProfile's per-call overhead
@@ -80,10 +82,10 @@ def main(argv: list[str]) -> None:
     if "--one-process" in argv:
         local_shards.MIN_CELLS = float("inf")
     _wrap_children(local_shards, "run_chunks", "walks and labels (2 workers)", spent)
-    _wrap(shard_merge.Merged, "__init__", "merge: shards read, rows coded", spent)
+    _wrap_children(shard_merge.Merged, "__init__", "merge: shards read, rows coded (+ workers)", spent)
     _wrap(shard_merge, "reachable_order", "reachable part", spent)
     _wrap(shard_merge, "_renumbered", "renumbered rows", spent)
-    _wrap(shard_merge, "sequence_rows", "  sequence id rows", spent)
+    _wrap_children(shard_merge.Background, "result", "  sequence id rows (2nd process)", spent)
     _wrap(shard_merge, "witness_points", "  witness point rows", spent)
     _wrap(shard_merge, "_assembled", "assemble", spent)
     _wrap(lts_module, "write_npz", "write", spent)

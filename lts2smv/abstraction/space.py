@@ -140,6 +140,25 @@ class Space:
             self.witness.append(witness)
         return sid
 
+    def add_along(self, key: SequenceABC, witness: SequenceABC, slot: int, values: SequenceABC,
+                  points: SequenceABC) -> list[int]:
+        """The ids of ``key`` and ``witness`` with entry ``slot`` set to each values[i] and points[i],
+        added in that order: ``add`` for states that differ in one robot only, packed once."""
+        store = self.store
+        head, tail = store.pack(key[:slot]), store.pack(key[slot + 1:])
+        before, after = tuple(witness[:slot]), tuple(witness[slot + 1:])
+        ids, records, witnesses, pack = store.ids, store.records, self.witness, store.pack
+        out = []
+        for v, p in zip(values, points):
+            record = head + pack((v,)) + tail
+            sid = ids.get(record)
+            if sid is None:
+                sid = ids[record] = len(ids)
+                records += record
+                witnesses.append(before + (p,) + after)
+            out.append(sid)
+        return out
+
     def key_matrix(self) -> np.ndarray:
         """All keys in id order as an (n, k + pairs) int64 matrix."""
         return self.store.matrix()

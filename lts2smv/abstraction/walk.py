@@ -171,14 +171,9 @@ class RobotWalk:
         if self.recorder is not None:
             self.recorder.link(m, frame.intervals, frame.params, x, y, before, after, crossing)
 
-    def _quiet_id(self, frame: _Frame, a: int) -> int:
-        """The state with robot m at the middle of interval a, where it meets none of the others."""
-        frame.intervals[frame.m] = a
-        frame.params[frame.m] = self._mids[a]
-        return self.space.add((*frame.intervals, *frame.base), tuple(frame.params))
-
     def _at_quiet(self, frame: _Frame, a: int, quiet: list[int]) -> int:
-        """``_quiet_id`` of a state made by this fixed configuration's quiet walk: looked up, not added."""
+        """The state with robot m at the middle of interval a, where it meets none of the others: made by
+        this fixed configuration's quiet walk, so looked up, not added."""
         frame.intervals[frame.m] = a
         frame.params[frame.m] = self._mids[a]
         return quiet[a]
@@ -192,8 +187,14 @@ class RobotWalk:
 
     def _walk_quiet(self, frame: _Frame, active: set) -> list[int]:
         """States and moves between consecutive intervals where m meets none of the others; their ids."""
-        count = len(self.ev.intervals)
-        ids = [self._quiet_id(frame, a) if a not in active else -1 for a in range(count)]
+        count, m = len(self.ev.intervals), frame.m
+        free = [a for a in range(count) if a not in active]
+        mids = [self._mids[a] for a in free]
+        ids = [-1] * count
+        for a, sid in zip(free, self.space.add_along([*frame.intervals, *frame.base], frame.params, m, free, mids)):
+            ids[a] = sid
+        if free:  # the frame as the last quiet state left it
+            frame.intervals[m], frame.params[m] = free[-1], mids[-1]
         if self.recorder is not None:
             for a in range(count):
                 nxt = (a + 1) % count
