@@ -37,6 +37,58 @@ class _Pieces:
         return hit
 
 
+class _Seen:
+    """Values of the codes met so far, kept sorted: a block of codes is one ``np.unique`` and one
+    ``searchsorted``, and only codes never met reach ``make`` (in increasing order)."""
+
+    def __init__(self, dtype):
+        self.codes = np.zeros(0, dtype)
+        self.values = np.zeros(0, np.int64)
+
+    def lookup(self, codes: np.ndarray, make) -> np.ndarray:
+        """The value of every code; ``make(where)`` gives those of the new distinct codes, where
+        indexes a first occurrence of each in ``codes``."""
+        distinct, first, inv = np.unique(codes, return_index=True, return_inverse=True)
+        at = np.searchsorted(self.codes, distinct)
+        known = np.zeros(len(distinct), bool)
+        inside = at < len(self.codes)
+        known[inside] = self.codes[at[inside]] == distinct[inside]
+        values = np.empty(len(distinct), np.int64)
+        values[known] = self.values[at[known]]
+        new = np.flatnonzero(~known)
+        if len(new):
+            values[new] = make(first[new])
+            self.codes = np.insert(self.codes, at[new], distinct[new])
+            self.values = np.insert(self.values, at[new], values[new])
+        return values[inv.reshape(-1)]
+
+
+class _Packing:
+    """Rows of non-negative integer columns of fixed bit widths as codes whose order is the rows'
+    lexicographic order: int64 when they fit in 63 bits, else big-endian words viewed as bytes."""
+
+    def __init__(self, widths: Sequence[int]):
+        self.words: list[list[tuple[int, int]]] = [[]]
+        used = 0
+        for c, w in enumerate(widths):
+            if used + w > 63 and self.words[-1]:
+                self.words.append([])
+                used = 0
+            self.words[-1].append((c, w))
+            used += w
+        self.dtype = np.int64 if len(self.words) == 1 else np.dtype((np.void, 8 * len(self.words)))
+
+    def codes(self, columns: Sequence[np.ndarray]) -> np.ndarray:
+        n = len(columns[0])
+        out = np.zeros((n, len(self.words)), np.int64)
+        for x, word in enumerate(self.words):
+            for c, w in word:
+                out[:, x] = (out[:, x] << w) | columns[c]
+        if len(self.words) == 1:
+            return out[:, 0]
+        return np.ascontiguousarray(out.astype(">i8")).view(self.dtype).reshape(-1)
+
+
 class _SequenceTables:
     """Piece ids of everything a sequence text is made of, gap g stored as g + 1 (so -1 fits)."""
 
@@ -45,16 +97,17 @@ class _SequenceTables:
         self.table = table = _Pieces()
         F = len(text.fixed_tokens)
         m = len(text.ev.intervals)
-        self.m = m
+        self.m, self.F = m, F
         width = max(1, max((len(o) for o in text._own), default=0))
         self.none = none = F + 2  # no gap: sorts last
-        self.gap_g = np.full((k, m, width), none, np.int64)
-        self.gap_p = np.zeros((k, m, width), np.int64)
+        self.robot_bits = rb = max(1, (k - 1).bit_length())
+        entry = np.zeros((k, m, width), np.int64)
         for r in range(k):
             for a in range(m):
-                for x, (g, piece) in enumerate(text._gaps(r, a)):
-                    self.gap_g[r, a, x] = g + 1
-                    self.gap_p[r, a, x] = table.id("," + piece)
+                row = [((g + 1) << rb | r, table.id("," + piece)) for g, piece in text._gaps(r, a)]
+                row += [(none << rb | r, 0)] * (width - len(row))
+                entry[r, a] = [(sort << 32) | piece for sort, piece in row]  # (gap, robot) order; piece ids < 2**32
+        self.entry = entry.reshape(k * m, width)
         self.first_run = np.array([table.id("[" + text._run(0, g)) for g in range(none + 1)], np.int64)
         self.mid_run = np.zeros((none + 1, none + 1), np.int64)
         for p in range(F + 1):
@@ -62,95 +115,84 @@ class _SequenceTables:
                 self.mid_run[p, g] = table.id("," + text._run(p, g))
         self.close = np.array([table.id(("," + text._run(g, F) if g < F else "") + "]") for g in range(none + 1)], np.int64)
         self.empty = table.id("[" + (text._run(0, F) if F else "") + "]")
-        self.masks: dict[tuple[int, int, int], int] = {}
-        self.merged: dict[tuple, int] = {}
+        self.masks = _Seen(np.int64)
+        bits = max((len(v) for v in text.ev.comparisons.values()), default=0)
+        self.holes = _Packing([max(1, F.bit_length()), k] + [max(1, m.bit_length())] * k + [max(1, bits)] * len(text.slot_index))
+        self.merged = _Seen(self.holes.dtype)
 
-    def ids(self, keys: np.ndarray) -> np.ndarray:
-        """Piece ids of the sequence texts of ``keys``: (run, gap) per gap entry, then the closing piece."""
+    def ids(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(flat piece ids, count per state) of the sequence texts of ``keys``: (run, gap) per
+        occupied gap, then the closing piece."""
         k, s = self.k, len(keys)
-        width = self.gap_g.shape[2]
-        G = np.concatenate([self.gap_g[r, keys[:, r]] for r in range(k)], axis=1)
-        P = np.concatenate([self.gap_p[r, keys[:, r]] for r in range(k)], axis=1)
-        R = np.broadcast_to(np.repeat(np.arange(k), width), G.shape)
-        code = np.sort(((G * k + R) << 32) | P, axis=1)  # (gap, robot) order; piece ids < 2**32
-        G, R, P = code >> 32, (code >> 32) % k, code & 0xFFFFFFFF
-        G //= k
+        code = np.sort(self.entry[keys[:, :k] + np.arange(k) * self.m].reshape(s, self.entry.shape[1] * k), axis=1)
+        sort = code >> 32
+        G = sort >> self.robot_bits
         valid = G < self.none
         dup = np.zeros_like(valid)
         dup[:, 1:] = valid[:, 1:] & (G[:, 1:] == G[:, :-1])
         start = valid & ~dup
-        run = np.zeros_like(G)
-        run[:, 0] = np.where(start[:, 0], self.first_run[G[:, 0]], 0)
-        run[:, 1:] = np.where(start[:, 1:], self.mid_run[G[:, :-1], G[:, 1:]], 0)
-        gap = np.where(start, P, 0)
-        shared = start.copy()
-        shared[:, :-1] &= dup[:, 1:]
-        shared[:, -1] = False
-        if shared.any():
-            gap[shared] = self._merged_ids(keys, G, R, dup, shared)
+        rows, cols = np.nonzero(start)
+        count = np.count_nonzero(start, axis=1)
+        g = G[rows, cols]
+        run = np.where(cols == 0, self.first_run[g], self.mid_run[G[rows, np.maximum(cols - 1, 0)], g])
+        gap = code[rows, cols] & 0xFFFFFFFF
+        nxt = np.minimum(cols + 1, G.shape[1] - 1)
+        shared = np.flatnonzero((cols + 1 < G.shape[1]) & dup[rows, nxt])
+        if len(shared):
+            gap[shared] = self._merged_ids(keys, sort & ((1 << self.robot_bits) - 1), dup, rows[shared], cols[shared], g[shared] - 1)
         last = np.where(valid, G, 0).max(axis=1)
-        closing = np.where(valid.any(axis=1), self.close[last], self.empty)
-        out = np.empty((s, 2 * G.shape[1] + 1), np.int64)
-        out[:, 0:-1:2] = run
-        out[:, 1:-1:2] = gap
-        out[:, -1] = closing
-        return out
+        closing = np.where(count > 0, self.close[last], self.empty)
+        ends = np.cumsum(2 * count + 1)
+        flat = np.empty(int(ends[-1]) if s else 0, np.int64)
+        begin = ends - 2 * count - 1
+        within = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
+        at = begin[rows] + 2 * within
+        flat[at] = run
+        flat[at + 1] = gap
+        flat[ends - 1] = closing
+        return flat, 2 * count + 1
 
-    def _mask(self, a: int, b: int, g: int) -> int:
-        hit = self.masks.get((a, b, g))
-        if hit is None:
-            hit = self.masks[(a, b, g)] = self.text._mask(a, b, g)
-        return hit
-
-    def _merged_ids(self, keys, G, R, dup, shared) -> np.ndarray:
-        """Piece ids of the gaps several robots share (entries ``shared`` of the sorted gap rows)."""
+    def _merged_ids(self, keys, R, dup, rows, cols, g) -> np.ndarray:
+        """Piece ids of the gaps several robots share (entry (rows, cols) of the sorted gap rows,
+        gap g): one per distinct (gap, robots, their intervals, the pair bits comparing movers there)."""
         k, text = self.k, self.text
-        rows, cols = np.nonzero(shared)
         present = np.left_shift(1, R[rows, cols])
         chain = np.ones(len(rows), dtype=bool)
         for d in range(1, k):
-            c = np.minimum(cols + d, G.shape[1] - 1)
-            chain &= (cols + d < G.shape[1]) & dup[rows, c]
+            c = np.minimum(cols + d, R.shape[1] - 1)
+            chain &= (cols + d < R.shape[1]) & dup[rows, c]
             present = present | np.where(chain, np.left_shift(1, R[rows, c]), 0)
-        g = G[rows, cols] - 1
         inside = [((present >> r) & 1).astype(bool) for r in range(k)]
-        columns = [g, present] + [np.where(inside[r], keys[rows, r], -1) for r in range(k)]
-        for (i, j), p in text.slot_index.items():
-            both = np.flatnonzero(inside[i] & inside[j])
+        interval = [keys[rows, r] for r in range(k)]
+        columns = [g, present] + [np.where(inside[r], interval[r] + 1, 0) for r in range(k)]
+        pairs = list(text.slot_index.items())
+        both = [np.flatnonzero(inside[i] & inside[j]) for (i, j), _ in pairs]
+        size = self.F + 1
+        trip = np.concatenate([(interval[i][w] * self.m + interval[j][w]) * size + g[w] for ((i, j), _), w in zip(pairs, both)])
+        found = self.masks.lookup(trip, lambda where: [self.text._mask(*_untrip(int(trip[x]), self.m, size)) for x in where.tolist()])
+        lo = 0
+        for ((i, j), p), w in zip(pairs, both):
             mask = np.zeros(len(rows), np.int64)
-            if len(both):
-                trip = np.stack([keys[rows[both], i], keys[rows[both], j], g[both]], axis=1)
-                need, inv = np.unique(trip, axis=0, return_inverse=True)
-                found = np.array([self._mask(a, b, gg) for a, b, gg in need.tolist()], np.int64)
-                mask[both] = found[inv.reshape(-1)]
+            mask[w] = found[lo:lo + len(w)]
+            lo += len(w)
             columns.append(keys[rows, k + p] & mask)
         holes = np.stack(columns, axis=1)
-        distinct, rep, inv = _unique_rows(holes)
-        ids = np.empty(len(distinct), np.int64)
-        for v, (row, r) in enumerate(zip(distinct.tolist(), rep.tolist())):
-            cell = tuple(row)
-            hit = self.merged.get(cell)
-            if hit is None:
-                who = tuple(x for x in range(k) if (row[1] >> x) & 1)
-                key = tuple(int(x) for x in keys[rows[r]])
-                hit = self.merged[cell] = self.table.id("," + text.merged_text(key, row[0], who))
-            ids[v] = hit
-        return ids[inv.reshape(-1)]
+
+        def make(where):
+            out = []
+            for row in holes[where].tolist():
+                who = [r for r in range(k) if (row[1] >> r) & 1]
+                key = [a - 1 for a in row[2:2 + k]] + row[2 + k:]
+                out.append(self.table.id("," + text.merged_text(key, row[0], who)))
+            return out
+
+        return self.merged.lookup(self.holes.codes(columns), make)
 
 
-def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``np.unique(rows, axis=0, return_index=True, return_inverse=True)``, via one int64 code when the columns fit."""
-    low = rows.min(axis=0) if len(rows) else np.zeros(rows.shape[1], np.int64)
-    span = (rows.max(axis=0) - low + 1) if len(rows) else np.ones(rows.shape[1], np.int64)
-    bits = [max(1, int(x - 1).bit_length()) for x in span.tolist()]
-    if sum(bits) > 62:
-        distinct, rep, inv = np.unique(rows, axis=0, return_index=True, return_inverse=True)
-        return distinct, rep, inv.reshape(-1)
-    code = np.zeros(len(rows), np.int64)
-    for c, b in enumerate(bits):
-        code = (code << b) | (rows[:, c] - low[c])
-    _, rep, inv = np.unique(code, return_index=True, return_inverse=True)
-    return rows[rep], rep, inv.reshape(-1)
+def _untrip(code: int, m: int, size: int) -> tuple[int, int, int]:
+    """(a, b, g) of the code (a * m + b) * size + g."""
+    ab, g = divmod(code, size)
+    return ab // m, ab % m, g
 
 
 def sequence_rows(text: StateText, matrix, chunk: int = 100_000, spill=None) -> PieceRows:
@@ -161,14 +203,13 @@ def sequence_rows(text: StateText, matrix, chunk: int = 100_000, spill=None) -> 
     tables = _SequenceTables(text, text.k)
     flats, counts = [], []
     for lo in range(0, n, chunk):
-        ids = tables.ids(np.asarray(matrix[lo:lo + chunk]))
-        keep = ids != 0
-        flat = ids[keep].astype(np.int32)
+        ids, count = tables.ids(np.asarray(matrix[lo:lo + chunk]))
+        flat = ids.astype(np.int32)
         if spill is None:
             flats.append(flat)
         else:
             spill.write(flat.tobytes())
-        counts.append(keep.sum(axis=1))
+        counts.append(count)
     offsets = np.zeros(n + 1, np.int64)
     if n:
         np.cumsum(np.concatenate(counts), out=offsets[1:])
