@@ -18,6 +18,7 @@ from typing import Sequence
 import numpy as np
 from gmpy2 import mpq
 
+from lts2smv.abstraction.gapmerge import GapMerge
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.lts_npz import PieceRows, PointRows, canonical_points
 
@@ -100,68 +101,69 @@ class _SequenceTables:
         self.m, self.F = m, F
         width = max(1, max((len(o) for o in text._own), default=0))
         self.none = none = F + 2  # no gap: sorts last
-        self.robot_bits = rb = max(1, (k - 1).bit_length())
-        entry = np.zeros((k, m, width), np.int64)
-        for r in range(k):
-            for a in range(m):
-                row = [((g + 1) << rb | r, table.id("," + piece)) for g, piece in text._gaps(r, a)]
-                row += [(none << rb | r, 0)] * (width - len(row))
-                entry[r, a] = [(sort << 32) | piece for sort, piece in row]  # (gap, robot) order; piece ids < 2**32
-        self.entry = entry.reshape(k * m, width)
-        self.first_run = np.array([table.id("[" + text._run(0, g)) for g in range(none + 1)], np.int64)
-        self.mid_run = np.zeros((none + 1, none + 1), np.int64)
+        rb = max(1, (k - 1).bit_length())
+        rows = [[((g + 1) << rb | r, table.id("," + piece)) for g, piece in text._gaps(r, a)] for r in range(k) for a in range(m)]
+        self.piece_bits = pb = max(1, max((p for row in rows for _, p in row), default=0).bit_length())
+        self.robot_mask = (1 << rb) - 1
+        self.shift = rb + pb
+        dtype = np.int32 if (((none << rb) | self.robot_mask) << pb) < 2**31 else np.int64
+        self.entry = np.array([[(sort << pb) | piece for sort, piece in row] + [none << self.shift] * (width - len(row))
+                               for row in rows], dtype)  # row r * m + a: (gap, robot, piece), by gap, missing gaps last
+        first_run = [table.id("[" + text._run(0, g)) for g in range(none + 1)]
+        self.run = np.zeros((none + 1, none + 1), np.int32)  # [previous gap or 0 for none, gap]
         for p in range(F + 1):
             for g in range(p + 1, F + 1):
-                self.mid_run[p, g] = table.id("," + text._run(p, g))
-        self.close = np.array([table.id(("," + text._run(g, F) if g < F else "") + "]") for g in range(none + 1)], np.int64)
+                self.run[p, g] = table.id("," + text._run(p, g))  # p = 0 too: its pieces keep their table places
+        self.run[0] = first_run
+        self.close = np.array([table.id(("," + text._run(g, F) if g < F else "") + "]") for g in range(none + 1)], np.int32)
         self.empty = table.id("[" + (text._run(0, F) if F else "") + "]")
         self.masks = _Seen(np.int64)
         bits = max((len(v) for v in text.ev.comparisons.values()), default=0)
         self.holes = _Packing([max(1, F.bit_length()), k] + [max(1, m.bit_length())] * k + [max(1, bits)] * len(text.slot_index))
         self.merged = _Seen(self.holes.dtype)
+        self.gaps = GapMerge(text)
 
     def ids(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(flat piece ids, count per state) of the sequence texts of ``keys``: (run, gap) per
         occupied gap, then the closing piece."""
         k, s = self.k, len(keys)
-        code = np.sort(self.entry[keys[:, :k] + np.arange(k) * self.m].reshape(s, self.entry.shape[1] * k), axis=1)
-        sort = code >> 32
-        G = sort >> self.robot_bits
+        E = self.entry.shape[1] * k
+        code = np.sort(self.entry[keys[:, :k] + np.arange(k) * self.m].reshape(s, E), axis=1)
+        G = code >> self.shift
+        before = np.zeros_like(G)
+        before[:, 1:] = G[:, :-1]
         valid = G < self.none
-        dup = np.zeros_like(valid)
-        dup[:, 1:] = valid[:, 1:] & (G[:, 1:] == G[:, :-1])
-        start = valid & ~dup
-        rows, cols = np.nonzero(start)
-        count = np.count_nonzero(start, axis=1)
-        g = G[rows, cols]
-        run = np.where(cols == 0, self.first_run[g], self.mid_run[G[rows, np.maximum(cols - 1, 0)], g])
-        gap = code[rows, cols] & 0xFFFFFFFF
-        nxt = np.minimum(cols + 1, G.shape[1] - 1)
-        shared = np.flatnonzero((cols + 1 < G.shape[1]) & dup[rows, nxt])
-        if len(shared):
-            gap[shared] = self._merged_ids(keys, sort & ((1 << self.robot_bits) - 1), dup, rows[shared], cols[shared], g[shared] - 1)
-        last = np.where(valid, G, 0).max(axis=1)
-        closing = np.where(count > 0, self.close[last], self.empty)
-        ends = np.cumsum(2 * count + 1)
-        flat = np.empty(int(ends[-1]) if s else 0, np.int64)
-        begin = ends - 2 * count - 1
-        within = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
-        at = begin[rows] + 2 * within
-        flat[at] = run
-        flat[at + 1] = gap
-        flat[ends - 1] = closing
-        return flat, 2 * count + 1
+        start = valid & (G != before)
+        out = np.empty((s, E, 2), np.int32)
+        out[:, :, 0] = self.run.reshape(-1).take(before * len(self.run) + G)
+        out[:, :, 1] = code & ((1 << self.piece_bits) - 1)
+        rows, cols = np.nonzero(start[:, :-1] & valid[:, 1:] & ~start[:, 1:])
+        if len(rows):
+            out[rows, cols, 1] = self._merged_ids(keys, code, valid & ~start, rows, cols, G[rows, cols] - 1)
+        used = np.count_nonzero(valid, axis=1)
+        last = G[np.arange(s), np.maximum(used - 1, 0)]
+        closing = np.where(used > 0, self.close[last], self.empty).astype(np.int32)
+        keep = np.empty((s, 2 * E + 1), bool)
+        keep[:, :-1] = np.repeat(start, 2, axis=1)
+        keep[:, -1] = True
+        whole = np.concatenate([out.reshape(s, 2 * E), closing[:, None]], axis=1)
+        return whole.reshape(-1)[np.flatnonzero(keep)], 2 * np.count_nonzero(start, axis=1) + 1
 
-    def _merged_ids(self, keys, R, dup, rows, cols, g) -> np.ndarray:
+    def _merged_ids(self, keys, code, dup, rows, cols, g) -> np.ndarray:
         """Piece ids of the gaps several robots share (entry (rows, cols) of the sorted gap rows,
         gap g): one per distinct (gap, robots, their intervals, the pair bits comparing movers there)."""
         k, text = self.k, self.text
-        present = np.left_shift(1, R[rows, cols])
+        width = code.shape[1]
+
+        def robot(c):
+            return ((code[rows, c] >> self.piece_bits) & self.robot_mask).astype(np.int64)
+
+        present = np.left_shift(1, robot(cols))
         chain = np.ones(len(rows), dtype=bool)
         for d in range(1, k):
-            c = np.minimum(cols + d, R.shape[1] - 1)
-            chain &= (cols + d < R.shape[1]) & dup[rows, c]
-            present = present | np.where(chain, np.left_shift(1, R[rows, c]), 0)
+            c = np.minimum(cols + d, width - 1)
+            chain &= (cols + d < width) & dup[rows, c]
+            present = present | np.where(chain, np.left_shift(1, robot(c)), 0)
         inside = [((present >> r) & 1).astype(bool) for r in range(k)]
         interval = [keys[rows, r] for r in range(k)]
         columns = [g, present] + [np.where(inside[r], interval[r] + 1, 0) for r in range(k)]
@@ -182,8 +184,8 @@ class _SequenceTables:
             out = []
             for row in holes[where].tolist():
                 who = [r for r in range(k) if (row[1] >> r) & 1]
-                key = [a - 1 for a in row[2:2 + k]] + row[2 + k:]
-                out.append(self.table.id("," + text.merged_text(key, row[0], who)))
+                bits = {pair: row[2 + k + p] for pair, p in pairs}
+                out.append(self.table.id("," + self.gaps.text_of(row[0], [a - 1 for a in row[2:2 + k]], who, bits)))
             return out
 
         return self.merged.lookup(self.holes.codes(columns), make)
@@ -204,7 +206,7 @@ def sequence_rows(text: StateText, matrix, chunk: int = 100_000, spill=None) -> 
     flats, counts = [], []
     for lo in range(0, n, chunk):
         ids, count = tables.ids(np.asarray(matrix[lo:lo + chunk]))
-        flat = ids.astype(np.int32)
+        flat = ids
         if spill is None:
             flats.append(flat)
         else:
