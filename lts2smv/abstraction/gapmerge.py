@@ -45,26 +45,26 @@ class GapMerge:
             ]
         return hit
 
-    def text_of(self, g: int, intervals: Sequence[int], present: Sequence[int], bits: dict[tuple[int, int], int]) -> str:
-        """The movers' JSON of robots ``present`` (in ``intervals``, pair bits ``bits[(r, s)]``) in gap g."""
-        toks = {r: self.tokens(r, intervals[r], g) for r in present}
-        score = {r: list(range(len(toks[r]))) for r in present}
-        for x, r in enumerate(present):
-            for s in present[x + 1:]:
-                beta, sr, ss = bits[(r, s)], score[r], score[s]
-                for i, j, c, first in self.pair(intervals[r], intervals[s], g):
-                    if ((beta >> c) & 1) if c >= 0 else first:
-                        sr[i] += 1
-                    else:
-                        ss[j] += 1
-        total = sum(len(t) for t in toks.values())
-        out = [None] * total
-        for r in present:
-            for place, tok in zip(score[r], toks[r]):
+    def text_of(self, g: int, intervals: Sequence[int], present: Sequence[int], bits: Sequence[tuple[int, int, int]]) -> str:
+        """The movers' JSON of robots ``present`` (robot r in ``intervals[r]``) in gap g, where
+        ``bits`` holds (x, y, pair bits) for the robots present[x] < present[y]."""
+        toks = [self.tokens(r, intervals[r], g) for r in present]
+        score = [list(range(len(t))) for t in toks]
+        for x, y, beta in bits:
+            sx, sy = score[x], score[y]
+            for i, j, c, first in self.pair(intervals[present[x]], intervals[present[y]], g):
+                if ((beta >> c) & 1) if c >= 0 else first:
+                    sx[i] += 1
+                else:
+                    sy[j] += 1
+        out = [None] * sum(map(len, toks))
+        for places, tokens in zip(score, toks):
+            for place, tok in zip(places, tokens):
                 out[place] = tok
         if None in out:
-            key = list(intervals) + [0] * len(self.text.slot_index)
-            for (r, s), beta in bits.items():
-                key[self.text.k + self.text.slot_index[(r, s)]] = beta
-            return self.text.merged_text(key, g, present)
+            text = self.text
+            key = list(intervals) + [0] * len(text.slot_index)
+            for x, y, beta in bits:
+                key[text.k + text.slot_index[(present[x], present[y])]] = beta
+            return text.merged_text(key, g, present)
         return ",".join(out)

@@ -122,6 +122,11 @@ class _SequenceTables:
         self.holes = _Packing([max(1, F.bit_length()), k] + [max(1, m.bit_length())] * k + [max(1, bits)] * len(text.slot_index))
         self.merged = _Seen(self.holes.dtype)
         self.gaps = GapMerge(text)
+        self.who = []  # per set of robots (bits): the robots, and (x, y, column of their pair bits) per pair
+        for bits in range(1 << k):
+            who = [r for r in range(k) if (bits >> r) & 1]
+            self.who.append((who, [(x, y, 2 + k + text.slot_index[(who[x], who[y])])
+                                   for x in range(len(who)) for y in range(x + 1, len(who))]))
 
     def ids(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(flat piece ids, count per state) of the sequence texts of ``keys``: (run, gap) per
@@ -183,9 +188,9 @@ class _SequenceTables:
         def make(where):
             out = []
             for row in holes[where].tolist():
-                who = [r for r in range(k) if (row[1] >> r) & 1]
-                bits = {pair: row[2 + k + p] for pair, p in pairs}
-                out.append(self.table.id("," + self.gaps.text_of(row[0], [a - 1 for a in row[2:2 + k]], who, bits)))
+                who, slots = self.who[row[1]]
+                text = self.gaps.text_of(row[0], [a - 1 for a in row[2:2 + k]], who, [(x, y, row[c]) for x, y, c in slots])
+                out.append(self.table.id("," + text))
             return out
 
         return self.merged.lookup(self.holes.codes(columns), make)
