@@ -9,6 +9,7 @@ order; otherwise the text is left to ``StateText.merged_text``.
 """
 from __future__ import annotations
 
+from operator import add
 from typing import Sequence
 
 from lts2smv.abstraction.statetext import StateText
@@ -21,7 +22,7 @@ class GapMerge:
     def __init__(self, text: StateText):
         self.text = text
         self._tokens: dict[tuple[int, int, int], list[str]] = {}
-        self._pairs: dict[tuple[int, int, int], list[tuple[int, int, int, bool]]] = {}
+        self._pairs: dict[tuple[int, int, int, int], tuple[list[int], list[int]]] = {}
 
     def tokens(self, r: int, a: int, g: int) -> list[str]:
         """Robot r's movers in gap g of interval a as JSON strings, in their own order."""
@@ -32,31 +33,35 @@ class GapMerge:
             hit = self._tokens[(r, a, g)] = [text.quote(text.names[r] + movers[x].suffix) for x in text._own[a][g]]
         return hit
 
-    def pair(self, a: int, b: int, g: int) -> list[tuple[int, int, int, bool]]:
-        """(i, j, bit or -1, b's j-th mover lies first) for the movers i of interval a and j of b in gap g."""
-        hit = self._pairs.get((a, b, g))
+    def pair(self, a: int, b: int, g: int, beta: int) -> tuple[list[int], list[int]]:
+        """For movers of intervals a and b (a robot before one in b, pair bits beta) in gap g: how
+        many of b's lie before each of a's, and how many of a's before each of b's."""
+        hit = self._pairs.get((a, b, g, beta))
         if hit is None:
             text = self.text
             comps = text._comps(a, b)
             ma, mb = text.ev.movers[a], text.ev.movers[b]
-            hit = self._pairs[(a, b, g)] = [
-                (i, j, comps.get((x, y), -1), mb[y].hi <= ma[x].lo)
-                for i, x in enumerate(text._own[a][g]) for j, y in enumerate(text._own[b][g])
-            ]
+            xs, ys = text._own[a][g], text._own[b][g]
+            over_a, over_b = [0] * len(xs), [0] * len(ys)
+            for i, x in enumerate(xs):
+                for j, y in enumerate(ys):
+                    c = comps.get((x, y))
+                    if ((beta >> c) & 1) if c is not None else mb[y].hi <= ma[x].lo:
+                        over_a[i] += 1
+                    else:
+                        over_b[j] += 1
+            hit = self._pairs[(a, b, g, beta)] = (over_a, over_b)
         return hit
 
     def text_of(self, g: int, intervals: Sequence[int], present: Sequence[int], bits: Sequence[tuple[int, int, int]]) -> str:
         """The movers' JSON of robots ``present`` (robot r in ``intervals[r]``) in gap g, where
         ``bits`` holds (x, y, pair bits) for the robots present[x] < present[y]."""
         toks = [self.tokens(r, intervals[r], g) for r in present]
-        score = [list(range(len(t))) for t in toks]
+        score = [range(len(t)) for t in toks]
         for x, y, beta in bits:
-            sx, sy = score[x], score[y]
-            for i, j, c, first in self.pair(intervals[present[x]], intervals[present[y]], g):
-                if ((beta >> c) & 1) if c >= 0 else first:
-                    sx[i] += 1
-                else:
-                    sy[j] += 1
+            over_x, over_y = self.pair(intervals[present[x]], intervals[present[y]], g, beta)
+            score[x] = list(map(add, score[x], over_x))
+            score[y] = list(map(add, score[y], over_y))
         out = [None] * sum(map(len, toks))
         for places, tokens in zip(score, toks):
             for place, tok in zip(places, tokens):

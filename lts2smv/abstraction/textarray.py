@@ -135,24 +135,28 @@ class _SequenceTables:
         E = self.entry.shape[1] * k
         code = np.sort(self.entry[keys[:, :k] + np.arange(k) * self.m].reshape(s, E), axis=1)
         G = code >> self.shift
-        before = np.zeros_like(G)
-        before[:, 1:] = G[:, :-1]
         valid = G < self.none
-        start = valid & (G != before)
-        out = np.empty((s, E, 2), np.int32)
-        out[:, :, 0] = self.run.reshape(-1).take(before * len(self.run) + G)
-        out[:, :, 1] = code & ((1 << self.piece_bits) - 1)
+        start = np.empty_like(valid)
+        start[:, 0] = True
+        np.not_equal(G[:, 1:], G[:, :-1], out=start[:, 1:])
+        start &= valid
+        at = np.zeros_like(G)  # into the run table: [previous gap or 0, gap]
+        np.multiply(G[:, :-1], len(self.run), out=at[:, 1:])
+        at += G
+        whole = np.empty((s, 2 * E + 1), np.int32)
+        whole[:, 0:-1:2] = self.run.reshape(-1).take(at)
+        whole[:, 1:-1:2] = code & ((1 << self.piece_bits) - 1)
         rows, cols = np.nonzero(start[:, :-1] & valid[:, 1:] & ~start[:, 1:])
         if len(rows):
-            out[rows, cols, 1] = self._merged_ids(keys, code, valid & ~start, rows, cols, G[rows, cols] - 1)
+            whole[rows, 2 * cols + 1] = self._merged_ids(keys, code, valid & ~start, rows, cols, G[rows, cols] - 1)
         used = np.count_nonzero(valid, axis=1)
         last = G[np.arange(s), np.maximum(used - 1, 0)]
-        closing = np.where(used > 0, self.close[last], self.empty).astype(np.int32)
+        whole[:, -1] = np.where(used > 0, self.close[last], self.empty)
         keep = np.empty((s, 2 * E + 1), bool)
-        keep[:, :-1] = np.repeat(start, 2, axis=1)
+        keep[:, 0:-1:2] = start
+        keep[:, 1:-1:2] = start
         keep[:, -1] = True
-        whole = np.concatenate([out.reshape(s, 2 * E), closing[:, None]], axis=1)
-        return whole.reshape(-1)[np.flatnonzero(keep)], 2 * np.count_nonzero(start, axis=1) + 1
+        return whole.reshape(-1).take(np.flatnonzero(keep)), 2 * np.count_nonzero(start, axis=1) + 1
 
     def _merged_ids(self, keys, code, dup, rows, cols, g) -> np.ndarray:
         """Piece ids of the gaps several robots share (entry (rows, cols) of the sorted gap rows,
