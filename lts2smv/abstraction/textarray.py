@@ -214,7 +214,7 @@ def sequence_rows(text: StateText, matrix, chunk: int = 100_000, spill=None) -> 
     tables = _SequenceTables(text, text.k)
     flats, counts = [], []
     for lo in range(0, n, chunk):
-        ids, count = tables.ids(np.asarray(matrix[lo:lo + chunk]))
+        ids, count = tables.ids(np.asarray(matrix[lo:lo + chunk], np.int64))  # keys may come narrow (uint8)
         flat = ids
         if spill is None:
             flats.append(flat)

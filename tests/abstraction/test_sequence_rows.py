@@ -58,6 +58,8 @@ def _check(make, chunk: int):
     old = old_sequence_rows(StateText(text.ev, text.names), matrix, chunk=chunk)
     assert rows.texts_table == old.texts_table  # the same pieces in the same order
     assert np.array_equal(rows.flat, old.flat) and np.array_equal(rows.offsets, old.offsets)
+    narrow = sequence_rows(StateText(text.ev, text.names), matrix.astype(np.uint8 if matrix.max() < 256 else np.uint16), chunk=chunk)
+    assert narrow.texts_table == old.texts_table and np.array_equal(narrow.flat, old.flat)  # keys as the shard merge holds them
     fixed = len(_SequenceTables(StateText(text.ev, text.names), text.k).table.texts)
     assert len(rows.texts_table) - fixed > 50  # many shared-gap pieces, several chunks apart
     late = np.flatnonzero(rows.flat >= fixed)
