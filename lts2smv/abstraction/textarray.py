@@ -146,9 +146,10 @@ class _SequenceTables:
         whole = np.empty((s, 2 * E + 1), np.int32)
         whole[:, 0:-1:2] = self.run.reshape(-1).take(at)
         whole[:, 1:-1:2] = code & ((1 << self.piece_bits) - 1)
-        rows, cols = np.nonzero(start[:, :-1] & valid[:, 1:] & ~start[:, 1:])
+        dup = valid ^ start
+        rows, cols = np.nonzero(start[:, :-1] & dup[:, 1:])
         if len(rows):
-            whole[rows, 2 * cols + 1] = self._merged_ids(keys, code, valid & ~start, rows, cols, G[rows, cols] - 1)
+            whole[rows, 2 * cols + 1] = self._merged_ids(keys, code, dup, rows, cols, G[rows, cols] - 1)
         used = np.count_nonzero(valid, axis=1)
         last = G[np.arange(s), np.maximum(used - 1, 0)]
         whole[:, -1] = np.where(used > 0, self.close[last], self.empty)
