@@ -18,6 +18,7 @@ from typing import Sequence
 import numpy as np
 from gmpy2 import mpq
 
+from lts2smv.abstraction.codetable import Packing, Seen
 from lts2smv.abstraction.gapmerge import GapMerge
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.lts_npz import PieceRows, PointRows, canonical_points
@@ -36,58 +37,6 @@ class _Pieces:
             hit = self.ids[s] = len(self.texts)
             self.texts.append(s)
         return hit
-
-
-class _Seen:
-    """Values of the codes met so far, kept sorted: a block of codes is one ``np.unique`` and one
-    ``searchsorted``, and only codes never met reach ``make`` (in increasing order)."""
-
-    def __init__(self, dtype):
-        self.codes = np.zeros(0, dtype)
-        self.values = np.zeros(0, np.int64)
-
-    def lookup(self, codes: np.ndarray, make) -> np.ndarray:
-        """The value of every code; ``make(where)`` gives those of the new distinct codes, where
-        indexes a first occurrence of each in ``codes``."""
-        distinct, first, inv = np.unique(codes, return_index=True, return_inverse=True)
-        at = np.searchsorted(self.codes, distinct)
-        known = np.zeros(len(distinct), bool)
-        inside = at < len(self.codes)
-        known[inside] = self.codes[at[inside]] == distinct[inside]
-        values = np.empty(len(distinct), np.int64)
-        values[known] = self.values[at[known]]
-        new = np.flatnonzero(~known)
-        if len(new):
-            values[new] = make(first[new])
-            self.codes = np.insert(self.codes, at[new], distinct[new])
-            self.values = np.insert(self.values, at[new], values[new])
-        return values[inv.reshape(-1)]
-
-
-class _Packing:
-    """Rows of non-negative integer columns of fixed bit widths as codes whose order is the rows'
-    lexicographic order: int64 when they fit in 63 bits, else big-endian words viewed as bytes."""
-
-    def __init__(self, widths: Sequence[int]):
-        self.words: list[list[tuple[int, int]]] = [[]]
-        used = 0
-        for c, w in enumerate(widths):
-            if used + w > 63 and self.words[-1]:
-                self.words.append([])
-                used = 0
-            self.words[-1].append((c, w))
-            used += w
-        self.dtype = np.int64 if len(self.words) == 1 else np.dtype((np.void, 8 * len(self.words)))
-
-    def codes(self, columns: Sequence[np.ndarray]) -> np.ndarray:
-        n = len(columns[0])
-        out = np.zeros((n, len(self.words)), np.int64)
-        for x, word in enumerate(self.words):
-            for c, w in word:
-                out[:, x] = (out[:, x] << w) | columns[c]
-        if len(self.words) == 1:
-            return out[:, 0]
-        return np.ascontiguousarray(out.astype(">i8")).view(self.dtype).reshape(-1)
 
 
 class _SequenceTables:
@@ -117,10 +66,10 @@ class _SequenceTables:
         self.run[0] = first_run
         self.close = np.array([table.id(("," + text._run(g, F) if g < F else "") + "]") for g in range(none + 1)], np.int32)
         self.empty = table.id("[" + (text._run(0, F) if F else "") + "]")
-        self.masks = _Seen(np.int64)
+        self.masks = Seen(np.int64)
         bits = max((len(v) for v in text.ev.comparisons.values()), default=0)
-        self.holes = _Packing([max(1, F.bit_length()), k] + [max(1, m.bit_length())] * k + [max(1, bits)] * len(text.slot_index))
-        self.merged = _Seen(self.holes.dtype)
+        self.holes = Packing([max(1, F.bit_length()), k] + [max(1, m.bit_length())] * k + [max(1, bits)] * len(text.slot_index))
+        self.merged = Seen(self.holes.dtype)
         self.gaps = GapMerge(text)
         self.who = []  # per set of robots (bits): the robots, and (x, y, column of their pair bits) per pair
         for bits in range(1 << k):

@@ -15,7 +15,8 @@ from lts2smv.abstraction.gapmerge import GapMerge
 from lts2smv.abstraction.keyarray import key_matrix
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
-from lts2smv.abstraction.textarray import _Packing, _Seen, _SequenceTables, sequence_rows
+from lts2smv.abstraction.codetable import Packing, Seen
+from lts2smv.abstraction.textarray import _SequenceTables, sequence_rows
 from lts2smv.system import load_system
 from old_sequence_rows import sequence_rows as old_sequence_rows
 from spread_systems import spread_system
@@ -110,7 +111,7 @@ def test_packed_codes_keep_the_row_order():
     for widths in ([3, 5, 2], [40, 30, 7, 20]):  # one int64 word, and three big-endian words
         columns = [rng.integers(0, 1 << w, 500) for w in widths]
         columns[0][:250] = columns[0][250:]  # ties in the first column
-        packing = _Packing(widths)
+        packing = Packing(widths)
         codes = packing.codes(columns)
         rows = list(zip(*(c.tolist() for c in columns)))
         assert np.argsort(codes, kind="stable").tolist() == sorted(range(500), key=lambda i: (rows[i], i))
@@ -118,7 +119,7 @@ def test_packed_codes_keep_the_row_order():
 
 
 def test_seen_makes_each_code_once_in_order():
-    seen, made = _Seen(np.int64), []
+    seen, made = Seen(np.int64), []
 
     def make(where):
         made.append(codes[where].tolist())
