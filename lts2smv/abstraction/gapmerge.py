@@ -12,6 +12,9 @@ from __future__ import annotations
 from operator import add
 from typing import Sequence
 
+import numpy as np
+
+from lts2smv.abstraction.codetable import Packing, Seen
 from lts2smv.abstraction.statetext import StateText
 
 
@@ -23,6 +26,59 @@ class GapMerge:
         self.text = text
         self._tokens: dict[tuple[int, int, int], list[str]] = {}
         self._pairs: dict[tuple[int, int, int, int], tuple[list[int], list[int]]] = {}
+        k, m, F = text.k, len(text.ev.intervals), len(text.fixed_tokens)
+        self.slots = list(text.slot_index.items())
+        self.who = []  # per set of robots (bits): the robots, and (x, y, column of their pair bits) per pair
+        for bits in range(1 << k):
+            who = [r for r in range(k) if (bits >> r) & 1]
+            self.who.append((who, [(x, y, 2 + k + text.slot_index[(who[x], who[y])])
+                                   for x in range(len(who)) for y in range(x + 1, len(who))]))
+        lists: dict[tuple[str, ...], int] = {}
+        self.lists = np.zeros((m, F + 1), np.int64)  # [interval, gap]: its movers' suffixes, numbered from 1
+        for a in range(m):
+            for g, xs in text._own[a].items():
+                self.lists[a, g] = lists.setdefault(tuple(text.ev.movers[a][x].suffix for x in xs), len(lists) + 1)
+        comparisons = max((len(v) for v in text.ev.comparisons.values()), default=0)
+        gb, ab = max(1, F.bit_length()), max(1, m.bit_length())
+        self.pair_codes = Packing([ab, ab, gb, max(1, comparisons)])
+        self.cell_codes = Packing([gb, k] + [max(1, len(lists).bit_length())] * k + [31] * len(self.slots))
+        self.outcomes = Seen(self.pair_codes.dtype)
+        self.cells = Seen(self.cell_codes.dtype)
+        self._outcome_ids: dict[tuple, int] = {}
+
+    def piece_ids(self, rows: np.ndarray, piece) -> np.ndarray:
+        """``piece(",") + text)`` of each shared gap ``rows`` (columns: gap, robots as bits, interval + 1
+        or 0 per robot, the pair bits comparing movers there per pair), called in row order for texts
+        first met; a text is made once per (gap, robots, their movers' suffixes, pair outcomes)."""
+        k = self.text.k
+        g, a = rows[:, 0], rows[:, 2:2 + k] - 1
+        columns = [g, rows[:, 1]] + [np.where(a[:, r] >= 0, self.lists[a[:, r], g], 0) for r in range(k)]
+        for (i, j), p in self.slots:
+            both = np.flatnonzero((a[:, i] >= 0) & (a[:, j] >= 0))
+            col = np.zeros(len(rows), np.int64)
+            if len(both):
+                codes = self.pair_codes.codes([a[both, i], a[both, j], g[both], rows[both, 2 + k + p]])
+                col[both] = self.outcomes.lookup(codes, lambda where: self._outcome(rows[both[where]], i, j, p))
+            columns.append(col)
+
+        def make(where):
+            out = np.empty(len(where), np.int64)
+            for x in np.argsort(where, kind="stable").tolist():
+                row = rows[where[x]].tolist()
+                who, slots = self.who[row[1]]
+                bits = [(x_, y, row[c]) for x_, y, c in slots]
+                out[x] = piece("," + self.text_of(row[0], [b - 1 for b in row[2:2 + k]], who, bits))
+            return out
+
+        return self.cells.lookup(self.cell_codes.codes(columns), make)
+
+    def _outcome(self, rows: np.ndarray, i: int, j: int, p: int) -> list[int]:
+        """Numbers (from 1) of the pair outcomes ``pair`` of robots i < j in these shared-gap rows."""
+        k, out = self.text.k, []
+        for row in rows.tolist():
+            over = self.pair(row[2 + i] - 1, row[2 + j] - 1, row[0], row[2 + k + p])
+            out.append(self._outcome_ids.setdefault((tuple(over[0]), tuple(over[1])), len(self._outcome_ids) + 1))
+        return out
 
     def tokens(self, r: int, a: int, g: int) -> list[str]:
         """Robot r's movers in gap g of interval a as JSON strings, in their own order."""

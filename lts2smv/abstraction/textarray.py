@@ -71,11 +71,6 @@ class _SequenceTables:
         self.holes = Packing([max(1, F.bit_length()), k] + [max(1, m.bit_length())] * k + [max(1, bits)] * len(text.slot_index))
         self.merged = Seen(self.holes.dtype)
         self.gaps = GapMerge(text)
-        self.who = []  # per set of robots (bits): the robots, and (x, y, column of their pair bits) per pair
-        for bits in range(1 << k):
-            who = [r for r in range(k) if (bits >> r) & 1]
-            self.who.append((who, [(x, y, 2 + k + text.slot_index[(who[x], who[y])])
-                                   for x in range(len(who)) for y in range(x + 1, len(who))]))
 
     def ids(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(flat piece ids, count per state) of the sequence texts of ``keys``: (run, gap) per
@@ -139,15 +134,7 @@ class _SequenceTables:
             columns.append(keys[rows, k + p] & mask)
         holes = np.stack(columns, axis=1)
 
-        def make(where):
-            out = []
-            for row in holes[where].tolist():
-                who, slots = self.who[row[1]]
-                text = self.gaps.text_of(row[0], [a - 1 for a in row[2:2 + k]], who, [(x, y, row[c]) for x, y, c in slots])
-                out.append(self.table.id("," + text))
-            return out
-
-        return self.merged.lookup(self.holes.codes(columns), make)
+        return self.merged.lookup(self.holes.codes(columns), lambda where: self.gaps.piece_ids(holes[where], self.table.id))
 
 
 def _untrip(code: int, m: int, size: int) -> tuple[int, int, int]:
