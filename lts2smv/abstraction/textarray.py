@@ -39,6 +39,9 @@ class _Pieces:
         return hit
 
 
+BLOCK = 25_000  # states whose (states x gap entries) arrays stay in the caches
+
+
 class _SequenceTables:
     """Piece ids of everything a sequence text is made of, gap g stored as g + 1 (so -1 fits)."""
 
@@ -74,7 +77,26 @@ class _SequenceTables:
 
     def ids(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(flat piece ids, count per state) of the sequence texts of ``keys``: (run, gap) per
-        occupied gap, then the closing piece."""
+        occupied gap, then the closing piece. The gaps several robots share are numbered for the
+        whole of ``keys`` at once (their first-met order), the rest is made in cache-sized blocks."""
+        flats, counts, holes = [], [], []
+        for lo in range(0, len(keys), BLOCK):
+            flat, count, shared = self._block(keys[lo:lo + BLOCK], -1 - sum(map(len, holes)))
+            flats.append(flat)
+            counts.append(count)
+            holes.append(shared)
+        flat = np.concatenate(flats) if flats else np.zeros(0, np.int32)
+        holes = np.concatenate(holes) if holes else np.zeros((0, 2), np.int64)
+        if len(holes):
+            codes = self.holes.codes(holes.T)
+            ids = self.merged.lookup(codes, lambda where: self.gaps.piece_ids(holes[where], self.table.id))
+            at = np.flatnonzero(flat < 0)
+            flat[at] = ids[-1 - flat[at]]
+        return flat, np.concatenate(counts) if counts else np.zeros(0, np.int64)
+
+    def _block(self, keys: np.ndarray, mark: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``ids`` of a block, with mark, mark - 1, ... in place of the shared gaps, and those
+        gaps' rows (gap, robots as bits, interval + 1 or 0 per robot, masked pair bits)."""
         k, s = self.k, len(keys)
         E = self.entry.shape[1] * k
         code = np.sort(self.entry[keys[:, :k] + np.arange(k) * self.m].reshape(s, E), axis=1)
@@ -92,8 +114,8 @@ class _SequenceTables:
         whole[:, 1:-1:2] = code & ((1 << self.piece_bits) - 1)
         dup = valid ^ start
         rows, cols = np.nonzero(start[:, :-1] & dup[:, 1:])
-        if len(rows):
-            whole[rows, 2 * cols + 1] = self._merged_ids(keys, code, dup, rows, cols, G[rows, cols] - 1)
+        whole[rows, 2 * cols + 1] = mark - np.arange(len(rows))
+        holes = self._holes(keys, code, dup, rows, cols, G[rows, cols] - 1)
         used = np.count_nonzero(valid, axis=1)
         last = G[np.arange(s), np.maximum(used - 1, 0)]
         whole[:, -1] = np.where(used > 0, self.close[last], self.empty)
@@ -101,13 +123,15 @@ class _SequenceTables:
         keep[:, 0:-1:2] = start
         keep[:, 1:-1:2] = start
         keep[:, -1] = True
-        return whole.reshape(-1).take(np.flatnonzero(keep)), 2 * np.count_nonzero(start, axis=1) + 1
+        return whole.reshape(-1).take(np.flatnonzero(keep)), 2 * np.count_nonzero(start, axis=1) + 1, holes
 
-    def _merged_ids(self, keys, code, dup, rows, cols, g) -> np.ndarray:
-        """Piece ids of the gaps several robots share (entry (rows, cols) of the sorted gap rows,
-        gap g): one per distinct (gap, robots, their intervals, the pair bits comparing movers there)."""
+    def _holes(self, keys, code, dup, rows, cols, g) -> np.ndarray:
+        """The rows of the gaps several robots share (entry (rows, cols) of the sorted gap rows, gap g):
+        what their text depends on (gap, robots, their intervals, the pair bits comparing movers there)."""
         k, text = self.k, self.text
         width = code.shape[1]
+        if not len(rows):
+            return np.zeros((0, 2 + k + len(text.slot_index)), np.int64)
 
         def robot(c):
             return ((code[rows, c] >> self.piece_bits) & self.robot_mask).astype(np.int64)
@@ -132,9 +156,7 @@ class _SequenceTables:
             mask[w] = found[lo:lo + len(w)]
             lo += len(w)
             columns.append(keys[rows, k + p] & mask)
-        holes = np.stack(columns, axis=1)
-
-        return self.merged.lookup(self.holes.codes(columns), lambda where: self.gaps.piece_ids(holes[where], self.table.id))
+        return np.stack(columns, axis=1)
 
 
 def _untrip(code: int, m: int, size: int) -> tuple[int, int, int]:
