@@ -47,7 +47,7 @@ class GapMerge:
         self._outcome_ids: dict[tuple, int] = {}
 
     def piece_ids(self, rows: np.ndarray, piece) -> np.ndarray:
-        """``piece(",") + text)`` of each shared gap ``rows`` (columns: gap, robots as bits, interval + 1
+        """``piece("," + text)`` of each shared gap ``rows`` (columns: gap, robots as bits, interval + 1
         or 0 per robot, the pair bits comparing movers there per pair), called in row order for texts
         first met; a text is made once per (gap, robots, their movers' suffixes, pair outcomes)."""
         k = self.text.k

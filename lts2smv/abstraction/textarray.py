@@ -4,8 +4,9 @@
 of F holding movers, that gap's movers, and so on to the last fixed tokens. A robot's gaps and
 its movers' text in each are fixed by its interval, so per state the occupied gaps are its
 robots' gaps sorted (numpy, a few columns per state); only a gap that several robots share needs
-their pair bits, and its text (``StateText.merged_text``) is made once per distinct (gap, robots,
-their intervals, the bits comparing movers in that gap). A witness text is one formatted point
+their pair bits: its cell (gap, robots, their intervals, the bits comparing movers in that gap) is
+a code looked up among those met so far (``codetable``), and a new cell's text is made by
+``gapmerge`` (as ``StateText.merged_text`` gives it). A witness text is one formatted point
 per robot, made once per distinct (interval, parameter). Every text is then a run of ids into a
 table of distinct pieces, joined with bytes operations many states at a time, and the total
 length is known before any text is made.
