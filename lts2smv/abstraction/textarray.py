@@ -174,12 +174,11 @@ def sequence_rows(text: StateText, matrix, chunk: int = 100_000, spill=None) -> 
     tables = _SequenceTables(text, text.k)
     flats, counts = [], []
     for lo in range(0, n, chunk):
-        ids, count = tables.ids(np.asarray(matrix[lo:lo + chunk], np.int64))  # keys may come narrow (uint8)
-        flat = ids
+        flat, count = tables.ids(np.asarray(matrix[lo:lo + chunk], np.int64))  # keys may come narrow (uint8)
         if spill is None:
             flats.append(flat)
         else:
-            spill.write(flat.tobytes())
+            spill.write(memoryview(flat).cast("B"))
         counts.append(count)
     offsets = np.zeros(n + 1, np.int64)
     if n:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import random
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +60,9 @@ def _check(make, chunk: int):
     old = old_sequence_rows(StateText(text.ev, text.names), matrix, chunk=chunk)
     assert rows.texts_table == old.texts_table  # the same pieces in the same order
     assert np.array_equal(rows.flat, old.flat) and np.array_equal(rows.offsets, old.offsets)
+    with tempfile.TemporaryFile() as spill:  # the merge's way: ids written block by block, memory-mapped
+        spilled = sequence_rows(StateText(text.ev, text.names), matrix, chunk=chunk, spill=spill)
+        assert spilled.texts_table == old.texts_table and np.array_equal(spilled.flat, old.flat)
     narrow = sequence_rows(StateText(text.ev, text.names), matrix.astype(np.uint8 if matrix.max() < 256 else np.uint16), chunk=chunk)
     assert narrow.texts_table == old.texts_table and np.array_equal(narrow.flat, old.flat)  # keys as the shard merge holds them
     fixed = len(_SequenceTables(StateText(text.ev, text.names), text.k).table.texts)
