@@ -4,8 +4,9 @@
 of F holding movers, that gap's movers, and so on to the last fixed tokens. A robot's gaps and
 its movers' text in each are fixed by its interval, so per state the occupied gaps are its
 robots' gaps sorted (numpy, a few columns per state); only a gap that several robots share needs
-their pair bits, and its text (``StateText.merged_text``) is made once per distinct (gap, robots,
-their intervals, the bits comparing movers in that gap). A witness text is one formatted point
+their pair bits: its cell (gap, robots, their intervals, the bits comparing movers in that gap) is
+a code looked up among those met so far (``codetable``), and a new cell's text is made by
+``gapmerge`` (as ``StateText.merged_text`` gives it). A witness text is one formatted point
 per robot, made once per distinct (interval, parameter). Every text is then a run of ids into a
 table of distinct pieces, joined with bytes operations many states at a time, and the total
 length is known before any text is made.
@@ -18,6 +19,8 @@ from typing import Sequence
 import numpy as np
 from gmpy2 import mpq
 
+from lts2smv.abstraction.codetable import Packing, Seen
+from lts2smv.abstraction.gapmerge import GapMerge
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.lts_npz import PieceRows, PointRows, canonical_points
 
@@ -37,6 +40,9 @@ class _Pieces:
         return hit
 
 
+BLOCK = 25_000  # states whose (states x gap entries) arrays stay in the caches
+
+
 class _SequenceTables:
     """Piece ids of everything a sequence text is made of, gap g stored as g + 1 (so -1 fits)."""
 
@@ -45,112 +51,119 @@ class _SequenceTables:
         self.table = table = _Pieces()
         F = len(text.fixed_tokens)
         m = len(text.ev.intervals)
-        self.m = m
+        self.m, self.F = m, F
         width = max(1, max((len(o) for o in text._own), default=0))
         self.none = none = F + 2  # no gap: sorts last
-        self.gap_g = np.full((k, m, width), none, np.int64)
-        self.gap_p = np.zeros((k, m, width), np.int64)
-        for r in range(k):
-            for a in range(m):
-                for x, (g, piece) in enumerate(text._gaps(r, a)):
-                    self.gap_g[r, a, x] = g + 1
-                    self.gap_p[r, a, x] = table.id("," + piece)
-        self.first_run = np.array([table.id("[" + text._run(0, g)) for g in range(none + 1)], np.int64)
-        self.mid_run = np.zeros((none + 1, none + 1), np.int64)
+        rb = max(1, (k - 1).bit_length())
+        rows = [[((g + 1) << rb | r, table.id("," + piece)) for g, piece in text._gaps(r, a)] for r in range(k) for a in range(m)]
+        self.piece_bits = pb = max(1, max((p for row in rows for _, p in row), default=0).bit_length())
+        self.robot_mask = (1 << rb) - 1
+        self.shift = rb + pb
+        dtype = np.int32 if (((none << rb) | self.robot_mask) << pb) < 2**31 else np.int64
+        self.entry = np.array([[(sort << pb) | piece for sort, piece in row] + [none << self.shift] * (width - len(row))
+                               for row in rows], dtype)  # row r * m + a: (gap, robot, piece), by gap, missing gaps last
+        first_run = [table.id("[" + text._run(0, g)) for g in range(none + 1)]
+        self.run = np.zeros((none + 1, none + 1), np.int32)  # [previous gap or 0 for none, gap]
         for p in range(F + 1):
             for g in range(p + 1, F + 1):
-                self.mid_run[p, g] = table.id("," + text._run(p, g))
-        self.close = np.array([table.id(("," + text._run(g, F) if g < F else "") + "]") for g in range(none + 1)], np.int64)
+                self.run[p, g] = table.id("," + text._run(p, g))  # p = 0 too: its pieces keep their table places
+        self.run[0] = first_run
+        self.close = np.array([table.id(("," + text._run(g, F) if g < F else "") + "]") for g in range(none + 1)], np.int32)
         self.empty = table.id("[" + (text._run(0, F) if F else "") + "]")
-        self.masks: dict[tuple[int, int, int], int] = {}
-        self.merged: dict[tuple, int] = {}
+        self.masks = Seen(np.int64)
+        bits = max((len(v) for v in text.ev.comparisons.values()), default=0)
+        self.holes = Packing([max(1, F.bit_length()), k] + [max(1, m.bit_length())] * k + [max(1, bits)] * len(text.slot_index))
+        self.merged = Seen(self.holes.dtype)
+        self.gaps = GapMerge(text)
 
-    def ids(self, keys: np.ndarray) -> np.ndarray:
-        """Piece ids of the sequence texts of ``keys``: (run, gap) per gap entry, then the closing piece."""
+    def ids(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(flat piece ids, count per state) of the sequence texts of ``keys``: (run, gap) per
+        occupied gap, then the closing piece. The gaps several robots share are numbered for the
+        whole of ``keys`` at once (their first-met order), the rest is made in cache-sized blocks."""
+        flats, counts, holes = [], [], []
+        for lo in range(0, len(keys), BLOCK):
+            flat, count, shared = self._block(keys[lo:lo + BLOCK], -1 - sum(map(len, holes)))
+            flats.append(flat)
+            counts.append(count)
+            holes.append(shared)
+        flat = np.concatenate(flats) if flats else np.zeros(0, np.int32)
+        holes = np.concatenate(holes) if holes else np.zeros((0, 2), np.int64)
+        if len(holes):
+            codes = self.holes.codes(holes.T)
+            ids = self.merged.lookup(codes, lambda where: self.gaps.piece_ids(holes[where], self.table.id))
+            at = np.flatnonzero(flat < 0)
+            flat[at] = ids[-1 - flat[at]]
+        return flat, np.concatenate(counts) if counts else np.zeros(0, np.int64)
+
+    def _block(self, keys: np.ndarray, mark: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``ids`` of a block, with mark, mark - 1, ... in place of the shared gaps, and those
+        gaps' rows (gap, robots as bits, interval + 1 or 0 per robot, masked pair bits)."""
         k, s = self.k, len(keys)
-        width = self.gap_g.shape[2]
-        G = np.concatenate([self.gap_g[r, keys[:, r]] for r in range(k)], axis=1)
-        P = np.concatenate([self.gap_p[r, keys[:, r]] for r in range(k)], axis=1)
-        R = np.broadcast_to(np.repeat(np.arange(k), width), G.shape)
-        code = np.sort(((G * k + R) << 32) | P, axis=1)  # (gap, robot) order; piece ids < 2**32
-        G, R, P = code >> 32, (code >> 32) % k, code & 0xFFFFFFFF
-        G //= k
+        E = self.entry.shape[1] * k
+        code = np.sort(self.entry[keys[:, :k] + np.arange(k) * self.m].reshape(s, E), axis=1)
+        G = code >> self.shift
         valid = G < self.none
-        dup = np.zeros_like(valid)
-        dup[:, 1:] = valid[:, 1:] & (G[:, 1:] == G[:, :-1])
-        start = valid & ~dup
-        run = np.zeros_like(G)
-        run[:, 0] = np.where(start[:, 0], self.first_run[G[:, 0]], 0)
-        run[:, 1:] = np.where(start[:, 1:], self.mid_run[G[:, :-1], G[:, 1:]], 0)
-        gap = np.where(start, P, 0)
-        shared = start.copy()
-        shared[:, :-1] &= dup[:, 1:]
-        shared[:, -1] = False
-        if shared.any():
-            gap[shared] = self._merged_ids(keys, G, R, dup, shared)
-        last = np.where(valid, G, 0).max(axis=1)
-        closing = np.where(valid.any(axis=1), self.close[last], self.empty)
-        out = np.empty((s, 2 * G.shape[1] + 1), np.int64)
-        out[:, 0:-1:2] = run
-        out[:, 1:-1:2] = gap
-        out[:, -1] = closing
-        return out
+        start = np.empty_like(valid)
+        start[:, 0] = True
+        np.not_equal(G[:, 1:], G[:, :-1], out=start[:, 1:])
+        start &= valid
+        at = np.zeros_like(G)  # into the run table: [previous gap or 0, gap]
+        np.multiply(G[:, :-1], len(self.run), out=at[:, 1:])
+        at += G
+        whole = np.empty((s, 2 * E + 1), np.int32)
+        whole[:, 0:-1:2] = self.run.reshape(-1).take(at)
+        whole[:, 1:-1:2] = code & ((1 << self.piece_bits) - 1)
+        dup = valid ^ start
+        rows, cols = np.nonzero(start[:, :-1] & dup[:, 1:])
+        whole[rows, 2 * cols + 1] = mark - np.arange(len(rows))
+        holes = self._holes(keys, code, dup, rows, cols, G[rows, cols] - 1)
+        used = np.count_nonzero(valid, axis=1)
+        last = G[np.arange(s), np.maximum(used - 1, 0)]
+        whole[:, -1] = np.where(used > 0, self.close[last], self.empty)
+        keep = np.empty((s, 2 * E + 1), bool)
+        keep[:, 0:-1:2] = start
+        keep[:, 1:-1:2] = start
+        keep[:, -1] = True
+        return whole.reshape(-1).take(np.flatnonzero(keep)), 2 * np.count_nonzero(start, axis=1) + 1, holes
 
-    def _mask(self, a: int, b: int, g: int) -> int:
-        hit = self.masks.get((a, b, g))
-        if hit is None:
-            hit = self.masks[(a, b, g)] = self.text._mask(a, b, g)
-        return hit
-
-    def _merged_ids(self, keys, G, R, dup, shared) -> np.ndarray:
-        """Piece ids of the gaps several robots share (entries ``shared`` of the sorted gap rows)."""
+    def _holes(self, keys, code, dup, rows, cols, g) -> np.ndarray:
+        """The rows of the gaps several robots share (entry (rows, cols) of the sorted gap rows, gap g):
+        what their text depends on (gap, robots, their intervals, the pair bits comparing movers there)."""
         k, text = self.k, self.text
-        rows, cols = np.nonzero(shared)
-        present = np.left_shift(1, R[rows, cols])
+        width = code.shape[1]
+        if not len(rows):
+            return np.zeros((0, 2 + k + len(text.slot_index)), np.int64)
+
+        def robot(c):
+            return ((code[rows, c] >> self.piece_bits) & self.robot_mask).astype(np.int64)
+
+        present = np.left_shift(1, robot(cols))
         chain = np.ones(len(rows), dtype=bool)
         for d in range(1, k):
-            c = np.minimum(cols + d, G.shape[1] - 1)
-            chain &= (cols + d < G.shape[1]) & dup[rows, c]
-            present = present | np.where(chain, np.left_shift(1, R[rows, c]), 0)
-        g = G[rows, cols] - 1
+            c = np.minimum(cols + d, width - 1)
+            chain &= (cols + d < width) & dup[rows, c]
+            present = present | np.where(chain, np.left_shift(1, robot(c)), 0)
         inside = [((present >> r) & 1).astype(bool) for r in range(k)]
-        columns = [g, present] + [np.where(inside[r], keys[rows, r], -1) for r in range(k)]
-        for (i, j), p in text.slot_index.items():
-            both = np.flatnonzero(inside[i] & inside[j])
+        interval = [keys[rows, r] for r in range(k)]
+        columns = [g, present] + [np.where(inside[r], interval[r] + 1, 0) for r in range(k)]
+        pairs = list(text.slot_index.items())
+        both = [np.flatnonzero(inside[i] & inside[j]) for (i, j), _ in pairs]
+        size = self.F + 1
+        trip = np.concatenate([(interval[i][w] * self.m + interval[j][w]) * size + g[w] for ((i, j), _), w in zip(pairs, both)])
+        found = self.masks.lookup(trip, lambda where: [self.text._mask(*_untrip(int(trip[x]), self.m, size)) for x in where.tolist()])
+        lo = 0
+        for ((i, j), p), w in zip(pairs, both):
             mask = np.zeros(len(rows), np.int64)
-            if len(both):
-                trip = np.stack([keys[rows[both], i], keys[rows[both], j], g[both]], axis=1)
-                need, inv = np.unique(trip, axis=0, return_inverse=True)
-                found = np.array([self._mask(a, b, gg) for a, b, gg in need.tolist()], np.int64)
-                mask[both] = found[inv.reshape(-1)]
+            mask[w] = found[lo:lo + len(w)]
+            lo += len(w)
             columns.append(keys[rows, k + p] & mask)
-        holes = np.stack(columns, axis=1)
-        distinct, rep, inv = _unique_rows(holes)
-        ids = np.empty(len(distinct), np.int64)
-        for v, (row, r) in enumerate(zip(distinct.tolist(), rep.tolist())):
-            cell = tuple(row)
-            hit = self.merged.get(cell)
-            if hit is None:
-                who = tuple(x for x in range(k) if (row[1] >> x) & 1)
-                key = tuple(int(x) for x in keys[rows[r]])
-                hit = self.merged[cell] = self.table.id("," + text.merged_text(key, row[0], who))
-            ids[v] = hit
-        return ids[inv.reshape(-1)]
+        return np.stack(columns, axis=1)
 
 
-def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``np.unique(rows, axis=0, return_index=True, return_inverse=True)``, via one int64 code when the columns fit."""
-    low = rows.min(axis=0) if len(rows) else np.zeros(rows.shape[1], np.int64)
-    span = (rows.max(axis=0) - low + 1) if len(rows) else np.ones(rows.shape[1], np.int64)
-    bits = [max(1, int(x - 1).bit_length()) for x in span.tolist()]
-    if sum(bits) > 62:
-        distinct, rep, inv = np.unique(rows, axis=0, return_index=True, return_inverse=True)
-        return distinct, rep, inv.reshape(-1)
-    code = np.zeros(len(rows), np.int64)
-    for c, b in enumerate(bits):
-        code = (code << b) | (rows[:, c] - low[c])
-    _, rep, inv = np.unique(code, return_index=True, return_inverse=True)
-    return rows[rep], rep, inv.reshape(-1)
+def _untrip(code: int, m: int, size: int) -> tuple[int, int, int]:
+    """(a, b, g) of the code (a * m + b) * size + g."""
+    ab, g = divmod(code, size)
+    return ab // m, ab % m, g
 
 
 def sequence_rows(text: StateText, matrix, chunk: int = 100_000, spill=None) -> PieceRows:
@@ -161,14 +174,12 @@ def sequence_rows(text: StateText, matrix, chunk: int = 100_000, spill=None) -> 
     tables = _SequenceTables(text, text.k)
     flats, counts = [], []
     for lo in range(0, n, chunk):
-        ids = tables.ids(np.asarray(matrix[lo:lo + chunk]))
-        keep = ids != 0
-        flat = ids[keep].astype(np.int32)
+        flat, count = tables.ids(np.asarray(matrix[lo:lo + chunk], np.int64))  # keys may come narrow (uint8)
         if spill is None:
             flats.append(flat)
         else:
-            spill.write(flat.tobytes())
-        counts.append(keep.sum(axis=1))
+            spill.write(memoryview(flat).cast("B"))
+        counts.append(count)
     offsets = np.zeros(n + 1, np.int64)
     if n:
         np.cumsum(np.concatenate(counts), out=offsets[1:])
