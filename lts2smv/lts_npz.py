@@ -82,23 +82,29 @@ class PointRows:
 
 def canonical_points(codes, text_of, out: np.ndarray | None = None, chunk: int = 1 << 20) -> PointRows:
     """Point ids numbered by first appearance (row by row) of the texts ``text_of(code)`` of ``codes``
-    (n x k, sliced ``chunk`` rows at a time); the ids go to ``out`` (int32, n x k) if given."""
+    (n x k non-negative ints, sliced ``chunk`` rows at a time); the ids go to ``out`` (int32, n x k) if given.
+
+    Each code's id is kept in a table indexed by the code (codes are interval x parameter number, a
+    few million at most), so a block is one gather; only codes met for the first time reach Python.
+    """
     n = len(codes)
     number: dict[str, int] = {}
-    seen: dict[int, int] = {}
+    table = np.zeros(0, np.int32)
     for lo in range(0, n, chunk):
         block = np.asarray(codes[lo:lo + chunk])
         if out is None:
             out = np.empty((n, block.shape[1]), np.int32)
-        distinct, first, inv = np.unique(block.reshape(-1), return_index=True, return_inverse=True)
-        ids = np.empty(len(distinct), np.int32)
-        for j in np.argsort(first, kind="stable").tolist():
-            c = int(distinct[j])
-            hit = seen.get(c)
-            if hit is None:
-                hit = seen[c] = number.setdefault(text_of(c), len(number))
-            ids[j] = hit
-        out[lo:lo + len(block)] = ids[inv.reshape(-1)].reshape(block.shape)
+        flat = block.reshape(-1)
+        if len(flat) and int(flat.max()) >= len(table):
+            table = np.concatenate((table, np.full(int(flat.max()) + 1 - len(table), -1, np.int32)))
+        ids = table[flat]
+        new = np.flatnonzero(ids < 0)
+        if len(new):
+            fresh, first = np.unique(flat[new], return_index=True)
+            for c in fresh[np.argsort(first, kind="stable")].tolist():
+                table[c] = number.setdefault(text_of(c), len(number))
+            ids = table[flat]
+        out[lo:lo + len(block)] = ids.reshape(block.shape)
     return PointRows(list(number), out if out is not None else np.zeros((0, 0), np.int32))
 
 
