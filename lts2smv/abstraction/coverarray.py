@@ -22,7 +22,7 @@ from typing import Sequence
 import numpy as np
 
 from lts2smv.abstraction.labels import (Arc, Chord, StateLabeler, _chord_points, _common, _det3, _triangle_inside,
-                                        _window_line, three_choices)
+                                        _window_line)
 
 MEET, NO, UNSURE = 0, 1, 2
 VERDICT = {"meet": MEET, "no": NO, "unsure": UNSURE}
@@ -31,6 +31,7 @@ SHAPES = 16  # _window_shape values
 BOUND = 1e-13  # > 25 u: entry errors (t rounded, one product, one sum) and the expansion's rounding
 ROWS = 100_000  # states per slice
 CHOICES = 2_000_000  # at most this many (state, choice) rows per slice (unless one state has more)
+CHOICE_CELLS = 4_000_000  # booleans of ``choice_table``'s pocket grids at a time
 
 
 def order_code(p: Arc, q: Arc) -> int:
@@ -42,20 +43,34 @@ def order_code(p: Arc, q: Arc) -> int:
     return code
 
 
-def ordered_choices(k: int, meets: Sequence[frozenset]) -> list[tuple[int, ...]]:
-    """The pocket choices, one per robot, meeting pairwise, in the order the covering tries them.
+def choice_table(k: int, masks: np.ndarray, ranks: np.ndarray, kinds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pocket choices, one per robot, meeting pairwise, of each kind in the order the covering
+    tries them: (choices of all kinds one after the other, one row each; their count per kind).
 
-    ``meets`` per pair slot (i < j, lexicographic). Three robots: ``three_choices``'s order;
-    more: lexicographic, the order of ``StateLabeler._covering_many``'s search.
+    ``kinds[n, p]``: the number of kind n's meet set in pair slot p (i < j, lexicographic), whose
+    pairs ``masks`` marks and ``ranks`` numbers in the set's iteration order. Three robots:
+    ``three_choices``'s order (by the place of (x, y), then of (y, z)); more: lexicographic, the
+    order of ``StateLabeler._covering_many``'s search.
     """
-    if k == 3:
-        return three_choices(*meets)
-    slot = {s: p for p, s in enumerate(combinations(range(k), 2))}
-    partial = sorted(meets[slot[(0, 1)]])
-    for r in range(2, k):
-        cand = sorted({y for _, y in meets[slot[(0, r)]]})
-        partial = [c + (x,) for c in partial for x in cand if all((c[i], x) in meets[slot[(i, r)]] for i in range(r))]
-    return partial
+    most = masks.shape[1]
+    block = max(1, CHOICE_CELLS // max(1, most ** k))
+    parts, counts = [], []
+    for lo in range(0, len(kinds), block):
+        part = kinds[lo:lo + block]
+        ok = np.ones((len(part),) + (most,) * k, dtype=bool)
+        for p, (i, j) in enumerate(combinations(range(k), 2)):
+            shape = [len(part)] + [1] * k
+            shape[1 + i] = shape[1 + j] = most
+            ok &= masks[part[:, p]].reshape(shape)
+        at = np.nonzero(ok)  # (kind, x0, ..., x_{k-1}): per kind lexicographic
+        if k == 3:
+            order = np.lexsort((ranks[part[at[0], 2], at[2], at[3]], ranks[part[at[0], 0], at[1], at[2]], at[0]))
+            at = tuple(x[order] for x in at)
+        parts.append(np.stack(at[1:], axis=1).astype(np.int64))
+        counts.append(np.bincount(at[0], minlength=len(part)))
+    if not parts:
+        return np.zeros((0, k), dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return np.concatenate(parts), np.concatenate(counts).astype(np.int64)
 
 
 def _distinct(columns: Sequence[np.ndarray], radices: Sequence[int]) -> tuple[list, np.ndarray, np.ndarray]:
@@ -74,24 +89,36 @@ def _distinct(columns: Sequence[np.ndarray], radices: Sequence[int]) -> tuple[li
     return [tuple(u) for u in uniq.tolist()], first, inv.reshape(-1)
 
 
-class CoverArrays:
-    """Covering of the open states of ``label_matrix`` (every pair slot has meeting pockets)."""
+class CoverFacts:
+    """What the covering keeps across calls for one system and k: window lines and shapes, and the
+    verdict facts per situation and window triple (each a fact of its key alone)."""
 
-    def __init__(self, labeler: StateLabeler, matrix: np.ndarray, cells, witness_of):
+    def __init__(self, labeler: StateLabeler):
         ev, k = labeler.ev, labeler.k
-        self.labeler, self.k, self.matrix, self.cells, self.witness_of = labeler, k, matrix, cells, witness_of
+        self.labeler, self.k = labeler, k
         self.slot = {s: p for p, s in enumerate(combinations(range(k), 2))}
         self.triples = list(combinations(range(k), 3))
-        self.set_ids, self.sets = _meet_sets(cells.meets)
         self.lines = WindowLines(ev)
         self.shape = np.array([_window_shape(labeler, a, x) for a, pockets in enumerate(ev.pockets)
                                for x in range(len(pockets))], dtype=np.int64)
         self.commons: dict = {}  # situation -> whether the arcs share a point
         self.sides: dict = {}  # situation -> (inside, sign of D) at one state having it
-        self.choice_lists: dict = {}  # meet sets per slot -> ordered_choices
         self.turns: dict = {}  # window triple -> whether D can change sign in its box
         if self.lines.count ** 3 >= 1 << 63:
             raise ValueError(f"{self.lines.count} windows: window triples do not fit int64 keys")
+
+
+class CoverArrays:
+    """Covering of the open states of ``label_matrix`` (every pair slot has meeting pockets).
+
+    ``table`` holds the pair cells' facts (``pairtable.PairTable``), ``cell_of`` each row's cell per slot.
+    """
+
+    def __init__(self, facts: CoverFacts, table, matrix: np.ndarray, cell_of: np.ndarray, witness_of):
+        self.facts, self.table, self.matrix, self.cell_of, self.witness_of = facts, table, matrix, cell_of, witness_of
+        self.labeler, self.k, self.slot, self.triples = facts.labeler, facts.k, facts.slot, facts.triples
+        self.lines, self.shape = facts.lines, facts.shape
+        self.commons, self.sides, self.turns = facts.commons, facts.sides, facts.turns
 
     def covering(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
         """(covering of each of ``rows``, [(row, windows)] of those whose covering is unsure)."""
@@ -106,11 +133,10 @@ class CoverArrays:
 
     def _slice(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
         k = self.k
-        combo = [self.set_ids[p][self.cells.cell_of[rows, p]] for p in range(len(self.slot))]
-        kinds, first, kind_of = _distinct(combo, [len(sets) for sets in self.sets])
-        lists = [self._choices(kind, [int(c[f]) for c in combo]) for kind, f in zip(kinds, first.tolist())]
-        counts = np.array([len(c) for c in lists], dtype=np.int64)
-        table = np.array([c for cs in lists for c in cs], dtype=np.int64).reshape(-1, k)
+        combo = [self.table.set_id[self.cell_of[rows, p]] for p in range(len(self.slot))]
+        _, first, kind_of = _distinct(combo, [len(self.table.sets)] * len(self.slot))
+        kinds = np.stack([c[first] for c in combo], axis=1)
+        table, counts = choice_table(k, self.table.masks, self.table.ranks, kinds)
         starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
         per_row = counts[kind_of]
         if per_row.sum() > CHOICES and len(rows) > 1:  # halves, to bound the flat arrays' memory
@@ -135,12 +161,6 @@ class CoverArrays:
             unsure.append((int(rows[r]), tuple((i, ev.pockets[int(keys[rows[r], i])][int(picks[f, i])].pivot) for i in rs)))
         return covering, unsure
 
-    def _choices(self, kind, sets: list[int]) -> list[tuple[int, ...]]:
-        hit = self.choice_lists.get(kind)
-        if hit is None:
-            hit = self.choice_lists[kind] = ordered_choices(self.k, [self.sets[p][c] for p, c in enumerate(sets)])
-        return hit
-
     def _verdicts(self, rs: tuple[int, int, int], state: np.ndarray, picks: np.ndarray, params: "Params",
                   flat_row: np.ndarray) -> np.ndarray:
         """The verdict of triple ``rs`` in each (state, choice) row (``StateLabeler._triple``'s).
@@ -149,10 +169,10 @@ class CoverArrays:
         shapes and pairwise order codes); each row's inside count follows from the sign of D at
         its witness (certified in floats, else exact) against the sign where it was computed.
         """
-        cells, lines = self.cells, self.lines
+        lines = self.lines
         cols = list(rs)
         wins = [lines.base[self.matrix[state, i]] + picks[:, i] for i in cols]
-        codes = [cells.codes[self.slot[(i, j)]][cells.cell_of[state, self.slot[(i, j)]], picks[:, i], picks[:, j]]
+        codes = [self.table.orders[self.cell_of[state, self.slot[(i, j)]], picks[:, i], picks[:, j]]
                  for i, j in combinations(rs, 2)]
         situations, first, of = _distinct([self.shape[w] for w in wins] + codes, [SHAPES] * 3 + [CODES] * 3)
         common = np.array([self._common(key, rs, int(state[f]), picks[f]) for key, f in zip(situations, first.tolist())], dtype=bool)
@@ -340,13 +360,3 @@ def _window_shape(labeler: StateLabeler, a: int, x: int) -> int:
     s, e = labeler._arcs_at(a, (iv.lo + iv.hi) / 2)[x]
     pivot = labeler.ev.pockets[a][x].pivot
     return (s != pivot) + 2 * (s < e) + 4 * (s == 0) + 8 * (e == 0)
-
-
-def _meet_sets(meets_of: list[list[frozenset]]) -> tuple[list[np.ndarray], list[list[frozenset]]]:
-    """Per pair slot: each cell's number among the distinct meet sets, and those sets."""
-    ids, sets = [], []
-    for meets in meets_of:
-        number: dict[frozenset, int] = {}
-        ids.append(np.array([number.setdefault(m, len(number)) for m in meets], dtype=np.int64))
-        sets.append(list(number))
-    return ids, sets

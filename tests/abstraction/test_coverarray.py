@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from lts2smv.abstraction import build, coverarray
-from lts2smv.abstraction.coverarray import WindowLines, ordered_choices
+from lts2smv.abstraction.coverarray import WindowLines, choice_table
 from lts2smv.abstraction.keyarray import key_matrix
 from lts2smv.abstraction.labelarray import label_matrix
-from lts2smv.abstraction.labels import _det3, _window_line
+from lts2smv.abstraction.labels import _det3, _window_line, three_choices
 from lts2smv.abstraction.statespace import Walker
 from spread_systems import spread_system
 
@@ -83,14 +83,37 @@ def test_slices_give_the_same_rows(monkeypatch):
     assert split_unsure == whole_unsure and whole_unsure
 
 
-def test_ordered_choices_are_the_search_order():
-    """Four robots: the pairwise meeting choices in lexicographic order (the depth-first search's)."""
+def _grids(sets, most: int):
+    masks = np.zeros((len(sets), most, most), dtype=bool)
+    ranks = np.full((len(sets), most, most), -1, dtype=np.int64)
+    for s, meet in enumerate(sets):
+        for n, (x, y) in enumerate(meet):
+            masks[s, x, y], ranks[s, x, y] = True, n
+    return masks, ranks
+
+
+@pytest.mark.parametrize("k", [3, 4])
+def test_choice_table_is_the_search_order(k, monkeypatch):
+    """The choices of each kind: ``three_choices``'s list (three robots) or the pairwise meeting
+    choices in lexicographic order (four: the depth-first search's), in blocks of few kinds too."""
     rng = np.random.default_rng(3)
-    slots = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)]
-    for _ in range(50):
-        meets = [frozenset((x, y) for x in range(3) for y in range(3) if rng.random() < 0.6) for _ in slots]
-        brute = [c for c in product(range(3), repeat=4) if all((c[i], c[j]) in meets[p] for p, (i, j) in enumerate(slots))]
-        assert ordered_choices(4, meets) == brute
+    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    sets = list({frozenset((x, y) for x in range(3) for y in range(3) if rng.random() < 0.6) for _ in range(40)})
+    masks, ranks = _grids(sets, 3)
+    kinds = rng.integers(0, len(sets), (60, len(slots)))
+    for cells in (coverarray.CHOICE_CELLS, 100):
+        monkeypatch.setattr(coverarray, "CHOICE_CELLS", cells)
+        table, counts = choice_table(k, masks, ranks, kinds)
+        want = []
+        for kind in kinds.tolist():
+            meets = [sets[c] for c in kind]
+            if k == 3:
+                want.append(three_choices(*meets))
+            else:
+                want.append([c for c in product(range(3), repeat=k) if all((c[i], c[j]) in meets[p] for p, (i, j) in enumerate(slots))])
+        assert counts.tolist() == [len(w) for w in want] and 0 in counts and max(counts) > 1
+        assert k > 3 or any(w != sorted(w) for w in want)  # the sets' iteration order is not the lexicographic one
+        assert [tuple(c) for c in table.tolist()] == [c for w in want for c in w]
 
 
 @pytest.mark.parametrize("path", ["benchmarks/polygons/fig1a.json", "examples/twisted_star4.json"])
