@@ -21,6 +21,7 @@ from typing import Sequence
 
 import numpy as np
 
+from lts2smv.abstraction.codeindex import CodeIndex
 from lts2smv.abstraction.labels import (Arc, Chord, StateLabeler, _chord_points, _common, _det3, _triangle_inside,
                                         _window_line)
 
@@ -101,8 +102,10 @@ class CoverFacts:
         self.lines = WindowLines(ev)
         self.shape = np.array([_window_shape(labeler, a, x) for a, pockets in enumerate(ev.pockets)
                                for x in range(len(pockets))], dtype=np.int64)
-        self.commons: dict = {}  # situation -> whether the arcs share a point
-        self.sides: dict = {}  # situation -> (inside, sign of D) at one state having it
+        self.situations = CodeIndex()  # the situation codes met so far; per number:
+        self.common = np.zeros(0, dtype=bool)  # whether the arcs share a point
+        self.inside = np.zeros(0, dtype=np.int8)  # inside count at one state having it ...
+        self.rep_sign = np.zeros(0, dtype=np.int8)  # ... and D's sign there (0: none computed yet)
         self.turns: dict = {}  # window triple -> whether D can change sign in its box
         if self.lines.count ** 3 >= 1 << 63:
             raise ValueError(f"{self.lines.count} windows: window triples do not fit int64 keys")
@@ -118,7 +121,7 @@ class CoverArrays:
         self.facts, self.table, self.matrix, self.cell_of, self.witness_of = facts, table, matrix, cell_of, witness_of
         self.labeler, self.k, self.slot, self.triples = facts.labeler, facts.k, facts.slot, facts.triples
         self.lines, self.shape = facts.lines, facts.shape
-        self.commons, self.sides, self.turns = facts.commons, facts.sides, facts.turns
+        self.turns = facts.turns
 
     def covering(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
         """(covering of each of ``rows``, [(row, windows)] of those whose covering is unsure)."""
@@ -148,7 +151,9 @@ class CoverArrays:
         picks = table[starts[kind_of][flat_row] + np.arange(len(flat_row)) - row_start[flat_row]]
         state = rows[flat_row]
         params = Params(self.witness_of, rows, k)
-        verdict = np.stack([self._verdicts(rs, state, picks, params, flat_row) for rs in self.triples], axis=1)
+        base = [self.lines.base[self.matrix[rows, i]][flat_row] for i in range(k)]
+        cell = [self.cell_of[rows, p][flat_row] for p in range(len(self.slot))]
+        verdict = np.stack([self._verdicts(rs, state, picks, params, flat_row, base, cell) for rs in self.triples], axis=1)
         meets = (verdict == MEET).all(axis=1)
         covering = np.bincount(flat_row[meets], minlength=len(rows)) == 0
         opened = ~(verdict == NO).any(axis=1) & (verdict == UNSURE).any(axis=1) & covering[flat_row]
@@ -162,46 +167,49 @@ class CoverArrays:
         return covering, unsure
 
     def _verdicts(self, rs: tuple[int, int, int], state: np.ndarray, picks: np.ndarray, params: "Params",
-                  flat_row: np.ndarray) -> np.ndarray:
+                  flat_row: np.ndarray, base: list, cell: list) -> np.ndarray:
         """The verdict of triple ``rs`` in each (state, choice) row (``StateLabeler._triple``'s).
 
         One exact ``_common`` and ``_triangle_inside`` per distinct situation (the three windows'
         shapes and pairwise order codes); each row's inside count follows from the sign of D at
         its witness (certified in floats, else exact) against the sign where it was computed.
+        ``base[i]``, ``cell[p]``: per row, robot i's first window and slot p's pair cell.
         """
-        lines = self.lines
+        lines, facts = self.lines, self.facts
         cols = list(rs)
-        wins = [lines.base[self.matrix[state, i]] + picks[:, i] for i in cols]
-        codes = [self.table.orders[self.cell_of[state, self.slot[(i, j)]], picks[:, i], picks[:, j]]
-                 for i, j in combinations(rs, 2)]
-        situations, first, of = _distinct([self.shape[w] for w in wins] + codes, [SHAPES] * 3 + [CODES] * 3)
-        common = np.array([self._common(key, rs, int(state[f]), picks[f]) for key, f in zip(situations, first.tolist())], dtype=bool)
+        wins = [base[i] + picks[:, i] for i in cols]
+        most = self.table.most
+        orders = self.table.orders.reshape(-1)
+        codes = [orders[(cell[self.slot[(i, j)]] * most + picks[:, i]) * most + picks[:, j]] for i, j in combinations(rs, 2)]
+        key = np.zeros(len(state), dtype=np.int64)
+        for col, radix in zip([self.shape[w] for w in wins] + codes, [SHAPES] * 3 + [CODES] * 3):
+            key = key * radix + col
+        at = facts.situations.find(key)
+        miss = np.flatnonzero(at < 0)
+        if len(miss):
+            new, first = np.unique(key[miss], return_index=True)
+            common = [self._common(rs, int(state[f]), picks[f]) for f in miss[first].tolist()]
+            facts.situations.add(new)
+            facts.common = np.concatenate([facts.common, np.array(common, dtype=bool)])
+            facts.inside = np.concatenate([facts.inside, np.zeros(len(new), dtype=np.int8)])
+            facts.rep_sign = np.concatenate([facts.rep_sign, np.zeros(len(new), dtype=np.int8)])
+            at = facts.situations.find(key)
+        common_row = facts.common[at]
         sign = np.zeros(len(state), dtype=np.int8)
-        need = np.flatnonzero(~common[of])
+        need = np.flatnonzero(~common_row)
         sign[need] = lines.signs([w[need] for w in wins], params.at(flat_row[need])[:, cols])
         known = sign != 0
-        # a state with a certified sign per situation, where the exact computation is done
-        known_of = of[known]
-        order = np.argsort(known_of, kind="stable")
-        firsts = np.flatnonzero(np.r_[True, known_of[order][1:] != known_of[order][:-1]]) if len(order) else order
-        rep = np.full(len(situations), -1, dtype=np.int64)
-        rep[known_of[order][firsts]] = np.flatnonzero(known)[order][firsts]
-        inside = np.zeros(len(situations), dtype=np.int8)
-        rep_sign = np.zeros(len(situations), dtype=np.int8)  # 0: no state with a certified sign
-        for u, key in enumerate(situations):
-            if common[u]:
-                continue
-            hit = self.sides.get(key)
-            if hit is None and rep[u] >= 0:
-                f = int(rep[u])
-                hit = self.sides[key] = self._sides(rs, int(state[f]), picks[f])
-            if hit is not None:
-                inside[u], rep_sign[u] = hit
+        # a state with a certified sign, where the exact computation is done, per situation lacking one
+        todo = np.flatnonzero(known & (facts.rep_sign[at] == 0))
+        if len(todo):
+            new, first = np.unique(at[todo], return_index=True)
+            for u, f in zip(new.tolist(), todo[first].tolist()):
+                facts.inside[u], facts.rep_sign[u] = self._sides(rs, int(state[f]), picks[f])
+        inside, rep_sign = facts.inside[at], facts.rep_sign[at]
         verdict = np.full(len(state), -1, dtype=np.int8)
-        common_row = common[of]
         verdict[common_row] = MEET
-        ready = ~common_row & known & (rep_sign[of] != 0)
-        count = np.where(sign == rep_sign[of], inside[of], 3 - inside[of])
+        ready = ~common_row & known & (rep_sign != 0)
+        count = np.where(sign == rep_sign, inside, 3 - inside)
         verdict[ready & ((count == 1) | (count == 2))] = MEET
         flat = np.flatnonzero(ready & ((count == 0) | (count == 3)))
         if len(flat):
@@ -231,13 +239,10 @@ class CoverArrays:
         arcs = {r: self.labeler._arcs(intervals[r], params[r]) for r in rs}
         return intervals, params, arcs, tuple(int(pick[r]) for r in rs)
 
-    def _common(self, key, rs, row: int, pick) -> bool:
-        """Whether the three arcs share a point (cached per situation)."""
-        hit = self.commons.get(key)
-        if hit is None:
-            _, _, arcs, pockets = self._exact(rs, row, pick)
-            hit = self.commons[key] = _common(tuple(arcs[r][x] for r, x in zip(rs, pockets)), self.labeler.total)
-        return hit
+    def _common(self, rs, row: int, pick) -> bool:
+        """Whether the three arcs share a point, exactly."""
+        _, _, arcs, pockets = self._exact(rs, row, pick)
+        return _common(tuple(arcs[r][x] for r, x in zip(rs, pockets)), self.labeler.total)
 
     def _sides(self, rs, row: int, pick) -> tuple[int, int]:
         """(inside count, sign of D) of a triple of pairwise crossing chords in one state, exactly."""
