@@ -70,3 +70,44 @@ def test_lookup_refuses_a_missing_key():
         lookup(known, np.array([4], dtype=np.int64))
     with pytest.raises(ValueError):
         lookup(known, np.array([10], dtype=np.int64))
+
+
+@pytest.mark.parametrize("polygon, k", [(LSHAPE, 3), (UPOLY, 3), (LEMMA1, 3), (fig("fig1b"), 3)])
+def test_pair_facts_equal_state_labeler(polygon, k, monkeypatch):
+    """The table's pair facts of every pair cell of a walk (floats where certified, else exact
+    ranks; and all by ranks) equal ``StateLabeler._pair`` and ``order_code`` of its arcs."""
+    from lts2smv.abstraction import pairtable
+    from lts2smv.abstraction.coverarray import order_code
+    from lts2smv.abstraction.labels import StateLabeler
+
+    _, ev = spread_system(polygon, k)
+    space = Walker(ev, k).run()
+    labeler = StateLabeler(ev, k)
+    points, want = {}, []
+    for key, w in zip(space.keys, space.witness):
+        for p, (i, j) in enumerate([(0, 1), (0, 2), (1, 2)]):
+            points.setdefault((key[i], key[j], key[k + p]), (key[i], w[i], key[j], w[j]))
+    points = list(points.values())
+    for a, t, b, s in points:
+        see, meet = labeler._pair(a, b, None, t, s)  # key None: no cache, computed from these arcs
+        labeler._pairs.clear()
+        arcs_a, arcs_b = labeler._arcs(a, t), labeler._arcs(b, s)
+        want.append((see, meet, {(x, y): order_code(arcs_a[x], arcs_b[y]) for x, y in meet}))
+    most = max(len(p) for p in ev.pockets)
+    ranked = []
+    real_ranks, real_facts = pairtable._ranks, pairtable._facts
+    monkeypatch.setattr(pairtable, "_ranks", lambda *a: ranked.append(a) or real_ranks(*a))
+    for force in (False, True):  # True: no float sign is taken as certified, every pair by ranks
+        def facts(*a, calls=[]):
+            see, meets, codes, sure = real_facts(*a)
+            calls.append(1)
+            return see, meets, codes, sure & (not (force and len(calls) == 1))
+        monkeypatch.setattr(pairtable, "_facts", facts)
+        ranked.clear()
+        see, meets, codes = pairtable.pair_facts(labeler, points, most)
+        for c, (s, meet, code) in enumerate(want):
+            assert see[c] == s
+            assert {tuple(x) for x in np.argwhere(meets[c]).tolist()} == meet
+            assert {xy: int(codes[c][xy]) for xy in meet} == code and (codes[c] >= 0).sum() == len(meet)
+        assert len(ranked) == len(points) if force else len(ranked) < len(points)
+    assert len({w[0] for w in want}) == 2 and len({len(w[1]) for w in want}) > 1  # not all alike
