@@ -146,16 +146,21 @@ class CoverArrays:
             half = len(rows) // 2
             (c0, w0), (c1, w1) = self._slice(rows[:half]), self._slice(rows[half:])
             return np.concatenate([c0, c1]), w0 + w1
-        flat_row = np.repeat(np.arange(len(rows)), per_row)
-        row_start = np.concatenate(([0], np.cumsum(per_row)[:-1]))
-        picks = table[starts[kind_of][flat_row] + np.arange(len(flat_row)) - row_start[flat_row]]
-        state = rows[flat_row]
         params = Params(self.witness_of, rows, k)
-        base = [self.lines.base[self.matrix[rows, i]][flat_row] for i in range(k)]
-        cell = [self.cell_of[rows, p][flat_row] for p in range(len(self.slot))]
-        verdict = np.stack([self._verdicts(rs, state, picks, params, flat_row, base, cell) for rs in self.triples], axis=1)
+        base = [self.lines.base[self.matrix[rows, i]] for i in range(k)]
+        cell = [self.cell_of[rows, p] for p in range(len(self.slot))]
+        # each row's first choice alone first: it nearly always meets, and the row is not covering
+        covering = np.ones(len(rows), dtype=bool)
+        tried = np.flatnonzero(per_row > 0)
+        verdict = self._choice_verdicts(rows, tried, table[starts[kind_of[tried]]], params, base, cell)
+        covering[tried[(verdict == MEET).all(axis=1)]] = False
+        left = np.where(covering, per_row, 0)
+        flat_row = np.repeat(np.arange(len(rows)), left)
+        row_start = np.concatenate(([0], np.cumsum(left)[:-1]))
+        picks = table[starts[kind_of][flat_row] + np.arange(len(flat_row)) - row_start[flat_row]]
+        verdict = self._choice_verdicts(rows, flat_row, picks, params, base, cell)
         meets = (verdict == MEET).all(axis=1)
-        covering = np.bincount(flat_row[meets], minlength=len(rows)) == 0
+        covering &= np.bincount(flat_row[meets], minlength=len(rows)) == 0
         opened = ~(verdict == NO).any(axis=1) & (verdict == UNSURE).any(axis=1) & covering[flat_row]
         first_rows, first = np.unique(flat_row[opened], return_index=True)
         at = np.flatnonzero(opened)[first]
@@ -165,6 +170,13 @@ class CoverArrays:
             rs = self.triples[int(np.argmax(verdict[f] == UNSURE))]
             unsure.append((int(rows[r]), tuple((i, ev.pockets[int(keys[rows[r], i])][int(picks[f, i])].pivot) for i in rs)))
         return covering, unsure
+
+    def _choice_verdicts(self, rows, flat_row, picks, params, base, cell) -> np.ndarray:
+        """Verdicts (one column per robot triple) of the choices ``picks`` of the rows ``flat_row``."""
+        state = rows[flat_row]
+        base, cell = [b[flat_row] for b in base], [c[flat_row] for c in cell]
+        verdicts = [self._verdicts(rs, state, picks, params, flat_row, base, cell) for rs in self.triples]
+        return np.stack(verdicts, axis=1).reshape(len(flat_row), len(self.triples))
 
     def _verdicts(self, rs: tuple[int, int, int], state: np.ndarray, picks: np.ndarray, params: "Params",
                   flat_row: np.ndarray, base: list, cell: list) -> np.ndarray:
