@@ -17,7 +17,9 @@ from lts2smv.abstraction.codeindex import CodeIndex
 from lts2smv.abstraction.labels import StateLabeler
 
 BITS = 1 << 32  # the pair bits of a cell stay below this
-MARGIN = 2.0 ** -48  # times n (coordinates lie in [0, n]): far above float conversion's and a difference's rounding
+# times n: coordinates lie in [0, n], so each float is off by at most n 2^-52 (even truncated) and
+# a difference of two adds a relative 2^-53; a float difference beyond n 2^-48 has the exact sign
+MARGIN = 2.0 ** -48
 
 
 class PairTable:
