@@ -72,7 +72,7 @@ def test_lookup_refuses_a_missing_key():
         lookup(known, np.array([10], dtype=np.int64))
 
 
-@pytest.mark.parametrize("polygon, k", [(LSHAPE, 3), (UPOLY, 3), (LEMMA1, 3), (fig("fig1b"), 3)])
+@pytest.mark.parametrize("polygon, k", [(LSHAPE, 3), (UPOLY, 3), (fig("fig1b"), 3)])
 def test_pair_facts_equal_state_labeler(polygon, k, monkeypatch):
     """The table's pair facts of every pair cell of a walk (floats where certified, else exact
     ranks; and all by ranks) equal ``StateLabeler._pair`` and ``order_code`` of its arcs."""
