@@ -7,6 +7,7 @@ dies (killed, out of memory) makes the call raise ``BrokenProcessPool`` instead 
 from __future__ import annotations
 
 import multiprocessing
+import os
 import signal
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Callable, Sequence, TypeVar
@@ -15,6 +16,14 @@ C = TypeVar("C")
 R = TypeVar("R")
 
 _context: object = None
+
+
+def worker_count() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
 
 
 def _install(context: object) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 from lts2smv.errors import InputError
 from lts2smv.abstraction.count import count_states
 from lts2smv.system import MAX_ROBOTS
+from lts2smv.workers import worker_count
 from lts2smv.abstraction.events import Events
 
 DEFAULT_MAX_STATES = 5_000_000
@@ -19,7 +20,7 @@ def check_state_budget(ev: Events, k: int, max_states: int, source: str) -> int 
     """The free system's state count, or None when not checked; InputError when over the budget."""
     if max_states <= 0 or not 1 <= k <= MAX_ROBOTS:
         return None
-    states = count_states(ev, k)
+    states = count_states(ev, k, workers=worker_count())
     if states > max_states:
         need = states * BYTES_PER_STATE
         memory = f"{need / 1e9:.1f} GB" if need >= 1e9 else f"{need / 1e6:.0f} MB"

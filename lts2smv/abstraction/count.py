@@ -138,7 +138,8 @@ def count_states(ev: Events, k: int, workers: int = 1, progress: Callable[[int],
         tuples = counter.connected_tuples(j)
         chunks = [tuples[i:i + 64] for i in range(0, len(tuples), 64)]
         report = (lambda done, chunk: progress(len(chunk))) if progress and j == k else None
-        sums[j] = sum(run_chunks(_kappa_sum, chunks, counter, 1 if j < 4 else workers, report))
+        parallel = workers if len(chunks) >= 8 * workers else 1  # a few small chunks cost less than forking
+        sums[j] = sum(run_chunks(_kappa_sum, chunks, counter, parallel, report))
     result = 0
     for part in set_partitions(list(range(k))):
         prod = 1

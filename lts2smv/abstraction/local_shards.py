@@ -7,7 +7,6 @@ arrays (about 50 bytes per state, docs/scale.md), instead of one process holding
 """
 from __future__ import annotations
 
-import os
 import shutil
 import tempfile
 from concurrent.futures.process import BrokenProcessPool
@@ -20,20 +19,12 @@ from lts2smv.abstraction.shards import ShardJob, plan_shards, shard_task
 from lts2smv.errors import ShardError
 from lts2smv.lts import LTS
 from lts2smv.system import RobotSystem
-from lts2smv.workers import run_chunks
+from lts2smv.workers import run_chunks, worker_count
 
 # Parallel when |I|^k, a rough proxy of the state count known without any walk, reaches this:
 # below it forking and the shard files cost more than the second core saves (docs/scale.md).
 MIN_CELLS = 100_000
 SHARDS_PER_WORKER = 4  # finishing order balances the shards' unequal times; smaller shards, smaller workers
-
-
-def worker_count() -> int:
-    """The cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:
-        return os.cpu_count() or 1
 
 
 def parallel_walks(ev: Events, k: int, policy: str, certify: bool, builtin: bool) -> int:
@@ -63,7 +54,7 @@ def local_build(system: RobotSystem, ev: Events, workers: int, policy: str = "fr
     from lts2smv.abstraction.refined_build import build_refined
     from lts2smv.abstraction.shard_merge import merged_lts
 
-    plan = plan_shards(system, ev, min(len(ev.intervals), SHARDS_PER_WORKER * workers))
+    plan = plan_shards(system, ev, min(len(ev.intervals), SHARDS_PER_WORKER * workers), workers)
     folder = Path(tempfile.mkdtemp(prefix="lts2smv-walks-"))
     try:
         jobs = [ShardJob(system, plan.build, i, s, str(folder / shard_name(i))) for i, s in enumerate(plan.shards)]

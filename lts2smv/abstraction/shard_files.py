@@ -121,9 +121,7 @@ def write_shard(path: Path, data: ShardData, meta: dict) -> dict:
     try:
         with open(tmp, "wb") as handle:
             np.savez(handle, meta=np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8), **arrays)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
+        os.replace(tmp, path)  # no fsync: a file a crash left damaged fails its checks on resume and is made again
     finally:
         if tmp.exists():
             tmp.unlink()

@@ -36,16 +36,23 @@ from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.geometry.exact import format_number
 from lts2smv.system import RobotSystem
+from lts2smv.workers import run_chunks
 
 MANIFEST = "manifest.json"
 
 
-def interval_weights(ev: Events, k: int) -> list[int]:
-    """Per interval b of the first other robot: the walk samples it costs (see the module docstring)."""
+def interval_weights(ev: Events, k: int, workers: int = 1) -> list[int]:
+    """Per interval b of the first other robot: the walk samples it costs (see the module docstring),
+    counted on up to ``workers`` processes."""
     geo = Geometry(ev)
     if k == 2:
         return [len(cells.samples_1d(geo, b)) for b in range(geo.m)]
-    return [sum(1 for _ in cells.samples_of_others(geo, 3, b)) for b in range(geo.m)]
+    spans = [range(lo, min(geo.m, lo + 8)) for lo in range(0, geo.m, 8)]
+    return [w for part in run_chunks(_sample_counts, spans, geo, workers if len(spans) >= 4 * workers else 1) for w in part]
+
+
+def _sample_counts(geo: Geometry, span: range) -> list[int]:
+    return [sum(1 for _ in cells.samples_of_others(geo, 3, b)) for b in span]
 
 
 def partition(weights: Sequence[int], n: int) -> list[tuple[int, ...]]:
@@ -95,9 +102,9 @@ class ShardPlan:
         return {"build": self.build, "shard": i, "intervals": list(self.shards[i])}
 
 
-def plan_shards(system: RobotSystem, ev: Events, n: int) -> ShardPlan:
+def plan_shards(system: RobotSystem, ev: Events, n: int, workers: int = 1) -> ShardPlan:
     k = len(system.robots)
-    shards = tuple(partition(interval_weights(ev, k), n))
+    shards = tuple(partition(interval_weights(ev, k, workers), n))
     ident = json.dumps({"system": system_text(system), "k": k, "version": lts2smv.__version__, "n": n,
                         "shards": [list(s) for s in shards]}, sort_keys=True)
     return ShardPlan(hashlib.sha256(ident.encode()).hexdigest(), k, shards)
