@@ -41,7 +41,7 @@ def properties_of(lts: LTS, *, ltl: Iterable[str] = (), ctl: Iterable[str] = (),
 
 def export(lts: LTS, fmt: str, out: str | Path, *, ltl: Iterable[str] = (), ctl: Iterable[str] = (), invar: Iterable[str] = (),
            fair: bool = False, encoding: str = DEFAULT_ENCODING, max_states: int = DOT_MAX_STATES) -> dict[Path, int]:
-    """Write ``lts`` as ``fmt`` (nusmv, prism, prism-lang, aut, dot); return {path: bytes written}."""
+    """Write ``lts`` as ``fmt`` (nusmv, prism, prism-lang, drn, aut, dot); return {path: bytes written}."""
     props = properties_of(lts, ltl=ltl, ctl=ctl, invar=invar)
     return _export(lts, fmt, Path(out), props, fair=fair, max_states=max_states, encoding=encoding)
 

@@ -14,6 +14,7 @@ class Format(StrEnum):
     NUSMV = "nusmv"
     PRISM = "prism"
     PRISM_LANG = "prism-lang"
+    DRN = "drn"
     AUT = "aut"
     DOT = "dot"
 

@@ -94,7 +94,7 @@ GOLDEN_PROPERTIES = {
     "two2": [("ltl", "G connectivity"), ("ctl", "EF deadlock"), ("ctl", "A[ !deadlock U covering ]"), ("ltl", "F G deadlock")],
 }
 
-EXTENSIONS = {"nusmv": [".smv"], "prism": [".tra", ".sta", ".lab", ".props"], "prism-lang": [".prism"], "aut": [".aut"], "dot": [".dot"]}
+EXTENSIONS = {"nusmv": [".smv"], "prism": [".tra", ".sta", ".lab", ".props"], "prism-lang": [".prism"], "drn": [".drn"], "aut": [".aut"], "dot": [".dot"]}
 
 
 def golden_properties(name: str, lts: LTS):

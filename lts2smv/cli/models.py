@@ -7,7 +7,7 @@ from typing import List, Optional
 import typer
 
 from lts2smv.cli.app import app, user_errors
-from lts2smv.errors import CheckerError, InputError, PropertyError
+from lts2smv.errors import CheckerError, ExportError, InputError, PropertyError
 from lts2smv.outputs import check_writable
 
 
@@ -66,7 +66,7 @@ def _encoding(encoding):
 @user_errors
 def export_cmd(
     source: Path = typer.Argument(..., help="Robot system JSON or LTS JSON."),
-    fmt: str = typer.Option(..., "--format", "-f", help="nusmv, prism, prism-lang, aut or dot."),
+    fmt: str = typer.Option(..., "--format", "-f", help="nusmv, prism, prism-lang, drn (Storm), aut or dot."),
     out: Path = typer.Option(..., "--output", "-o", help="Output file (for prism: the stem of .tra/.sta/.lab/.props)."),
     ltl: List[str] = _LTL,
     ctl: List[str] = _CTL,
@@ -82,7 +82,7 @@ def export_cmd(
     no_cache: bool = _NO_CACHE,
     open_world: bool = typer.Option(False, "--open", help="nusmv/prism-lang: the geometry as a module 'world' driven by a move input, for your own controller."),
 ) -> None:
-    """Write the LTS as a NuSMV / PRISM / Aldebaran / dot model."""
+    """Write the LTS as a NuSMV / PRISM / Storm DRN / Aldebaran / dot model."""
     from lts2smv.choices import Format, choose
     from lts2smv.exporting.formats import export
 
@@ -93,13 +93,16 @@ def export_cmd(
         return export_open_cmd(source, fmt, out, policy, bool(ltl or ctl or invar or spec_file), fair, encoding, algorithm)
     encoding = _encoding(encoding)
     lts = product = None
-    if fmt == "prism" and algorithm is None and source.suffix == ".npz":
+    if fmt in ("prism", "drn") and algorithm is None and source.suffix == ".npz":
         from lts2smv.exporting.npz_stream import streamed_lts
 
         lts = streamed_lts(source)  # the arrays read block by block (docs/scale.md)
     if lts is None:
         lts, product = _load_any(source, policy, algorithm, cache_dir, no_cache)
     props = _properties(lts, ltl, ctl, invar, spec_file)
+    if product is not None and fmt == "drn":
+        raise ExportError("drn: an algorithm's product is written with its probabilities by -f prism or -f prism-lang "
+                          "(Storm reads both); use one of those")
     if product is not None and fmt in ("prism", "prism-lang"):
         from lts2smv.algorithms.mdp import export_prism, export_prism_lang
 

@@ -1,4 +1,4 @@
-"""LTS → plain, sorted context data per format → template files (NuSMV, PRISM, Aldebaran, dot)."""
+"""LTS → plain, sorted context data per format → template files (NuSMV, PRISM, Storm DRN, Aldebaran, dot)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -10,6 +10,7 @@ from lts2smv.properties import Property
 from lts2smv.exporting.render import generate
 from lts2smv.outputs import check_writable, file_set
 from lts2smv.choices import DEFAULT_ENCODING, DOT_MAX_STATES, Encoding, Format, choose
+from lts2smv.exporting.drn import drn_context
 from lts2smv.exporting.graphs import aut_context, dot_context
 from lts2smv.exporting.nusmv import nusmv_context
 from lts2smv.exporting.nusmv_factored import nusmv_factored_context, resolve_encoding
@@ -47,6 +48,8 @@ def export(lts: LTS, fmt: str, out: Path, properties: Sequence[Property] = (), *
         return written
     if fmt == "prism-lang":
         return {paths[0]: generate("prism_lang.prism.j2", prism_lang_context(lts, properties), paths[0])}
+    if fmt == "drn":
+        return {paths[0]: generate("drn.drn.j2", drn_context(lts), paths[0])}
     if fmt == "aut":
         return {paths[0]: generate("aut.aut.j2", aut_context(lts), paths[0])}
     return {paths[0]: generate("dot.dot.j2", dot_context(lts, max_states), paths[0])}

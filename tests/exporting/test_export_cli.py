@@ -42,7 +42,7 @@ def test_export_bad_property_is_one_line_exit_2_and_no_file(lts_file, tmp_path):
 def test_export_unknown_format(lts_file, tmp_path):
     result = runner.invoke(app, ["export", str(lts_file), "-f", "smv", "-o", str(tmp_path / "m")])
     assert result.exit_code == 2
-    assert result.output == "error: --format 'smv' is unknown; use one of nusmv, prism, prism-lang, aut, dot\n"
+    assert result.output == "error: --format 'smv' is unknown; use one of nusmv, prism, prism-lang, drn, aut, dot\n"
 
 
 def test_check_exit_codes_and_trace_json(lts_file, tmp_path):
