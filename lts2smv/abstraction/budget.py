@@ -13,7 +13,7 @@ from lts2smv.workers import worker_count
 from lts2smv.abstraction.events import Events
 
 DEFAULT_MAX_STATES = 5_000_000
-BYTES_PER_STATE = 1_200  # peak RSS of build per state: 2966 MiB for 2.7 M states (benchmarks/results/statespace.md)
+BYTES_PER_STATE = 240  # peak RSS of build per state: 608 MiB for 2.7 M states, (a) with three robots (docs/scale.md)
 
 
 def check_state_budget(ev: Events, k: int, max_states: int, source: str) -> int | None:
