@@ -14,7 +14,8 @@ from typing import Sequence
 
 import numpy as np
 
-from lts2smv.abstraction.codetable import Packing, Seen
+from lts2smv.abstraction.codeindex import Seen
+from lts2smv.abstraction.codetable import Packing
 from lts2smv.abstraction.statetext import StateText
 
 

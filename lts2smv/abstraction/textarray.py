@@ -19,7 +19,8 @@ from typing import Sequence
 import numpy as np
 from gmpy2 import mpq
 
-from lts2smv.abstraction.codetable import Packing, Seen
+from lts2smv.abstraction.codeindex import Seen
+from lts2smv.abstraction.codetable import Packing
 from lts2smv.abstraction.gapmerge import GapMerge
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.lts_npz import PieceRows, PointRows, canonical_points

@@ -16,7 +16,8 @@ from lts2smv.abstraction.gapmerge import GapMerge
 from lts2smv.abstraction.keyarray import key_matrix
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
-from lts2smv.abstraction.codetable import Packing, Seen
+from lts2smv.abstraction.codeindex import Seen
+from lts2smv.abstraction.codetable import Packing
 from lts2smv.abstraction.textarray import _SequenceTables, sequence_rows
 from lts2smv.system import load_system
 from old_sequence_rows import sequence_rows as old_sequence_rows
@@ -132,3 +133,24 @@ def test_seen_makes_each_code_once_in_order():
     for codes in (np.array([5, 3, 5, 9]), np.array([9, 1, 3, 7, 1])):
         assert seen.lookup(codes, make).tolist() == (codes * 10).tolist()
     assert made == [[3, 5, 9], [1, 7]]
+
+
+def test_seen_with_byte_codes_of_several_words():
+    packing = Packing([40, 40])  # two words: codes are bytes
+    seen = Seen(packing.dtype)
+    rows = [(3, 1), (1, 2), (3, 1), (0, 5)]
+    codes = packing.codes([np.array([r[0] for r in rows]), np.array([r[1] for r in rows])])
+    first = seen.lookup(codes, lambda where: [100 + int(w) for w in where])
+    assert first.tolist() == [100, 101, 100, 103]
+    again = seen.lookup(codes[::-1], lambda where: [0] * len(where))
+    assert again.tolist() == first[::-1].tolist()
+
+
+def test_code_index_numbers_codes_in_the_order_first_added():
+    from lts2smv.abstraction.codeindex import CodeIndex
+
+    index = CodeIndex()
+    index.add(np.array([50, 10, 30]))
+    index.add(np.array([20, 60]))
+    assert len(index) == 5
+    assert index.find(np.array([10, 20, 30, 40, 50, 60, 5, 70])).tolist() == [1, 3, 2, -1, 0, 4, -1, -1]
