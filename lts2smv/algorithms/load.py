@@ -40,8 +40,12 @@ def global_atoms(algorithm) -> list[str]:
 
 
 def free_observations(source: Path, *, nudge: bool = False, cache_dir: Path | None = None, use_cache: bool = True,
-                      warn: Callable[[str], None] | None = None) -> ObservationTable:
-    """The free LTS of a robot-system file (cached), or of an LTS file built with policy free."""
+                      warn: Callable[[str], None] | None = None,
+                      free: Callable[[], LTS] | None = None) -> ObservationTable:
+    """The free LTS of a robot-system file (cached), or of an LTS file built with policy free.
+
+    ``free`` builds a robot system's free LTS when the cache lacks it (default: ``build_lts`` in this
+    process; ``build --shards`` passes the sharded build, whose LTS is the same byte for byte)."""
     from lts2smv.abstraction.build import build_lts
     from lts2smv.abstraction.events import compute_events
     from lts2smv.system import parse_system, read_json
@@ -59,7 +63,7 @@ def free_observations(source: Path, *, nudge: bool = False, cache_dir: Path | No
             def build() -> LTS:
                 return build_lts(system, policy="free", nudge=nudge, warn=warn, events=compute_events(system))
 
-            return free_table(system, build, cache_dir, use_cache, nudge, warn)
+            return free_table(system, free or build, cache_dir, use_cache, nudge, warn)
     if lts.policy != "free":
         raise InputError(f"{source}: an algorithm runs on the free LTS, but this LTS was built with policy {lts.policy!r}; "
                          f"pass the robot system file or an LTS built with --policy free")
@@ -67,16 +71,18 @@ def free_observations(source: Path, *, nudge: bool = False, cache_dir: Path | No
 
 
 def load_product(source: Path, algorithm: Path, *, nudge: bool = False, cache_dir: Path | None = None,
-                 use_cache: bool = True, warn: Callable[[str], None] | None = None) -> Loaded:
+                 use_cache: bool = True, warn: Callable[[str], None] | None = None,
+                 free: Callable[[], LTS] | None = None) -> Loaded:
     """Parse the algorithm first (cheap, catches mistakes early), then build the product.
 
-    ``algorithm`` is a file, or ``package.module:Class`` for a Python plugin (arbitrary code).
+    ``algorithm`` is a file, or ``package.module:Class`` for a Python plugin (arbitrary code);
+    ``free``: as for ``free_observations``.
     """
     text = str(algorithm)
     if not Path(text).exists() and ":" in text and "/" not in text:
         from lts2smv.algorithms.plugin import plugin_algorithm
 
-        table = free_observations(source, nudge=nudge, cache_dir=cache_dir, use_cache=use_cache, warn=warn)
+        table = free_observations(source, nudge=nudge, cache_dir=cache_dir, use_cache=use_cache, warn=warn, free=free)
         alg, tables = plugin_algorithm(text, table)
         product = build_product(table.lts, alg, table, warn, rule_tables=tables)
         return Loaded(product, product_lts(product))
@@ -84,6 +90,6 @@ def load_product(source: Path, algorithm: Path, *, nudge: bool = False, cache_di
     uses = global_atoms(alg)
     if uses and warn:
         warn(f"{algorithm}: uses global observations: {', '.join(uses)}")
-    table = free_observations(source, nudge=nudge, cache_dir=cache_dir, use_cache=use_cache, warn=warn)
+    table = free_observations(source, nudge=nudge, cache_dir=cache_dir, use_cache=use_cache, warn=warn, free=free)
     product = build_product(table.lts, alg, table, warn)
     return Loaded(product, product_lts(product))

@@ -79,7 +79,7 @@ def build(
     if sharded:
         from lts2smv.cli.shards import check_options, sharded_lts
 
-        check_options(shards, scheduler, shard_dir, workers, witnesses, algorithm)
+        check_options(shards, scheduler, shard_dir, workers, witnesses)
     check_writable([output])
     system = load_system(system_file)
     check_event_work(system)
@@ -92,7 +92,9 @@ def build(
             raise InputError(f"--policy {policy} and --algorithm exclude each other; the algorithm decides the moves")
         if witnesses:
             raise InputError("--witnesses is not available with --algorithm yet; build the free LTS with --witnesses instead")
-        loaded = load_product(system_file, algorithm, nudge=nudge, cache_dir=cache_dir, use_cache=not no_cache, warn=warn)
+        free = (lambda: sharded_lts(system, ev, output, shards, scheduler, shard_dir, workers, "free", nudge)) if sharded else None
+        loaded = load_product(system_file, algorithm, nudge=nudge, cache_dir=cache_dir, use_cache=not no_cache, warn=warn,
+                              free=free)
         (write_npz if output.suffix == ".npz" else write_json)(loaded.lts, output)
         p = loaded.product
         typer.echo(f"{output}: {p.num_states} product states, {len(p.act_src)} choices, {len(loaded.lts.transitions)} transitions "

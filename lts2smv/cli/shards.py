@@ -17,15 +17,13 @@ from lts2smv.system import RobotSystem
 
 
 def check_options(shards: int | None, scheduler: str | None, shard_dir: Path | None, workers: int | None,
-                  witnesses: bool, algorithm: Path | None) -> None:
+                  witnesses: bool) -> None:
     """One error line for options that do not fit a sharded build, before any work."""
     if shards is None:
         used = "--scheduler" if scheduler is not None else "--shard-dir" if shard_dir is not None else "--workers"
         raise ShardError(f"{used} needs --shards N; add --shards or drop {used}")
     if witnesses:
         raise ShardError("--witnesses is not available with --shards yet; build with --witnesses without --shards")
-    if algorithm is not None:
-        raise ShardError("--algorithm is not available with --shards yet; build the product without --shards")
     if workers is not None and workers < 1:
         raise ShardError(f"--workers {workers}: give at least 1 worker")
     if workers is not None and scheduler is not None:

@@ -240,6 +240,17 @@ def test_default_local_cluster(tmp_path):
     assert plain == sharded
 
 
+def test_sharded_product_is_byte_identical(tmp_path, scheduler):
+    """--algorithm with --shards: the free LTS from the shards, then the same product."""
+    args = [EXAMPLES / "lshape.json", "--algorithm", EXAMPLES / "algorithms" / "bounce.toml", "--no-cache"]
+    plain, sharded = tmp_path / "plain.lts.npz", tmp_path / "sharded.lts.npz"
+    assert build([*args, "-o", plain])[0] == 0
+    code, err = build([*args, "-o", sharded, "--shards", 3, "--scheduler", scheduler, "--shard-dir", tmp_path / "sd"])
+    assert code == 0, err
+    assert plain.read_bytes() == sharded.read_bytes()
+    assert sorted(p.name for p in (tmp_path / "sd").glob("shard-*.npz")) == [shard_name(i) for i in range(3)]
+
+
 def test_resume_recomputes_only_missing_and_corrupt_shards(tmp_path, scheduler):
     system = system_file(tmp_path, FIG1B, 3)
     folder = tmp_path / "sd"

@@ -1,0 +1,59 @@
+"""The plain shards of a sharded build on a Dask LocalCluster, their states summed and compared with `count`.
+
+    python benchmarks/plain_shards.py SYSTEM.json N FOLDER [WORKERS]
+
+Runs the walks and labels of `build --shards N` (the shards still missing in FOLDER: a rerun resumes),
+prints one JSON line per shard (states, rows, CPU, wall, peak RSS, file bytes) and a last line with
+the total. Every state has robot 1 in one interval, and a shard holds robot 0's walks with robot 1
+in its intervals, so the shards' states are disjoint and together the free system's: their sum must
+be `lts2smv count SYSTEM -k K`'s number. For a system with split states this is the plain part of
+the build only (its refined shards and the merge are not run): docs/scale.md, "(d) with four robots".
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from lts2smv.abstraction.count import count_states  # noqa: E402
+from lts2smv.abstraction.dask_shards import run_missing_shards  # noqa: E402
+from lts2smv.abstraction.events import compute_events  # noqa: E402
+from lts2smv.abstraction.shard_files import read_meta, shard_name  # noqa: E402
+from lts2smv.system import load_system  # noqa: E402
+
+
+def main(argv: list[str]) -> None:
+    path, n, folder = argv[0], int(argv[1]), Path(argv[2])
+    workers = int(argv[3]) if len(argv) > 3 else 2
+    system = load_system(path)
+    ev, k = compute_events(system), len(system.robots)
+    folder.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+
+    def done(figures: dict) -> None:
+        shown = {key: v for key, v in figures.items() if key != "sha256"}
+        print(json.dumps({**shown, "at": round(time.perf_counter() - start, 1)}), flush=True)
+
+    plan = run_missing_shards(system, ev, n, folder, True, None, workers, done, _task(), None, None)
+    wall = time.perf_counter() - start
+    metas = [read_meta(folder / shard_name(i)) for i in range(len(plan.shards))]
+    states = sum(int(m["states"]) for m in metas)
+    files = sum((folder / shard_name(i)).stat().st_size for i in range(len(plan.shards)))
+    counted = count_states(ev, k, workers=workers)
+    print(json.dumps({"shards": len(plan.shards), "states": states, "count": counted, "equal": states == counted,
+                      "wall_this_run": round(wall, 1), "shard_bytes": files,
+                      "bytes_per_state": round(files / max(1, states), 1)}), flush=True)
+
+
+def _task():
+    from lts2smv.abstraction.shards import run_shard
+
+    return run_shard
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
