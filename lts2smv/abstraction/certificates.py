@@ -74,6 +74,26 @@ class Recorder:
         self._index = None
         self._compact()
 
+    def tables(self) -> tuple[np.ndarray, list[Fraction], list[Crossing]]:
+        """The first records in order, and the parameters and crossings they index (a shard's certificates)."""
+        self._compact()
+        return self._table().copy(), self.params, self.crossings
+
+    def extend(self, records: np.ndarray, params: Sequence[Fraction], crossings: Sequence[Crossing], offset: int) -> None:
+        """Append another walk's ``tables()``, its states numbered from ``offset`` here, its ids remapped."""
+        if not len(records):
+            return
+        k = (records.shape[1] - 4) // 2
+        pid = np.array([self._id(self._param_ids, self.params, t) for t in params], dtype=np.int32)
+        cid = np.array([self._id(self._crossing_ids, self.crossings, c) for c in crossings], dtype=np.int32)
+        rows = np.array(records, dtype=np.int32)
+        rows[:, [0, 2]] += offset
+        rows[:, 3] = cid[rows[:, 3]]
+        rows[:, 4 + k:] = pid[rows[:, 4 + k:]]
+        self._width = rows.shape[1]
+        self._rows.frombytes(np.ascontiguousarray(rows).tobytes())
+        self._index = None
+
     def _firsts(self) -> tuple[np.ndarray, np.ndarray, int, int]:
         """Sorted codes of the distinct transitions, the position of each one's first record, and the code's radices."""
         table = self._table()

@@ -17,8 +17,10 @@ from pathlib import Path
 from typing import Callable, Iterator, Sequence
 
 from lts2smv.abstraction.events import Events
-from lts2smv.abstraction.shard_files import ShardFileError, shard_name, valid_shard
-from lts2smv.abstraction.shards import MANIFEST, ShardJob, ShardPlan, merge_shards, plan_shards, run_shard
+from lts2smv.abstraction.shard_certificates import certificates_name, read_certificates
+from lts2smv.abstraction.shard_files import ShardFileError, read_shard, shard_name, valid_shard
+from lts2smv.abstraction.shards import (MANIFEST, ShardJob, ShardPlan, certificates_expect, merge_shards, plan_shards,
+                                       run_shard)
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.errors import ShardError
 from lts2smv.lts import LTS
@@ -62,7 +64,19 @@ def prepare_folder(folder: Path, plan: ShardPlan, system: RobotSystem) -> list[i
         tmp = folder / f".{MANIFEST}.{os.getpid()}.tmp"
         tmp.write_text(json.dumps(plan.manifest(system), indent=1, sort_keys=True) + "\n", encoding="utf-8")
         os.replace(tmp, manifest)
-    return [i for i in range(len(plan.shards)) if not valid_shard(folder / shard_name(i), plan.expect(i))]
+    return [i for i in range(len(plan.shards)) if not _complete(folder, plan, i)]
+
+
+def _complete(folder: Path, plan: ShardPlan, i: int) -> bool:
+    """Whether shard i's files are there and valid (its certificates too, when the build makes them)."""
+    if not plan.certify:
+        return valid_shard(folder / shard_name(i), plan.expect(i))
+    try:
+        _, meta = read_shard(folder / shard_name(i), plan.expect(i))
+        read_certificates(folder / certificates_name(i), certificates_expect(plan, i, meta))
+    except ShardFileError:
+        return False
+    return True
 
 
 def local_cluster(workers: int):
@@ -129,15 +143,15 @@ def run_jobs(client, jobs: Sequence[ShardJob], on_done: Callable[[dict], None], 
 
 def run_missing_shards(system: RobotSystem, ev: Events, n: int, folder: Path, keep: bool, scheduler: str | None,
                        workers: int | None, on_shard: Callable[[dict], None] | None, task: Callable[[ShardJob], dict],
-                       figures: list | None, on_plan: Callable[[int, int], None] | None) -> ShardPlan:
+                       figures: list | None, on_plan: Callable[[int, int], None] | None, certify: bool = False) -> ShardPlan:
     """Plan the shards, check (or start) the folder and run the shards still missing on Dask; the plan."""
     check_shard_count(n, len(ev.intervals), len(system.robots))
-    plan = plan_shards(system, ev, n)
+    plan = plan_shards(system, ev, n, certify=certify)
     todo = prepare_folder(folder, plan, system)
     if on_plan:
         on_plan(len(plan.shards), len(todo))
     if todo:
-        jobs = [ShardJob(system, plan.build, i, plan.shards[i], str((folder / shard_name(i)).resolve())) for i in todo]
+        jobs = [ShardJob(system, plan.build, i, plan.shards[i], str((folder / shard_name(i)).resolve()), certify) for i in todo]
         count = workers or os.cpu_count() or 1
         with dask_client(scheduler, min(count, len(jobs))) as client:
             resume = (f"rerun the same command to resume (the complete shards in {folder} are kept)" if keep else
@@ -151,18 +165,21 @@ def run_missing_shards(system: RobotSystem, ev: Events, n: int, folder: Path, ke
 def sharded_walk(system: RobotSystem, n: int, folder: Path, keep: bool = True, scheduler: str | None = None,
                  workers: int | None = None, on_shard: Callable[[dict], None] | None = None,
                  on_merge: Callable[[int], None] | None = None, task: Callable[[ShardJob], dict] = run_shard,
-                 figures: list | None = None, on_plan: Callable[[int, int], None] | None = None) -> Callable[[Events, int, object], Walker]:
+                 figures: list | None = None, on_plan: Callable[[int, int], None] | None = None,
+                 certify: bool = False) -> Callable[[Events, int, object], Walker]:
     """The ``walk`` hook of ``build_lts`` for a sharded build: run the missing shards, then merge into one Space.
 
     (The in-memory merge, for policies other than the built-in ones; ``sharded_build`` is the
     low-memory one.) The shard folder is kept and reused (resume) unless ``keep`` is false (a
     temporary folder: removed afterwards, also on failure). Each finished shard's figures go to
     ``on_shard`` and are appended to ``figures``; ``on_plan(shards, still to compute)`` is called once before.
+    ``certify``: the shards record certificates too and the merged walker carries them (``build --witnesses``).
     """
 
     def walk(ev: Events, k: int, _progress) -> Walker:
         try:
-            plan = run_missing_shards(system, ev, n, folder, keep, scheduler, workers, on_shard, task, figures, on_plan)
+            plan = run_missing_shards(system, ev, n, folder, keep, scheduler, workers, on_shard, task, figures, on_plan,
+                                      certify)
             try:
                 return merge_shards(ev, plan, folder, on_merge)
             except ShardFileError as err:

@@ -29,7 +29,9 @@ import numpy as np
 import lts2smv
 from lts2smv.abstraction import cells
 from lts2smv.abstraction.arrangement import Geometry
+from lts2smv.abstraction.certificates import Recorder
 from lts2smv.abstraction.events import Events, compute_events
+from lts2smv.abstraction.shard_certificates import certificates_name, read_certificates, write_certificates
 from lts2smv.abstraction.shard_labels import shard_labels
 from lts2smv.abstraction.shard_files import ShardFileError, payload, read_shard, shard_name, write_shard
 from lts2smv.abstraction.space import unique_rows
@@ -91,6 +93,7 @@ class ShardPlan:
     build: str
     k: int
     shards: tuple[tuple[int, ...], ...]
+    certify: bool = False  # each shard also writes its certificates (``shard_certificates``)
 
     def manifest(self, system: RobotSystem) -> dict:
         return {"lts2smv_shards": 1, "build": self.build, "k": self.k, "version": lts2smv.__version__,
@@ -102,12 +105,13 @@ class ShardPlan:
         return {"build": self.build, "shard": i, "intervals": list(self.shards[i])}
 
 
-def plan_shards(system: RobotSystem, ev: Events, n: int, workers: int = 1) -> ShardPlan:
+def plan_shards(system: RobotSystem, ev: Events, n: int, workers: int = 1, certify: bool = False) -> ShardPlan:
     k = len(system.robots)
     shards = tuple(partition(interval_weights(ev, k, workers), n))
-    ident = json.dumps({"system": system_text(system), "k": k, "version": lts2smv.__version__, "n": n,
-                        "shards": [list(s) for s in shards]}, sort_keys=True)
-    return ShardPlan(hashlib.sha256(ident.encode()).hexdigest(), k, shards)
+    ident = {"system": system_text(system), "k": k, "version": lts2smv.__version__, "n": n, "shards": [list(s) for s in shards]}
+    if certify:  # another build: its folder also holds certificates
+        ident["certify"] = True
+    return ShardPlan(hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest(), k, shards, certify)
 
 
 @dataclass(frozen=True)
@@ -119,6 +123,7 @@ class ShardJob:
     index: int
     intervals: tuple[int, ...]
     path: str
+    certify: bool = False
 
 
 _EVENTS: dict[str, Events] = {}
@@ -173,17 +178,27 @@ def shard_task(ev: Events, job: ShardJob) -> dict:
     with PeakRss() as rss:
         k = len(job.system.robots)
         walker = Walker(ev, k)
+        if job.certify:
+            walker.recorder = Recorder()
         space = walker.run(only=job.intervals)
         data = payload(space, k)
         data = replace(data, rows=unique_rows(data.rows, max(1, len(data.keys))))  # walks repeat moves: far fewer rows to store
         witness = space.witness
         labels, unsure, why = shard_labels(ev, k, data.keys, witness.__getitem__)
         data = replace(data, labels=labels, unsure=unsure, why=why)
-        meta = write_shard(Path(job.path), data,
-                           {"build": job.build, "shard": job.index, "intervals": list(job.intervals)})
+        expect = {"build": job.build, "shard": job.index, "intervals": list(job.intervals)}
+        meta = write_shard(Path(job.path), data, expect)
+        if job.certify:
+            write_certificates(Path(job.path).with_name(certificates_name(job.index)), walker.recorder,
+                               {**expect, "plain_sha256": meta["sha256"]})
     return {"shard": job.index, "intervals": list(job.intervals), "states": meta["states"], "rows": meta["rows"], "sha256": meta["sha256"],
             "seconds": time.perf_counter() - start, "cpu": time.process_time() - cpu, "peak_rss": rss.peak,
             "pid": os.getpid()}
+
+
+def certificates_expect(plan: ShardPlan, i: int, meta: dict) -> dict:
+    """What shard i's certificate file must say: this build and shard, and its shard file's checksum."""
+    return {**plan.expect(i), "plain_sha256": meta.get("sha256")}
 
 
 def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[int], None] | None = None,
@@ -196,8 +211,10 @@ def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[
     """
     walker = Walker(ev, plan.k)
     space = walker.space
+    if plan.certify:
+        walker.recorder = Recorder()
     for i, intervals in enumerate(plan.shards):
-        data, _ = read_shard(folder / shard_name(i), plan.expect(i))
+        data, meta = read_shard(folder / shard_name(i), plan.expect(i))
         if data.keys.size and not set(data.keys[:, 1].tolist()) <= set(intervals):
             raise ShardFileError(f"{shard_name(i)} holds states outside its intervals")
         offset = len(space.keys)
@@ -211,6 +228,8 @@ def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[
         space.src.frombytes((rows[:, 0] + offset).astype(np.int64).tobytes())
         space.act.frombytes(rows[:, 1].astype(np.int64).tobytes())
         space.dst.frombytes((rows[:, 2] + offset).astype(np.int64).tobytes())
+        if plan.certify:
+            walker.recorder.extend(*read_certificates(folder / certificates_name(i), certificates_expect(plan, i, meta)), offset)
         if progress:
             progress(len(intervals))
     if before_exchange is not None:

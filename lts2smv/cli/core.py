@@ -79,7 +79,7 @@ def build(
     if sharded:
         from lts2smv.cli.shards import check_options, sharded_lts
 
-        check_options(shards, scheduler, shard_dir, workers, witnesses)
+        check_options(shards, scheduler, shard_dir, workers)
     check_writable([output])
     system = load_system(system_file)
     check_event_work(system)
@@ -101,7 +101,7 @@ def build(
                    f"({'DTMC' if p.is_dtmc else 'MDP'}; algorithm {p.algorithm.name}, {p.free.num_states} free states)")
         return
     if sharded:
-        lts = sharded_lts(system, ev, output, shards, scheduler, shard_dir, workers, policy, nudge)
+        lts = sharded_lts(system, ev, output, shards, scheduler, shard_dir, workers, policy, nudge, witnesses)
     else:
         with progress_bar("building", progress_steps(ev, len(system.robots))) as advance:
             lts = build_lts(system, policy=policy, nudge=nudge, warn=warn, progress=advance, events=ev, certify=witnesses)

@@ -16,14 +16,11 @@ from lts2smv.lts import LTS
 from lts2smv.system import RobotSystem
 
 
-def check_options(shards: int | None, scheduler: str | None, shard_dir: Path | None, workers: int | None,
-                  witnesses: bool) -> None:
+def check_options(shards: int | None, scheduler: str | None, shard_dir: Path | None, workers: int | None) -> None:
     """One error line for options that do not fit a sharded build, before any work."""
     if shards is None:
         used = "--scheduler" if scheduler is not None else "--shard-dir" if shard_dir is not None else "--workers"
         raise ShardError(f"{used} needs --shards N; add --shards or drop {used}")
-    if witnesses:
-        raise ShardError("--witnesses is not available with --shards yet; build with --witnesses without --shards")
     if workers is not None and workers < 1:
         raise ShardError(f"--workers {workers}: give at least 1 worker")
     if workers is not None and scheduler is not None:
@@ -31,8 +28,9 @@ def check_options(shards: int | None, scheduler: str | None, shard_dir: Path | N
 
 
 def sharded_lts(system: RobotSystem, ev: Events, output: Path, shards: int, scheduler: str | None,
-                shard_dir: Path | None, workers: int | None, policy: str, nudge: bool) -> LTS:
-    """The LTS built with its walks split into ``shards`` shards run on Dask."""
+                shard_dir: Path | None, workers: int | None, policy: str, nudge: bool, witnesses: bool = False) -> LTS:
+    """The LTS built with its walks split into ``shards`` shards run on Dask (``witnesses``: with certificates,
+    merged in memory)."""
     check_shard_count(shards, len(ev.intervals), len(system.robots))
     folder = shard_dir if shard_dir is not None else Path(tempfile.mkdtemp(prefix=f".{output.name}.shards-", dir=output.parent))
     columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
@@ -53,9 +51,9 @@ def sharded_lts(system: RobotSystem, ev: Events, output: Path, shards: int, sche
             bar.update(merged, advance=n, visible=True)
 
         keep = shard_dir is not None
-        if policy in BUILTIN_MOVES:  # the low-memory merge (docs/scale.md)
+        if policy in BUILTIN_MOVES and not witnesses:  # the low-memory merge (docs/scale.md)
             return sharded_build(system, ev, shards, folder, keep=keep, scheduler=scheduler, workers=workers, policy=policy,
                                  nudge=nudge, warn=warn, on_shard=on_shard, on_merge=on_merge, on_plan=on_plan)
         walk = sharded_walk(system, shards, folder, keep=keep, scheduler=scheduler, workers=workers,
-                            on_shard=on_shard, on_merge=on_merge, on_plan=on_plan)
-        return build_lts(system, policy=policy, nudge=nudge, warn=warn, events=ev, walk=walk)
+                            on_shard=on_shard, on_merge=on_merge, on_plan=on_plan, certify=witnesses)
+        return build_lts(system, policy=policy, nudge=nudge, warn=warn, events=ev, walk=walk, certify=witnesses)

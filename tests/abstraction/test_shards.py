@@ -26,6 +26,7 @@ from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.cli import app
 from lts2smv.errors import ShardError
+from lts2smv.lts import read_lts
 from lts2smv.system import parse_system
 from repo_paths import EXAMPLES, POLYGONS
 from spread_systems import spread_system
@@ -251,6 +252,33 @@ def test_sharded_product_is_byte_identical(tmp_path, scheduler):
     assert sorted(p.name for p in (tmp_path / "sd").glob("shard-*.npz")) == [shard_name(i) for i in range(3)]
 
 
+def test_sharded_witnesses_are_byte_identical_and_resume(tmp_path, scheduler):
+    """--witnesses with --shards: each shard's certificates beside it, merged in shard order."""
+    system = system_file(tmp_path, LSHAPE, 3)
+    folder = tmp_path / "sd"
+    first, sharded = tmp_path / "plain.lts.npz", tmp_path / "sharded.lts.npz"
+    assert build([system, "-o", first, "--witnesses"])[0] == 0
+    code, err = build([system, "-o", sharded, "--witnesses", "--shards", 4, "--scheduler", scheduler, "--shard-dir", folder])
+    assert code == 0, err
+    plain = first.read_bytes()
+    assert plain == sharded.read_bytes()
+    lts = read_lts(first)  # the certificates themselves are checked by replay in tests/validating
+    assert lts.certificates is not None and sum(c is not None for c in lts.certificates) == len(lts.transitions)
+    names = sorted(p.name for p in folder.glob("certificates-*.npz"))
+    assert names == [f"certificates-{i:04d}.npz" for i in range(4)]
+    stamps = {p.name: p.stat().st_mtime_ns for p in folder.iterdir()}
+    (folder / names[2]).unlink()
+    time.sleep(0.01)
+    again = tmp_path / "again.lts.npz"
+    assert build([system, "-o", again, "--witnesses", "--shards", 4, "--scheduler", scheduler, "--shard-dir", folder])[0] == 0
+    assert again.read_bytes() == plain
+    changed = sorted(p.name for p in folder.iterdir() if p.stat().st_mtime_ns != stamps.get(p.name))
+    assert changed == [names[2], shard_name(2)]  # the shard walked again, with its recorder
+    other = tmp_path / "other.lts.npz"  # the folder of a build with certificates is not one without
+    code, err = build([system, "-o", other, "--shards", 4, "--scheduler", scheduler, "--shard-dir", folder])
+    assert code == 2 and "holds the shards of another build" in err and not other.exists()
+
+
 def test_resume_recomputes_only_missing_and_corrupt_shards(tmp_path, scheduler):
     system = system_file(tmp_path, FIG1B, 3)
     folder = tmp_path / "sd"
@@ -330,7 +358,6 @@ def test_bad_shard_options(tmp_path):
     assert "--shards 0: give a number of shards between 1 and" in one_error(tmp_path, [system, "-o", out, "--shards", 0])
     assert "--shards 999" in one_error(tmp_path, [system, "-o", out, "--shards", 999])
     assert "--scheduler needs --shards" in one_error(tmp_path, [system, "-o", out, "--scheduler", "tcp://127.0.0.1:9"])
-    assert "--witnesses" in one_error(tmp_path, [system, "-o", out, "--shards", 2, "--witnesses"])
     assert "--workers 0" in one_error(tmp_path, [system, "-o", out, "--shards", 2, "--workers", 0])
 
 
