@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Callable
 
 from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.refined_shards import refined_from_shards, refined_shard_task
 from lts2smv.abstraction.shard_files import shard_name
 from lts2smv.abstraction.shards import ShardJob, plan_shards, shard_task
 from lts2smv.errors import ShardError
@@ -48,10 +49,21 @@ def _run(ev: Events, job: ShardJob) -> dict:
                          f"worker: {type(err).__name__}: {str(err)[:200]}") from None
 
 
+def _run_refined(ev: Events, job: ShardJob) -> dict:
+    """One shard's refined walks in a worker (states whose covering the sequence leaves open)."""
+    try:
+        return refined_shard_task(ev, job)
+    except MemoryError:
+        raise ShardError(f"{shard_name(job.index)}: out of memory in a refined walk worker; free memory and rerun") from None
+    except Exception as err:  # noqa: BLE001  (as in _run)
+        raise ShardError(f"{shard_name(job.index)} (intervals {job.intervals[0]}-{job.intervals[-1]}) failed in a refined "
+                         f"walk worker: {type(err).__name__}: {str(err)[:200]}") from None
+
+
 def local_build(system: RobotSystem, ev: Events, workers: int, policy: str = "free", nudge: bool = False,
                 warn: Callable[[str], None] | None = None, progress: Callable[[int], None] | None = None) -> LTS:
-    """The LTS of a built-in policy, its walks in ``workers`` forked shard workers, merged in this process."""
-    from lts2smv.abstraction.refined_build import build_refined
+    """The LTS of a built-in policy, its walks in ``workers`` forked shard workers, merged in this process;
+    a system with split states has its refined walks per shard in the workers too (``refined_shards``)."""
     from lts2smv.abstraction.shard_merge import merged_lts
 
     plan = plan_shards(system, ev, min(len(ev.intervals), SHARDS_PER_WORKER * workers), workers)
@@ -61,8 +73,11 @@ def local_build(system: RobotSystem, ev: Events, workers: int, policy: str = "fr
         tick = (lambda _done, job: progress(len(job.intervals))) if progress else None
         try:
             run_chunks(_run, jobs, ev, workers, tick)
-            return merged_lts(system, ev, plan, folder, policy, nudge, warn, None,
-                              lambda config0: build_refined(system, ev, policy, config0, False, warn, None), workers=workers)
+            def refined(config0) -> LTS:
+                return refined_from_shards(system, ev, policy, plan, folder, config0, warn,
+                                           lambda todo: run_chunks(_run_refined, todo, ev, workers))
+
+            return merged_lts(system, ev, plan, folder, policy, nudge, warn, None, refined, workers=workers)
         except BrokenProcessPool:
             raise ShardError("a walk or merge worker died (killed, or out of memory); no output file was written; "
                              "free memory and rerun, or build with --shards N --workers 1") from None

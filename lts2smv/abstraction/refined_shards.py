@@ -78,12 +78,17 @@ def read_part(path: Path, expect: dict) -> RefinedPart:
 
 def run_refined_shard(job: ShardJob) -> dict:
     """A shard's refined walk on a worker (its plain shard file must exist): written next to it."""
+    return refined_shard_task(_events(job), job)
+
+
+def refined_shard_task(ev: Events, job: ShardJob) -> dict:
+    """``run_refined_shard`` on the system's events; its figures."""
     start, cpu = time.perf_counter(), time.process_time()
     plain_path = Path(job.path)
     expect = {"build": job.build, "shard": job.index, "intervals": list(job.intervals)}
     with PeakRss() as rss:
         data, meta = read_shard(plain_path, expect)
-        part = refined_part(_events(job), len(job.system.robots), job.intervals, data.unsure, len(data.keys),
+        part = refined_part(ev, len(job.system.robots), job.intervals, data.unsure, len(data.keys),
                             len(data.rows))
         write_part(plain_path.with_name(refined_name(job.index)), part, {**expect, "plain_sha256": meta["sha256"]})
     return {"shard": job.index, "intervals": list(job.intervals), "refined": len(part.keys), "found": len(part.found),

@@ -100,3 +100,26 @@ def test_a_failing_worker_is_one_error_line_and_no_output(tmp_path, monkeypatch,
     errors = [line for line in lines if not line.startswith("warning: ")]  # the start's nudge may be reported first
     assert len(errors) == 1 and errors[0].startswith("error: ") and "worker" in errors[0], result.stderr
     assert not out.exists()
+
+
+CROSS = {"polygon": [[0, 0], [8, 0], [8, 2], [5, 2], [5, 6], [8, 6], [8, 8], [0, 8], [0, 6], [3, 6], [3, 2], [0, 2]],
+         "robots": [["8", "2/7"], ["8", "44/7"], ["48/7", "0"]]}  # split states (tests/abstraction/test_refined_complete.py)
+
+
+def test_split_states_walk_their_refined_shards_in_the_workers(tmp_path, monkeypatch):
+    """A system whose covering the sequence leaves open: the refined walks run per shard in the
+    workers and the LTS is the one-process refined build's, byte for byte."""
+    from lts2smv.abstraction.events import compute_events
+    from lts2smv.system import parse_system
+
+    system = parse_system(CROSS, "cross")
+    ev = compute_events(system)
+    one = build_lts(system, events=ev)
+    assert any("]" in t for seq in one.sequences for t in seq)  # refined states exist
+    two_workers(monkeypatch)
+    calls = []
+    real = local_shards.refined_from_shards
+    monkeypatch.setattr(local_shards, "refined_from_shards", lambda *a, **kw: calls.append(a[3]) or real(*a, **kw))
+    two = build_lts(system, events=ev)
+    assert len(calls) == 1 and len(calls[0].shards) > 1  # the refined shards did run, from the plain shards' plan
+    assert written(tmp_path, one, "one") == written(tmp_path, two, "two")
