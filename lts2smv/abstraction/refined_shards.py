@@ -21,12 +21,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
+import numpy as np
+
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.refined import RefineRecorder
 from lts2smv.abstraction.refined_walks import Hook, walk_refined_cells
-from lts2smv.abstraction.shard_files import ShardFileError, read_meta, read_shard, shard_name
+from lts2smv.abstraction.shard_files import ShardData, ShardFileError, add_states, read_meta, read_shard, shard_name
 from lts2smv.abstraction.shards import PeakRss, ShardJob, ShardPlan, _events, merge_shards
-from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.lts import LTS
 
@@ -83,32 +84,51 @@ def run_refined_shard(job: ShardJob) -> dict:
     expect = {"build": job.build, "shard": job.index, "intervals": list(job.intervals)}
     with PeakRss() as rss:
         data, meta = read_shard(plain_path, expect)
-        part = refined_part(_events(job), len(job.system.robots), job.intervals, data.unsure, len(data.keys),
-                            len(data.rows))
+        part = refined_part(_events(job), len(job.system.robots), job.intervals, data)
         write_part(plain_path.with_name(refined_name(job.index)), part, {**expect, "plain_sha256": meta["sha256"]})
     return {"shard": job.index, "intervals": list(job.intervals), "refined": len(part.keys), "found": len(part.found),
             "seconds": time.perf_counter() - start, "cpu": time.process_time() - cpu, "peak_rss": rss.peak,
             "pid": os.getpid()}
 
 
-def refined_part(ev: Events, k: int, intervals: Sequence[int], unsure, n_plain: int, n_rows: int) -> RefinedPart:
-    """The refined walk of the shard's intervals; ``unsure`` are its states whose covering the
-    labels left undecided (the only ones that can have split triples)."""
-    if len(unsure) == 0:  # no split state: no piece is recorded and no split box exists
+def refined_part(ev: Events, k: int, intervals: Sequence[int], data: ShardData) -> RefinedPart:
+    """The refined walk of the shard's intervals from its plain shard file ``data`` (module docstring).
+
+    Only the states ``data.unsure`` (covering left undecided by the labels) can be split, and a walk
+    meets split states only if its fixed robots' box (intervals of robots 1..k-1) is one of theirs:
+    the Space starts as the file's (same ids), and only those boxes' samples are walked with the
+    hook, in ``Walker.run``'s order, so the refined states and pieces come out as the whole walk's.
+    """
+    n_plain = len(data.keys)
+    if len(data.unsure) == 0:  # no split state: no piece is recorded and no split box exists
         return RefinedPart(n_plain, {}, [], [], 0, [], 0)
     walker = Walker(ev, k)
-    rec = RefineRecorder(ev, k, walker.space)
-    rec.candidates = frozenset(int(x) for x in unsure)
+    space = walker.space
+    if add_states(space, data) != n_plain:
+        raise ShardFileError(f"intervals {intervals[0]}-{intervals[-1]}: the plain shard file repeats states")
+    rec = RefineRecorder(ev, k, space)
+    rec.candidates = frozenset(data.unsure.tolist())
     walker.recorder = Hook(rec)
-    walker.run(movers=[0], only=intervals)
+    boxes = set(map(tuple, data.keys[data.unsure, 1:k].tolist()))
+    others = range(1, k)
+    for b in intervals:
+        for sample in walker.samples_of_others(b):
+            if tuple(c for c, _ in sample) in boxes:
+                walker.walk(0, dict(zip(others, sample)))
     n_walk, f_walk = len(rec.keys), len(rec.found)
     triples = {x: t for x in sorted(rec.candidates) if (t := rec.triples_of(x))}
     walk_refined_cells(walker, rec, k)
-    space = walker.space
-    if len(space.keys) != n_plain or len(unique_rows(space.walked_rows(), n_plain)) != n_rows:
+    if len(space.keys) != n_plain or not _within(space.walked_rows(), data.rows, n_plain):
         raise ShardFileError(f"intervals {intervals[0]}-{intervals[-1]}: the refined walks found plain states or "
                              f"moves the plain walks missed")
     return RefinedPart(n_plain, triples, rec.keys, rec.configs, n_walk, list(rec.found.items()), f_walk)
+
+
+def _within(rows: np.ndarray, known: np.ndarray, n: int) -> bool:
+    """Whether every (src, act, dst) row of ``rows`` is one of ``known`` (ids below n)."""
+    acts = 1 + int(max(rows[:, 1].max(initial=0), known[:, 1].max(initial=0)))
+    want, have = ((r[:, 0] * acts + r[:, 1]) * n + r[:, 2] for r in (rows, known))
+    return bool(np.isin(want, have).all())
 
 
 def refined_recorder(ev: Events, k: int, space, parts: Sequence[RefinedPart]) -> RefineRecorder:

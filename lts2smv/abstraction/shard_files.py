@@ -108,6 +108,15 @@ def payload(space, k: int) -> ShardData:
     return ShardData(keys, witness, values, space.walked_rows())
 
 
+def add_states(space, data: ShardData) -> int:
+    """Add a shard's states to ``space`` in the file's order, with their witnesses; how many were new."""
+    before = len(space.keys)
+    values = data.values
+    for key, row in zip(map(tuple, data.keys.tolist()), data.witness.tolist()):
+        space.add(key, tuple(values[j] for j in row))
+    return len(space.keys) - before
+
+
 def write_shard(path: Path, data: ShardData, meta: dict) -> dict:
     """Write one shard file atomically; the meta written (with counts and checksum)."""
     arrays = {"keys": data.keys, "witness": data.witness, "values": encode_values(data.values), "rows": data.rows}

@@ -31,7 +31,7 @@ from lts2smv.abstraction import cells
 from lts2smv.abstraction.arrangement import Geometry
 from lts2smv.abstraction.events import Events, compute_events
 from lts2smv.abstraction.shard_labels import shard_labels
-from lts2smv.abstraction.shard_files import ShardFileError, payload, read_shard, shard_name, write_shard
+from lts2smv.abstraction.shard_files import ShardFileError, add_states, payload, read_shard, shard_name, write_shard
 from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.geometry.exact import format_number
@@ -201,11 +201,7 @@ def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[
         if data.keys.size and not set(data.keys[:, 1].tolist()) <= set(intervals):
             raise ShardFileError(f"{shard_name(i)} holds states outside its intervals")
         offset = len(space.keys)
-        keys = list(map(tuple, data.keys.tolist()))
-        values = data.values
-        for key, row in zip(keys, data.witness.tolist()):
-            space.add(key, tuple(values[j] for j in row))
-        if len(space.keys) != offset + len(keys):
+        if add_states(space, data) != len(data.keys):
             raise ShardFileError(f"{shard_name(i)} repeats states of earlier shards")
         rows = data.rows
         space.src.frombytes((rows[:, 0] + offset).astype(np.int64).tobytes())

@@ -1,0 +1,65 @@
+"""A refined shard task walks only the boxes of its unsure states, from its plain shard file's Space,
+and gives the part the whole shard's hooked walk gives (old_refined_part.py: the routine before)."""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from lts2smv.abstraction.events import compute_events
+from lts2smv.abstraction.refined_shards import refined_part
+from lts2smv.abstraction.shard_files import ShardFileError, read_shard, shard_name
+from lts2smv.abstraction.shards import ShardJob, plan_shards, run_shard
+from lts2smv.system import load_system
+from old_refined_part import old_refined_part
+from repo_paths import EXAMPLES
+
+
+def shard_data(tmp_path, example, n):
+    """(events, k, [(intervals, plain shard data)]) of the example cut into n shards."""
+    system = load_system(EXAMPLES / example)
+    ev = compute_events(system)
+    plan = plan_shards(system, ev, n)
+    out = []
+    for i, intervals in enumerate(plan.shards):
+        run_shard(ShardJob(system, plan.build, i, intervals, str(tmp_path / shard_name(i))))
+        out.append((intervals, read_shard(tmp_path / shard_name(i), {})[0]))
+    return ev, len(system.robots), out
+
+
+def assert_parts_as_before(ev, k, shards) -> None:
+    pieces = 0
+    for intervals, data in shards:
+        old = old_refined_part(ev, k, intervals, data.unsure, len(data.keys), len(data.rows))
+        new = refined_part(ev, k, intervals, data)
+        assert (new.keys, new.configs, new.n_walk) == (old.keys, old.configs, old.n_walk)
+        assert (new.found, new.f_walk, new.triples, new.n_plain) == (old.found, old.f_walk, old.triples, old.n_plain)
+        pieces += len(old.found)
+    assert pieces  # some shard holds split states
+
+
+def test_lemma1_three_robots(tmp_path):
+    assert_parts_as_before(*shard_data(tmp_path, "lemma1_counterexample.json", 4))
+
+
+@pytest.mark.slow
+def test_twisted_star_four_robots(tmp_path):
+    assert_parts_as_before(*shard_data(tmp_path, "twisted_star4.json", 3))
+
+
+def test_moves_or_states_missing_from_the_shard_file_are_refused(tmp_path):
+    ev, k, shards = shard_data(tmp_path, "lemma1_counterexample.json", 2)
+    intervals, data = next((iv, d) for iv, d in shards if len(d.unsure))
+    x = int(data.unsure[0])
+    lost = np.flatnonzero(data.rows[:, 0] == x)[:1]  # a move of a split state: its box is walked
+    with pytest.raises(ShardFileError, match="moves the plain walks missed"):
+        refined_part(ev, k, intervals, replace(data, rows=np.delete(data.rows, lost, axis=0)))
+    box = data.keys[x, 1:k]
+    last = int(np.flatnonzero((data.keys[:, 1:k] == box).all(axis=1))[-1])  # the box's last state, dropped
+    keep = (data.rows[:, [0, 2]] < last).all(axis=1)
+    short = replace(data, keys=data.keys[:last], witness=data.witness[:last], rows=data.rows[keep],
+                    unsure=data.unsure[data.unsure < last])
+    assert x < last
+    with pytest.raises(ShardFileError, match="plain states"):
+        refined_part(ev, k, intervals, short)
