@@ -2,7 +2,7 @@
 
     python benchmarks/bench_one_shard.py walk SYSTEM INTERVALS            # the walks only: CPU, rows, SHA-256
     python benchmarks/bench_one_shard.py shard SYSTEM INTERVALS FOLDER    # run_shard: walks, labels, shard file
-    python benchmarks/bench_one_shard.py refined SYSTEM INTERVALS SHARD N # refined task: hooked walk, N split boxes timed
+    python benchmarks/bench_one_shard.py refined SYSTEM INTERVALS SHARD N # refined task: hooked walks, N split boxes timed
 
 INTERVALS is a comma list (``0``). The refined figures project the shard's refined-cell walks from
 N of its split boxes drawn with seed 0 (all of them when N is at least their number). Numbers of
@@ -24,12 +24,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from lts2smv.abstraction.events import compute_events  # noqa: E402
-from lts2smv.abstraction.refined import RefineRecorder  # noqa: E402
 from lts2smv.abstraction.refined4 import box_samples, split_boxes4  # noqa: E402
-from lts2smv.abstraction.refined_walks import Hook  # noqa: E402
-from lts2smv.abstraction.shard_files import encode_values, payload, read_shard  # noqa: E402
+from lts2smv.abstraction.refined_shards import hooked_walks  # noqa: E402
+from lts2smv.abstraction.shard_files import add_states, encode_values, payload, read_shard  # noqa: E402
 from lts2smv.abstraction.shards import ShardJob, run_shard  # noqa: E402
-from lts2smv.abstraction.space import unique_rows  # noqa: E402
+from lts2smv.abstraction.space import Space, unique_rows  # noqa: E402
 from lts2smv.abstraction.statespace import Walker  # noqa: E402
 from lts2smv.system import load_system  # noqa: E402
 
@@ -55,14 +54,13 @@ def walk(ev, k: int, only: list[int]) -> None:
 
 def refined(ev, k: int, only: list[int], shard: Path, n: int) -> None:
     data, _ = read_shard(shard, {})
-    walker = Walker(ev, k)
-    rec = RefineRecorder(ev, k, walker.space)
-    rec.candidates = frozenset(data.unsure.tolist())
-    walker.recorder = Hook(rec)
     cpu = time.process_time()
-    walker.run(movers=[0], only=only)
-    out(hooked_walk_cpu=round(time.process_time() - cpu, 1), states=len(walker.space.keys), refined_states=len(rec.keys),
-        refined_rows=len(rec.found))
+    add_states(Space(ev, k), data)
+    load = time.process_time() - cpu
+    cpu = time.process_time()
+    walker, rec = hooked_walks(ev, k, only, data)
+    out(hooked_walk_cpu=round(time.process_time() - cpu, 1), of_which_load_cpu=round(load, 1),
+        states=len(walker.space.keys), refined_states=len(rec.keys), refined_rows=len(rec.found))
     boxes = sorted(split_boxes4(rec, walker.space).items())
     random.seed(0)
     times = []
@@ -76,6 +74,8 @@ def refined(ev, k: int, only: list[int], shard: Path, n: int) -> None:
         times.append(time.process_time() - cpu)
         out(box=box, robot0_intervals=len(groups), triples=sum(len(v) for v in groups.values()), samples=len(samples),
             cpu=round(times[-1], 2))
+    if not times:
+        return
     times.sort()
     out(split_boxes=len(boxes), timed=len(times), mean=round(sum(times) / len(times), 3), median=round(times[len(times) // 2], 3),
         max=round(times[-1], 3), projected_cells_cpu=round(sum(times) / len(times) * len(boxes)),

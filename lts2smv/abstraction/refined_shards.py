@@ -92,21 +92,34 @@ def run_refined_shard(job: ShardJob) -> dict:
 
 
 def refined_part(ev: Events, k: int, intervals: Sequence[int], data: ShardData) -> RefinedPart:
-    """The refined walk of the shard's intervals from its plain shard file ``data`` (module docstring).
-
-    Only the states ``data.unsure`` (covering left undecided by the labels) can be split, and a walk
-    meets split states only if its fixed robots' box (intervals of robots 1..k-1) is one of theirs:
-    the Space starts as the file's (same ids), and only those boxes' samples are walked with the
-    hook, in ``Walker.run``'s order, so the refined states and pieces come out as the whole walk's.
-    """
+    """The refined walk of the shard's intervals from its plain shard file ``data``; only the states
+    ``data.unsure`` (covering left undecided by the labels) can have split triples."""
     n_plain = len(data.keys)
     if len(data.unsure) == 0:  # no split state: no piece is recorded and no split box exists
         return RefinedPart(n_plain, {}, [], [], 0, [], 0)
-    walker = Walker(ev, k)
+    walker, rec = hooked_walks(ev, k, intervals, data)
+    n_walk, f_walk = len(rec.keys), len(rec.found)
+    triples = {x: t for x in sorted(rec.candidates) if (t := rec.triples_of(x))}
+    walk_refined_cells(walker, rec, k)
     space = walker.space
-    if add_states(space, data) != n_plain:
+    if len(space.keys) != n_plain or not _within(space.walked_rows(), data.rows, n_plain):
+        raise ShardFileError(f"intervals {intervals[0]}-{intervals[-1]}: the refined walks found plain states or "
+                             f"moves the plain walks missed")
+    return RefinedPart(n_plain, triples, rec.keys, rec.configs, n_walk, list(rec.found.items()), f_walk)
+
+
+def hooked_walks(ev: Events, k: int, intervals: Sequence[int], data: ShardData) -> tuple[Walker, RefineRecorder]:
+    """Robot 0's plain walks of the shard that can meet split states, with the refinement hook.
+
+    A walk meets split states only if its fixed robots' box (intervals of robots 1..k-1) is one of
+    the unsure states' boxes; other walks record no refined state and no piece. The Space starts as
+    the file's (its ids), and those boxes' samples are walked in ``Walker.run``'s order, so the
+    refined states and pieces come out as the whole shard's hooked walk makes them.
+    """
+    walker = Walker(ev, k)
+    if add_states(walker.space, data) != len(data.keys):
         raise ShardFileError(f"intervals {intervals[0]}-{intervals[-1]}: the plain shard file repeats states")
-    rec = RefineRecorder(ev, k, space)
+    rec = RefineRecorder(ev, k, walker.space)
     rec.candidates = frozenset(data.unsure.tolist())
     walker.recorder = Hook(rec)
     boxes = set(map(tuple, data.keys[data.unsure, 1:k].tolist()))
@@ -115,13 +128,7 @@ def refined_part(ev: Events, k: int, intervals: Sequence[int], data: ShardData) 
         for sample in walker.samples_of_others(b):
             if tuple(c for c, _ in sample) in boxes:
                 walker.walk(0, dict(zip(others, sample)))
-    n_walk, f_walk = len(rec.keys), len(rec.found)
-    triples = {x: t for x in sorted(rec.candidates) if (t := rec.triples_of(x))}
-    walk_refined_cells(walker, rec, k)
-    if len(space.keys) != n_plain or not _within(space.walked_rows(), data.rows, n_plain):
-        raise ShardFileError(f"intervals {intervals[0]}-{intervals[-1]}: the refined walks found plain states or "
-                             f"moves the plain walks missed")
-    return RefinedPart(n_plain, triples, rec.keys, rec.configs, n_walk, list(rec.found.items()), f_walk)
+    return walker, rec
 
 
 def _within(rows: np.ndarray, known: np.ndarray, n: int) -> bool:

@@ -29,23 +29,22 @@ def shard_data(tmp_path, example, n):
 
 
 def assert_parts_as_before(ev, k, shards) -> None:
-    pieces = 0
+    with_pieces = 0
     for intervals, data in shards:
         old = old_refined_part(ev, k, intervals, data.unsure, len(data.keys), len(data.rows))
         new = refined_part(ev, k, intervals, data)
         assert (new.keys, new.configs, new.n_walk) == (old.keys, old.configs, old.n_walk)
         assert (new.found, new.f_walk, new.triples, new.n_plain) == (old.found, old.f_walk, old.triples, old.n_plain)
-        pieces += len(old.found)
-    assert pieces  # some shard holds split states
+        with_pieces += len(old.found) > 0
+    assert with_pieces >= 2
 
 
 def test_lemma1_three_robots(tmp_path):
     assert_parts_as_before(*shard_data(tmp_path, "lemma1_counterexample.json", 4))
 
 
-@pytest.mark.slow
 def test_twisted_star_four_robots(tmp_path):
-    assert_parts_as_before(*shard_data(tmp_path, "twisted_star4.json", 3))
+    assert_parts_as_before(*shard_data(tmp_path, "twisted_star4.json", 4))
 
 
 def test_moves_or_states_missing_from_the_shard_file_are_refused(tmp_path):
