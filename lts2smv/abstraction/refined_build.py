@@ -8,14 +8,15 @@ from __future__ import annotations
 import numpy as np
 
 from lts2smv.abstraction.build import BUILTIN_MOVES, actions, bfs_transitions, policy_filter, propositions, with_idle
-from lts2smv.abstraction.certificates import certificate_texts, point_strings, point_texts
+from lts2smv.abstraction.certificates import certificate_texts, point_texts
 from lts2smv.abstraction.policy import resolve_policy
 from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.abstraction.refined import robots_of
 from lts2smv.abstraction.refined_walks import refined_walk
-from lts2smv.abstraction.sequence import configuration_sequence
-from lts2smv.abstraction.space import unique_rows as _unique_rows
+from lts2smv.abstraction.statetext import StateText
+from lts2smv.abstraction.space import pair_slots, unique_rows as _unique_rows
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS
 
@@ -72,12 +73,15 @@ def _walk_refined(ev: Events, k: int, config0, certify: bool, progress, complete
     return rec, space, start, rows
 
 
-def _label_rows(old_of: list[int], labels_of, k: int, n_props: int, dead: np.ndarray) -> np.ndarray:
-    """The label matrix of the reachable refined states, in BFS order."""
-    slots = [(i, j) for i in range(k) for j in range(i + 1, k)]
-    labels = np.zeros((len(old_of), n_props), dtype=bool)
-    for i, rid in enumerate(old_of):
-        lab = labels_of(rid)
+def _label_rows(rec, space, ev: Events, k: int, old_of: list[int], labels_of, dead: np.ndarray) -> np.ndarray:
+    """The label matrix of the reachable refined states, in BFS order: a state's labels are its plain
+    state's (``label_matrix``, once per pair cell) unless the sequence leaves its covering open, and
+    those states (split ones among them) are labelled one by one from their values (``labels_of``)."""
+    xs = np.array([rec.keys[rid][0] for rid in old_of], dtype=np.int64)
+    labels, unsure = label_matrix(ev, k, space.key_matrix()[xs], lambda r: space.witness[int(xs[r])])
+    slots = pair_slots(k)
+    for i in sorted({r for r, _ in unsure}):
+        lab = labels_of(old_of[i])
         labels[i, 0], labels[i, 1] = lab.connectivity, lab.covering
         for p, slot in enumerate(slots):
             labels[i, 2 + p] = lab.see[slot]
@@ -135,14 +139,17 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         cfg = rec.configs[rid]
         return [a for a, _ in cfg], [t for _, t in cfg], labels_of(rid)
 
+    text = StateText(ev, names)
+
     def sequence(rid: int) -> tuple[str, ...]:
+        # The refined state's configuration lies in plain state x, whose tokens its key gives.
         x, values = rec.keys[rid]
         cfg = rec.configs[rid]
-        seq = configuration_sequence(ev, names, [a for a, _ in cfg], [t for _, t in cfg])
-        return (*seq, *(bracket(ev, names, cfg, trio, v) for trio, v in zip(rec.triples_of(x), values)))
+        return (*text.sequence(space.keys[x]), *(bracket(ev, names, cfg, trio, v) for trio, v in zip(rec.triples_of(x), values)))
 
     def witness(rid: int):
-        return tuple(point_strings(ev, ev.intervals[a].edge, t) for a, t in rec.configs[rid])
+        cfg = rec.configs[rid]
+        return text.witness([a for a, _ in cfg], [t for _, t in cfg])
 
     acts = actions(names)
     order, parts, dead = bfs_transitions(start, rows, offsets, _allowed_for(policy, names, ev, acts, view_of), n_ref)
@@ -161,7 +168,7 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         actions=acts + (("idle",) if len(dead_ids) else ()),
         propositions=props,
         sequences=tuple(sequence(rid) for rid in old_of),
-        labels=_label_rows(old_of, labels_of, k, len(props), dead),
+        labels=_label_rows(rec, space, ev, k, old_of, labels_of, dead),
         robot_edges=edge_of[intervals],
         robot_intervals=intervals,
         witnesses=tuple(witness(rid) for rid in old_of),
