@@ -201,3 +201,21 @@ def test_count_refined_matches_the_built_lts(lemma):
 def test_count_refined_refuses_five_robots():
     result = CliRunner().invoke(app, ["count", str(LEMMA1), "-k", "5", "--refined"])
     assert result.exit_code == 2 and "1 to 4 robots" in result.output
+
+
+def test_sampled_states_have_their_witness_sequence_and_labels(lemma):
+    """Sequences (from the plain key) and labels (per pair cell) of the refined assembly equal the
+    geometry of each state's own witness, on 1,500 states drawn at random, split or not."""
+    import random
+
+    system = load_system(LEMMA1)
+    ev = compute_events(system)
+    slots = [(i, j) for i in range(3) for j in range(i + 1, 3)]
+    for s in random.Random(5).sample(range(lemma.num_states), 1500):
+        pos = [boundary_pos(Point(parse_number(x), parse_number(y)), system.vertices) for x, y in lemma.witnesses[s]]
+        intervals, params = [ev.interval_of(p) for p in pos], [p[1] for p in pos]
+        assert configuration_sequence(ev, system.names, intervals, params) == split_sequence(lemma.sequences[s])[0]
+        lab = configuration_labels(ev, intervals, params)
+        assert lab.covering == bool(lemma.labels[s, 1])
+        assert lab.connectivity == bool(lemma.labels[s, 0])
+        assert [lab.see[p] for p in slots] == lemma.labels[s, 2:5].tolist()
