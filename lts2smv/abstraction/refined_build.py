@@ -5,6 +5,8 @@ so every LTS that builds without splitting is produced by the plain path, byte f
 """
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from lts2smv.abstraction.build import BUILTIN_MOVES, actions, bfs_transitions, policy_filter, propositions, with_idle
@@ -16,6 +18,7 @@ from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.abstraction.refined import robots_of
 from lts2smv.abstraction.refined_walks import refined_walk
 from lts2smv.abstraction.statetext import StateText
+from lts2smv.abstraction.textarray import sequence_rows
 from lts2smv.abstraction.space import pair_slots, unique_rows as _unique_rows
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS
@@ -141,11 +144,20 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
 
     text = StateText(ev, names)
 
-    def sequence(rid: int) -> tuple[str, ...]:
-        # The refined state's configuration lies in plain state x, whose tokens its key gives.
-        x, values = rec.keys[rid]
-        cfg = rec.configs[rid]
-        return (*text.sequence(space.keys[x]), *(bracket(ev, names, cfg, trio, v) for trio, v in zip(rec.triples_of(x), values)))
+    def sequences(old_of: list[int]) -> tuple[tuple[str, ...], ...]:
+        """Each refined state's tokens: its plain state's (the configuration lies in plain state x,
+        whose key gives them: ``sequence_rows``, in blocks), then one bracket per split triple."""
+        xs = np.array([rec.keys[rid][0] for rid in old_of], dtype=np.int64)
+        plain = sequence_rows(text, space.key_matrix()[xs])
+        out = []
+        for i, rid in enumerate(old_of):
+            x, values = rec.keys[rid]
+            seq = tuple(json.loads(plain.text(i)))
+            if values:
+                cfg = rec.configs[rid]
+                seq += tuple(bracket(ev, names, cfg, trio, v) for trio, v in zip(rec.triples_of(x), values))
+            out.append(seq)
+        return tuple(out)
 
     def witness(rid: int):
         cfg = rec.configs[rid]
@@ -167,7 +179,7 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         policy=policy,
         actions=acts + (("idle",) if len(dead_ids) else ()),
         propositions=props,
-        sequences=tuple(sequence(rid) for rid in old_of),
+        sequences=sequences(old_of),
         labels=_label_rows(rec, space, ev, k, old_of, labels_of, dead),
         robot_edges=edge_of[intervals],
         robot_intervals=intervals,
