@@ -6,6 +6,7 @@ so every LTS that builds without splitting is produced by the plain path, byte f
 from __future__ import annotations
 
 import json
+import sys
 
 import numpy as np
 
@@ -152,7 +153,7 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         out = []
         for i, rid in enumerate(old_of):
             x, values = rec.keys[rid]
-            seq = tuple(json.loads(plain.text(i)))
+            seq = tuple(map(sys.intern, json.loads(plain.text(i))))  # tokens shared, as the states share them
             if values:
                 cfg = rec.configs[rid]
                 seq += tuple(bracket(ev, names, cfg, trio, v) for trio, v in zip(rec.triples_of(x), values))
