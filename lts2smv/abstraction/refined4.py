@@ -208,12 +208,40 @@ def split_boxes4(rec, space) -> dict[tuple[int, int, int], dict[int, set]]:
     return boxes
 
 
+def near_groups(groups: Mapping[int, Iterable[Triple]], a: int, count: int) -> dict[int, Iterable[Triple]]:
+    """The split triples of interval a and of its split neighbours a - 1, a + 1 (of ``count``)."""
+    return {b: groups[b] for b in sorted({(a - 1) % count, a, (a + 1) % count}) if b in groups}
+
+
 def walk_refined_cells4(walker, rec) -> int:
-    """Walk robot 0 from every refined cell of every split box of three fixed robots; the number of walks."""
+    """Walk robot 0 near every split interval of every split box of three fixed robots, from every
+    refined cell of that interval and its split neighbours; the number of walks.
+
+    Why it is complete: the hook records pieces only on moves with a split end, and with robots
+    1, 2, 3 in the box every split state has robot 0 in an interval a of ``groups``: those moves lie
+    inside some such a or across one of its ends (``walk(..., only={a})``). Such a move cuts robot 0's
+    arcs at the roots of a and, across an end, of a - 1 or a + 1 (the neighbour's arc is cut between
+    its sample and the end); a quiet or unsplit neighbour has no root. So its pieces, their values and
+    moves are a function of the oriented sign vector of ``box_polys`` over a and its split neighbours,
+    and every such vector on an open set is met by a sample. Conversely each sample's open region
+    holds an open cell of the whole box's arrangement, which gives the same vector: nothing the walks
+    from every cell of the whole box miss, nothing they lack.
+    """
     walks = 0
     for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):
-        for s1, s2, s3 in box_samples(walker.geo, boxes, groups):
-            walker._walked.clear()  # walk the quiet intervals from this sample too
-            walker.walk(0, {1: (boxes[0], s1), 2: (boxes[1], s2), 3: (boxes[2], s3)})
-            walks += 1
+        for a, samples in interval_samples4(walker.geo, boxes, groups):
+            for sample in samples:
+                walker.walk(0, fixed_at(boxes, sample), only={a})
+                walks += 1
     return walks
+
+
+def interval_samples4(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]]) -> list[tuple[int, list]]:
+    """(a, the samples of a's refined cells) for each split interval a of the box, a ascending."""
+    count = len(geo.ev.intervals)
+    return [(a, box_samples(geo, boxes, near_groups(groups, a, count))) for a in sorted(groups)]
+
+
+def fixed_at(boxes: Sequence[int], sample: Sequence[Fraction]) -> dict[int, tuple[int, Fraction]]:
+    """Robots 1, 2, 3 in the box's intervals at the sample's parameters."""
+    return {r: (b, s) for r, b, s in zip((1, 2, 3), boxes, sample)}

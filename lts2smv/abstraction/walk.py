@@ -142,11 +142,13 @@ class RobotWalk:
         return sorted(cuts)
 
     # -- one walk ----------------------------------------------------------------------------
-    def walk(self, m: int, fixed: Fixed) -> None:
+    def walk(self, m: int, fixed: Fixed, only: set[int] | None = None) -> None:
         """Move robot m once round the boundary with the others fixed; record arcs and moves.
 
         Intervals where m meets none of the others give one arc each and the same states for
         every sample of the others' state, so they are recorded once per such state.
+        ``only`` (a set of intervals) walks just those: their arcs, the moves inside them and across
+        their ends, and the states just beyond those ends (``_walk_near``).
         """
         intervals = [0] * self.k
         params = [Fraction(0)] * self.k
@@ -156,6 +158,9 @@ class RobotWalk:
         active = set()
         for b, _ in fixed.values():
             active.update(self.geo.partners[b])
+        if only is not None:
+            self._walk_near(frame, active, fixed, only)
+            return
         fixed_key = (m, *(intervals[o] for o in sorted(fixed)), *frame.base)
         quiet = self._walked.get(fixed_key)
         if quiet is None:
@@ -263,3 +268,58 @@ class RobotWalk:
             prev = (a - 1) % count
             if prev not in arcs_of:
                 self._link(frame, self._at_quiet(frame, prev, quiet), ids[0], self._mid(prev), (a, samples_of[a][0]), self._end(prev))
+
+    def _walk_near(self, frame: _Frame, active: set, fixed: Fixed, only: set[int]) -> None:
+        """The part of a walk at the intervals ``only``: arcs and moves inside them, the moves across
+        their two ends (as ``_join`` and ``_walk_quiet`` record them) and the states beyond those ends.
+
+        The neighbours' own moves are not recorded and nothing is memoised (``_walked``, ``_arcs``):
+        a later full walk still records everything.
+        """
+        count, m, space = len(self.ev.intervals), frame.m, self.space
+        ends = sorted({e for a in only for e in ((a - 1) % count, a)})  # the end of e leads into e + 1
+        near = sorted({b for e in ends for b in (e, (e + 1) % count)})
+        free = [b for b in near if b not in active]
+        quiet = dict(zip(free, space.add_along([*frame.intervals, *frame.base], frame.params, m, free,
+                                               [self._mids[b] for b in free])))
+        arcs: dict[int, tuple[list[int], list[Fraction]]] = {}
+        for a in near:
+            if a not in active:
+                continue
+            frame.intervals[m] = a
+            arcs[a] = ids, ts = self._arc_states(frame, a, fixed)
+            if a in only:
+                self._link_inside(frame, a, fixed, ids, ts)
+
+        def at(b: int, last: bool) -> tuple[int, tuple[int, Fraction]]:
+            if b not in arcs:
+                return quiet[b], self._mid(b)
+            ids, ts = arcs[b]
+            return (ids[-1], (b, ts[-1])) if last else (ids[0], (b, ts[0]))
+
+        for e in ends:
+            nxt = (e + 1) % count
+            if nxt == e and e not in arcs:
+                continue  # one quiet interval: no move
+            (x, before), (y, after) = at(e, True), at(nxt, False)
+            self._link(frame, x, y, before, after, self._end(e))
+
+    def _arc_states(self, frame: _Frame, a: int, fixed: Fixed) -> tuple[list[int], list[Fraction]]:
+        """The ids and samples of m's arcs in the active interval a (``frame.intervals[m]`` is a)."""
+        ids, ts = [], []
+        for t, bits in self.interval_arcs(frame.m, a, fixed, frame.base):
+            frame.params[frame.m] = t
+            ids.append(self.space.add((*frame.intervals, *bits), tuple(frame.params)))
+            ts.append(t)
+        return ids, ts
+
+    def _link_inside(self, frame: _Frame, a: int, fixed: Fixed, ids: list[int], ts: list[Fraction]) -> None:
+        """The moves between consecutive arcs of interval a."""
+        if self.recorder is not None:
+            edge = self.ev.intervals[a].edge
+            cuts = self.cut_points(frame.m, a, fixed)
+            for n, (x, y) in enumerate(zip(ids, ids[1:])):
+                self._link(frame, x, y, (a, ts[n]), (a, ts[n + 1]), (edge, cuts[n]))
+        else:
+            for x, y in zip(ids, ids[1:]):
+                self._link(frame, x, y)
