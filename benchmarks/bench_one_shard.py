@@ -5,8 +5,11 @@
     python benchmarks/bench_one_shard.py refined SYSTEM INTERVALS SHARD N # refined task: hooked walk, N split boxes timed
 
 INTERVALS is a comma list (``0``). The refined figures project the shard's refined-cell walks from
-N of its split boxes drawn with seed 0 (all of them when N is at least their number). Numbers of
-this session: benchmarks/results/one_shard.md.
+N of its split boxes drawn with seed 0 (all of them when N is at least their number), timed two
+ways on each box: ``old``, every cell of the box's whole arrangement and a full walk from each (the
+code before the per-interval cells), and ``new``, ``refined4.interval_samples4`` and walks near one
+interval; each box's refined states and rows of both must be the same sets. Numbers of this
+session: benchmarks/results/one_shard.md.
 """
 from __future__ import annotations
 
@@ -25,12 +28,13 @@ sys.path.insert(0, str(ROOT))
 
 from lts2smv.abstraction.events import compute_events  # noqa: E402
 from lts2smv.abstraction.refined import RefineRecorder  # noqa: E402
-from lts2smv.abstraction.refined4 import box_samples, split_boxes4  # noqa: E402
+from lts2smv.abstraction.refined4 import box_samples, fixed_at, interval_samples4, split_boxes4  # noqa: E402
 from lts2smv.abstraction.refined_walks import Hook  # noqa: E402
 from lts2smv.abstraction.shard_files import encode_values, payload, read_shard  # noqa: E402
 from lts2smv.abstraction.shards import ShardJob, run_shard  # noqa: E402
 from lts2smv.abstraction.space import unique_rows  # noqa: E402
 from lts2smv.abstraction.statespace import Walker  # noqa: E402
+from lts2smv.geometry import cylindrical  # noqa: E402
 from lts2smv.system import load_system  # noqa: E402
 
 
@@ -53,6 +57,39 @@ def walk(ev, k: int, only: list[int]) -> None:
         max_rss_mib=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024, sha256=digest.hexdigest())
 
 
+def captured(rec, run) -> tuple[set, set]:
+    """The refined states and robot-0 rows (by refined key) that run() records on an empty recorder."""
+    saved = rec.ids, rec.keys, rec.configs, rec.found
+    rec.ids, rec.keys, rec.configs, rec.found = {}, [], [], {}
+    try:
+        run()
+        return set(rec.keys), {(rec.keys[s], a, rec.keys[d]) for s, a, d in rec.found}
+    finally:
+        rec.ids, rec.keys, rec.configs, rec.found = saved
+
+
+def old_cells(walker, box, groups) -> dict:
+    """One box as before: the whole arrangement's cells, a full walk from each."""
+    cpu = time.process_time()
+    samples = box_samples(walker.geo, box, groups)
+    sampled = time.process_time() - cpu
+    for sample in samples:
+        walker._walked.clear()
+        walker.walk(0, fixed_at(box, sample))
+    return {"samples": len(samples), "sample_cpu": sampled, "cpu": time.process_time() - cpu}
+
+
+def new_cells(walker, box, groups) -> dict:
+    """One box per split interval: its cells and its split neighbours', walks near it."""
+    cpu = time.process_time()
+    per = interval_samples4(walker.geo, box, groups)
+    sampled = time.process_time() - cpu
+    for a, samples in per:
+        for sample in samples:
+            walker.walk(0, fixed_at(box, sample), only={a})
+    return {"samples": sum(len(s) for _, s in per), "sample_cpu": sampled, "cpu": time.process_time() - cpu}
+
+
 def refined(ev, k: int, only: list[int], shard: Path, n: int) -> None:
     data, _ = read_shard(shard, {})
     walker = Walker(ev, k)
@@ -65,20 +102,30 @@ def refined(ev, k: int, only: list[int], shard: Path, n: int) -> None:
         refined_rows=len(rec.found))
     boxes = sorted(split_boxes4(rec, walker.space).items())
     random.seed(0)
-    times = []
-    for j in sorted(random.sample(range(len(boxes)), min(n, len(boxes)))):
-        box, groups = boxes[j]
-        cpu = time.process_time()
-        samples = box_samples(walker.geo, box, groups)
-        for s1, s2, s3 in samples:
-            walker._walked.clear()
-            walker.walk(0, {1: (box[0], s1), 2: (box[1], s2), 3: (box[2], s3)})
-        times.append(time.process_time() - cpu)
-        out(box=box, robot0_intervals=len(groups), triples=sum(len(v) for v in groups.values()), samples=len(samples),
-            cpu=round(times[-1], 2))
-    times.sort()
-    out(split_boxes=len(boxes), timed=len(times), mean=round(sum(times) / len(times), 3), median=round(times[len(times) // 2], 3),
-        max=round(times[-1], 3), projected_cells_cpu=round(sum(times) / len(times) * len(boxes)),
+    chosen = sorted(random.sample(range(len(boxes)), min(n, len(boxes))))
+    times: dict = {}
+    sets: dict = {}
+    for name, cells in (("old", old_cells), ("new", new_cells)):  # one pass each, the sampler's caches emptied first
+        cylindrical._factor_cache.clear()
+        cylindrical._op_cache.clear()
+        times[name] = []
+        for j in chosen:
+            box, groups = boxes[j]
+            got: dict = {}
+            sets[name, j] = captured(rec, lambda: got.update(cells(walker, box, groups)))
+            times[name].append(got["cpu"])
+            out(method=name, box=box, robot0_intervals=len(groups), triples=sum(len(v) for v in groups.values()),
+                refined_states=len(sets[name, j][0]), refined_rows=len(sets[name, j][1]),
+                **{key: round(v, 3) if isinstance(v, float) else v for key, v in got.items()})
+    for j in chosen:
+        if sets["old", j] != sets["new", j]:
+            raise SystemExit(f"box {boxes[j][0]}: the per-interval cells record other refined states or rows")
+    summary = {}
+    for name, ts in times.items():
+        ts = sorted(ts)
+        summary[name] = {"mean": round(sum(ts) / len(ts), 3), "median": round(ts[len(ts) // 2], 3), "max": round(ts[-1], 3),
+                         "projected_cells_cpu": round(sum(ts) / len(ts) * len(boxes))}
+    out(split_boxes=len(boxes), timed=len(chosen), same_sets=True, **summary,
         max_rss_mib=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)
 
 

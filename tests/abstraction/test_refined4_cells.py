@@ -1,0 +1,101 @@
+"""The refined cells of four robots per robot-0 interval (``refined4.walk_refined_cells4``).
+
+The oracle is the per-box code it replaced, kept here only: every open cell of the whole box's
+arrangement (all of robot 0's split intervals at once) and a full walk of robot 0 from each. The
+refined states {(plain id, values)} and robot 0's refined rows {(src key, action, dst key)} after the
+cell walks must be the same sets. The restricted walk (``walk(m, fixed, only=...)``) is checked
+against the full walk it is part of.
+"""
+from __future__ import annotations
+
+from lts2smv.abstraction.events import compute_events
+from lts2smv.abstraction.refined import RefineRecorder
+from lts2smv.abstraction.refined4 import box_samples, fixed_at, split_boxes4, walk_refined_cells4
+from lts2smv.abstraction.refined_walks import Hook
+from lts2smv.abstraction.statespace import Walker
+from lts2smv.system import load_system
+from repo_paths import EXAMPLES
+
+STAR = EXAMPLES / "twisted_star4.json"
+
+
+class Links:
+    """A walker recorder that keeps every move it is told of."""
+
+    def __init__(self):
+        self.seen = set()
+
+    def link(self, m, intervals, params, x, y, before, after, crossing):
+        self.seen.add((x, y, before, after, crossing))
+
+
+def by_key(walker, links) -> set:
+    keys = walker.space.keys
+    return {(keys[x], keys[y], *rest) for x, y, *rest in links}
+
+
+def rows_by_key(walker) -> set:
+    keys, space = walker.space.keys, walker.space
+    return {(keys[x], a, keys[y]) for x, a, y in zip(space.src, space.act, space.dst)}
+
+
+def per_box_cells(walker, rec) -> int:
+    """The oracle: every cell of each split box's whole arrangement, a full walk from each."""
+    walks = 0
+    for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):
+        for sample in box_samples(walker.geo, boxes, groups):
+            walker._walked.clear()
+            walker.walk(0, fixed_at(boxes, sample))
+            walks += 1
+    return walks
+
+
+def refined_sets(ev, cells, shard) -> tuple[set, set, int]:
+    """Refined states and robot-0 refined rows (by refined key) after robot 0's hooked walks with
+    robot 1 in ``shard`` and the cell walks; and how many states the cell walks added."""
+    walker = Walker(ev, 4)
+    rec = RefineRecorder(ev, 4, walker.space)
+    walker.recorder = Hook(rec)
+    walker.run(movers=[0], only=shard)
+    before = len(rec.keys)
+    cells(walker, rec)
+    return set(rec.keys), {(rec.keys[s], a, rec.keys[d]) for s, a, d in rec.found}, len(rec.keys) - before
+
+
+def test_walks_near_each_interval_make_up_the_full_walk():
+    """The moves recorded near every interval, one at a time, are the full walk's; near one interval
+    only moves touching it; the restricted walks leave the quiet bookkeeping to the full walk."""
+    ev = compute_events(load_system(STAR))
+    count = len(ev.intervals)
+    checked = 0
+    for b in (0, 4):
+        for sample in list(Walker(ev, 4).samples_of_others(b))[::40]:
+            fixed = dict(zip((1, 2, 3), sample))
+            full = Walker(ev, 4)
+            full.recorder = Links()
+            full.walk(0, fixed)
+            near = Walker(ev, 4)
+            union = set()
+            for a in range(count):
+                near.recorder = Links()
+                near.walk(0, fixed, only={a})
+                assert all(a in (before[0], after[0]) for _, _, before, after, _ in near.recorder.seen)
+                union |= near.recorder.seen
+            assert by_key(near, union) == by_key(full, full.recorder.seen)
+            assert not near._walked and set(near.space.keys) == set(full.space.keys)
+            assert rows_by_key(near) == rows_by_key(full)
+            near.recorder = Links()  # a full walk after the restricted ones still walks the quiet intervals
+            near.walk(0, fixed)
+            assert by_key(near, near.recorder.seen) == by_key(full, full.recorder.seen)
+            checked += 1
+    assert checked >= 4
+
+
+def test_per_interval_cells_record_the_per_box_cells_refined_states_and_rows():
+    """Twisted star, robot 1 in intervals 0 and 4 (64 of its 192 split boxes)."""
+    ev = compute_events(load_system(STAR))
+    old = refined_sets(ev, per_box_cells, [0, 4])
+    new = refined_sets(ev, walk_refined_cells4, [0, 4])
+    assert old[2] > 0  # the cell walks find refined states the plain walks miss
+    assert new[0] == old[0]
+    assert new[1] == old[1]
