@@ -237,9 +237,17 @@ def walk_refined_cells4(walker, rec) -> int:
 
 
 def interval_samples4(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]]) -> list[tuple[int, list]]:
-    """(a, the samples of a's refined cells) for each split interval a of the box, a ascending."""
+    """(a, the samples of a's refined cells) for each split interval a of the box, a ascending.
+
+    The plain curves are those of robot 0 in a - 1, a, a + 1 only (``Geometry.restricted``): the
+    walk near a meets no other interval's cuts.
+    """
     count = len(geo.ev.intervals)
-    return [(a, box_samples(geo, boxes, near_groups(groups, a, count))) for a in sorted(groups)]
+    out = []
+    for a in sorted(groups):
+        view = geo.restricted({(a - 1) % count, a, (a + 1) % count, *boxes})
+        out.append((a, box_samples(view, boxes, near_groups(groups, a, count))))
+    return out
 
 
 def fixed_at(boxes: Sequence[int], sample: Sequence[Fraction]) -> dict[int, tuple[int, Fraction]]:
