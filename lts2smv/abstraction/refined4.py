@@ -11,7 +11,8 @@ the split triples that contain it (A, B bilinear in the two fixed robots of the 
 signs of the concurrency determinants of the split triples of the three fixed robots (trilinear, no
 t). ``box_polys`` returns the polynomials in (s1, s2, s3) whose arrangement decides all of it; a
 sample of each open cell of that arrangement (``geometry.cylindrical``, exact open cylindrical
-decomposition) is walked, one per sign vector (``box_samples``).
+decomposition) is walked, one per sign vector (``box_samples``); per split interval of robot 0,
+with its neighbours, and near that interval only (``walk_refined_cells4``).
 """
 from __future__ import annotations
 
@@ -217,15 +218,16 @@ def walk_refined_cells4(walker, rec) -> int:
     """Walk robot 0 near every split interval of every split box of three fixed robots, from every
     refined cell of that interval and its split neighbours; the number of walks.
 
-    Why it is complete: the hook records pieces only on moves with a split end, and with robots
-    1, 2, 3 in the box every split state has robot 0 in an interval a of ``groups``: those moves lie
-    inside some such a or across one of its ends (``walk(..., only={a})``). Such a move cuts robot 0's
-    arcs at the roots of a and, across an end, of a - 1 or a + 1 (the neighbour's arc is cut between
-    its sample and the end); a quiet or unsplit neighbour has no root. So its pieces, their values and
-    moves are a function of the oriented sign vector of ``box_polys`` over a and its split neighbours,
-    and every such vector on an open set is met by a sample. Conversely each sample's open region
-    holds an open cell of the whole box's arrangement, which gives the same vector: nothing the walks
-    from every cell of the whole box miss, nothing they lack.
+    Why it is complete (docs/refinement.md, "Per robot-0 interval"): the hook records pieces only on
+    moves with a split end, and with robots 1, 2, 3 in the box every split state has robot 0 in an
+    interval a of ``groups``; those moves lie inside such an a or across one of its ends, which
+    ``walk(..., only={a})`` records. Such a move cuts robot 0's arcs at a's roots and, across an end,
+    at those of a - 1 or a + 1 (the neighbour's arc between its sample and the end); a quiet or
+    unsplit neighbour has no root. The plain states met are decided by the fixed pairs' curves and
+    robot 0's cuts in a - 1, a, a + 1. So what the walk near a records is a function of the oriented
+    sign vector of those polynomials (``interval_samples4``), a part of the whole box's list: each
+    open cell of the one holds an open cell of the other with the same part of the vector, and the
+    converse. The same sets as the walks from every cell of the whole box.
     """
     walks = 0
     for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):

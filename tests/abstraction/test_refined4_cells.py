@@ -87,6 +87,10 @@ def test_walks_near_each_interval_make_up_the_full_walk():
             near.recorder = Links()  # a full walk after the restricted ones still walks the quiet intervals
             near.walk(0, fixed)
             assert by_key(near, near.recorder.seen) == by_key(full, full.recorder.seen)
+            bare = Walker(ev, 4)  # without a recorder: the same rows, and the arcs memo untouched
+            for a in range(count):
+                bare.walk(0, fixed, only={a})
+            assert not bare._arcs and rows_by_key(bare) == rows_by_key(full)
             checked += 1
     assert checked >= 4
 
