@@ -221,13 +221,13 @@ def walk_refined_cells4(walker, rec) -> int:
     Why it is complete (docs/refinement.md, "Per robot-0 interval"): the hook records pieces only on
     moves with a split end, and with robots 1, 2, 3 in the box every split state has robot 0 in an
     interval a of ``groups``; those moves lie inside such an a or across one of its ends, which
-    ``walk(..., only={a})`` records. Such a move cuts robot 0's arcs at a's roots and, across an end,
-    at those of a - 1 or a + 1 (the neighbour's arc between its sample and the end); a quiet or
-    unsplit neighbour has no root. The plain states met are decided by the fixed pairs' curves and
-    robot 0's cuts in a - 1, a, a + 1. So what the walk near a records is a function of the oriented
-    sign vector of those polynomials (``interval_samples4``), a part of the whole box's list: each
-    open cell of the one holds an open cell of the other with the same part of the vector, and the
-    converse. The same sets as the walks from every cell of the whole box.
+    ``walk(..., only={a})`` records. What a full walk records at a (its arcs' pieces, end to end, and
+    the moves across its ends into the neighbours' end pieces) is decided by a's cuts and roots, the
+    roots of a - 1, a + 1 at the shared ends (none if quiet or unsplit), and the plain curves of the
+    fixed pairs and of robot 0 in a - 1, a, a + 1: a function of the oriented sign vector of those
+    polynomials (``interval_samples4``), a part of the whole box's list. So each cell of the whole
+    box gives its part near a from a sample of the smaller cell holding it, and what a walk near a
+    records besides (the neighbours' end arcs up to their samples) a full walk records too.
     """
     walks = 0
     for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):
