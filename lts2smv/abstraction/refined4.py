@@ -11,7 +11,8 @@ the split triples that contain it (A, B bilinear in the two fixed robots of the 
 signs of the concurrency determinants of the split triples of the three fixed robots (trilinear, no
 t). ``box_polys`` returns the polynomials in (s1, s2, s3) whose arrangement decides all of it; a
 sample of each open cell of that arrangement (``geometry.cylindrical``, exact open cylindrical
-decomposition) is walked, one per sign vector (``box_samples``).
+decomposition) is walked, one per sign vector (``box_samples``); per split interval of robot 0,
+with its neighbours, and near that interval only (``walk_refined_cells4``).
 """
 from __future__ import annotations
 
@@ -208,12 +209,49 @@ def split_boxes4(rec, space) -> dict[tuple[int, int, int], dict[int, set]]:
     return boxes
 
 
+def near_groups(groups: Mapping[int, Iterable[Triple]], a: int, count: int) -> dict[int, Iterable[Triple]]:
+    """The split triples of interval a and of its split neighbours a - 1, a + 1 (of ``count``)."""
+    return {b: groups[b] for b in sorted({(a - 1) % count, a, (a + 1) % count}) if b in groups}
+
+
 def walk_refined_cells4(walker, rec) -> int:
-    """Walk robot 0 from every refined cell of every split box of three fixed robots; the number of walks."""
+    """Walk robot 0 near every split interval of every split box of three fixed robots, from every
+    refined cell of that interval and its split neighbours; the number of walks.
+
+    Why it is complete (docs/refinement.md, "Per robot-0 interval"): the hook records pieces only on
+    moves with a split end, and with robots 1, 2, 3 in the box every split state has robot 0 in an
+    interval a of ``groups``; those moves lie inside such an a or across one of its ends, which
+    ``walk(..., only={a})`` records. What a full walk records at a (its arcs' pieces, end to end, and
+    the moves across its ends into the neighbours' end pieces) is decided by a's cuts and roots, the
+    roots of a - 1, a + 1 at the shared ends (none if quiet or unsplit), and the plain curves of the
+    fixed pairs and of robot 0 in a - 1, a, a + 1: a function of the oriented sign vector of those
+    polynomials (``interval_samples4``), a part of the whole box's list. So each cell of the whole
+    box gives its part near a from a sample of the smaller cell holding it, and what a walk near a
+    records besides (the neighbours' end arcs up to their samples) a full walk records too.
+    """
     walks = 0
     for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):
-        for s1, s2, s3 in box_samples(walker.geo, boxes, groups):
-            walker._walked.clear()  # walk the quiet intervals from this sample too
-            walker.walk(0, {1: (boxes[0], s1), 2: (boxes[1], s2), 3: (boxes[2], s3)})
-            walks += 1
+        for a, samples in interval_samples4(walker.geo, boxes, groups):
+            for sample in samples:
+                walker.walk(0, fixed_at(boxes, sample), only={a})
+                walks += 1
     return walks
+
+
+def interval_samples4(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]]) -> list[tuple[int, list]]:
+    """(a, the samples of a's refined cells) for each split interval a of the box, a ascending.
+
+    The plain curves are those of robot 0 in a - 1, a, a + 1 only (``Geometry.restricted``): the
+    walk near a meets no other interval's cuts.
+    """
+    count = len(geo.ev.intervals)
+    out = []
+    for a in sorted(groups):
+        view = geo.restricted({(a - 1) % count, a, (a + 1) % count, *boxes})
+        out.append((a, box_samples(view, boxes, near_groups(groups, a, count))))
+    return out
+
+
+def fixed_at(boxes: Sequence[int], sample: Sequence[Fraction]) -> dict[int, tuple[int, Fraction]]:
+    """Robots 1, 2, 3 in the box's intervals at the sample's parameters."""
+    return {r: (b, s) for r, b, s in zip((1, 2, 3), boxes, sample)}
