@@ -9,15 +9,13 @@ records in shard order keeps the first record of every move, as the single-proce
 """
 from __future__ import annotations
 
-import json
-import os
-import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from lts2smv.abstraction.certificates import Recorder
-from lts2smv.abstraction.shard_files import ShardFileError, checksum, decode_values, encode_values
+from lts2smv.abstraction.shard_files import (ShardFileError, checksum, decode_values, encode_values, load_members,
+                                             save_members)
 
 ARRAYS = ("records", "params", "crossing_edges", "crossing_values")
 
@@ -32,30 +30,12 @@ def write_certificates(path: Path, recorder: Recorder, meta: dict) -> None:
     arrays = {"records": records, "params": encode_values(params),
               "crossing_edges": np.array([e for e, _ in crossings], dtype=np.int64),
               "crossing_values": encode_values([t for _, t in crossings])}
-    meta = dict(meta, records=int(len(records)), sha256=checksum(arrays, ARRAYS))
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as handle:
-            np.savez(handle, meta=np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8), **arrays)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    save_members(path, dict(meta, records=int(len(records)), sha256=checksum(arrays, ARRAYS)), arrays)
 
 
 def read_certificates(path: Path, expect: dict) -> tuple[np.ndarray, tuple, list]:
     """(records, parameters, crossings) of a certificate file of this build and shard, or ShardFileError."""
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(z["meta"].tobytes())
-            arrays = {name: z[name] for name in ARRAYS}
-    except FileNotFoundError:
-        raise ShardFileError(f"{path.name} is missing") from None
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as err:
-        raise ShardFileError(f"{path.name} is unreadable ({type(err).__name__})") from None
-    for field, want in expect.items():
-        if meta.get(field) != want:
-            raise ShardFileError(f"{path.name} has {field} {meta.get(field)!r}, expected {want!r}")
+    meta, arrays, _ = load_members(path, expect, ARRAYS)
     if checksum(arrays, ARRAYS) != meta.get("sha256") or len(arrays["records"]) != meta.get("records"):
         raise ShardFileError(f"{path.name} fails its SHA-256 checksum")
     try:

@@ -126,6 +126,12 @@ def write_shard(path: Path, data: ShardData, meta: dict) -> dict:
         extra = {"labels": data.labels, "unsure": data.unsure, "why": data.why}
         meta["labels_sha256"] = checksum(extra, LABEL_ARRAYS)
         arrays.update(extra)
+    save_members(path, meta, arrays)
+    return meta
+
+
+def save_members(path: Path, meta: dict, arrays: dict[str, np.ndarray]) -> None:
+    """Write a shard folder's file (its meta as JSON, then the arrays) atomically: a temporary name, renamed."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with open(tmp, "wb") as handle:
@@ -134,7 +140,24 @@ def write_shard(path: Path, data: ShardData, meta: dict) -> dict:
     finally:
         if tmp.exists():
             tmp.unlink()
-    return meta
+
+
+def load_members(path: Path, expect: dict, names: Sequence[str], optional: Sequence[str] = ()) -> tuple[dict, dict, dict | None]:
+    """A shard folder's file: its meta (checked against ``expect``), its arrays ``names`` and, when the
+    file has them, the arrays ``optional``; ShardFileError when missing, unreadable or another's."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(z["meta"].tobytes())
+            arrays = {name: z[name] for name in names}
+            extra = {name: z[name] for name in optional} if optional and optional[0] in z.files else None
+    except FileNotFoundError:
+        raise ShardFileError(f"{path.name} is missing") from None
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as err:
+        raise ShardFileError(f"{path.name} is unreadable ({type(err).__name__})") from None
+    for field, want in expect.items():
+        if meta.get(field) != want:
+            raise ShardFileError(f"{path.name} has {field} {meta.get(field)!r}, expected {want!r}")
+    return meta, arrays, extra
 
 
 def read_meta(path: Path) -> dict:
@@ -150,18 +173,7 @@ def read_meta(path: Path) -> dict:
 
 def read_shard(path: Path, expect: dict) -> tuple[ShardData, dict]:
     """A shard's data, after checking that its meta matches ``expect`` and its counts and checksum hold."""
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(z["meta"].tobytes())
-            arrays = {name: z[name] for name in ARRAYS}
-            extra = {name: z[name] for name in LABEL_ARRAYS} if "labels" in z.files else None
-    except FileNotFoundError:
-        raise ShardFileError(f"{path.name} is missing") from None
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as err:
-        raise ShardFileError(f"{path.name} is unreadable ({type(err).__name__})") from None
-    for field, want in expect.items():
-        if meta.get(field) != want:
-            raise ShardFileError(f"{path.name} has {field} {meta.get(field)!r}, expected {want!r}")
+    meta, arrays, extra = load_members(path, expect, ARRAYS, LABEL_ARRAYS)
     if meta.get("format") != FORMAT:
         raise ShardFileError(f"{path.name} has format {meta.get('format')!r}, expected {FORMAT}")
     if checksum(arrays) != meta.get("sha256"):
