@@ -77,12 +77,12 @@ def _walk_refined(ev: Events, k: int, config0, certify: bool, progress, complete
     return rec, space, start, rows
 
 
-def _label_rows(rec, space, ev: Events, k: int, old_of: list[int], labels_of, dead: np.ndarray) -> np.ndarray:
+def _label_rows(space, ev: Events, k: int, xs: np.ndarray, matrix: np.ndarray, old_of: list[int], labels_of,
+                dead: np.ndarray) -> np.ndarray:
     """The label matrix of the reachable refined states, in BFS order: a state's labels are its plain
     state's (``label_matrix``, once per pair cell) unless the sequence leaves its covering open, and
     those states (split ones among them) are labelled one by one from their values (``labels_of``)."""
-    xs = np.array([rec.keys[rid][0] for rid in old_of], dtype=np.int64)
-    labels, unsure = label_matrix(ev, k, space.key_matrix()[xs], lambda r: space.witness[int(xs[r])])
+    labels, unsure = label_matrix(ev, k, matrix, lambda r: space.witness[int(xs[r])])
     slots = pair_slots(k)
     for i in sorted({r for r, _ in unsure}):
         lab = labels_of(old_of[i])
@@ -145,11 +145,10 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
 
     text = StateText(ev, names)
 
-    def sequences(old_of: list[int]) -> tuple[tuple[str, ...], ...]:
+    def sequences(old_of: list[int], matrix: np.ndarray) -> tuple[tuple[str, ...], ...]:
         """Each refined state's tokens: its plain state's (the configuration lies in plain state x,
-        whose key gives them: ``sequence_rows``, in blocks), then one bracket per split triple."""
-        xs = np.array([rec.keys[rid][0] for rid in old_of], dtype=np.int64)
-        plain = sequence_rows(text, space.key_matrix()[xs])
+        whose key, a row of ``matrix``, gives them: ``sequence_rows``), then one bracket per split triple."""
+        plain = sequence_rows(text, matrix)
         out = []
         for i, rid in enumerate(old_of):
             x, values = rec.keys[rid]
@@ -171,6 +170,8 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
     trans = LTS.sorted_rows(trans)  # the LTS keeps its rows sorted; the certificates follow them
     props = propositions(names)
     old_of = order.tolist()
+    xs = np.array([rec.keys[rid][0] for rid in old_of], dtype=np.int64)  # each refined state's plain state
+    matrix = space.key_matrix()[xs]
     intervals = np.array([[a for a, _ in rec.configs[rid]] for rid in old_of], dtype=np.int32).reshape(len(old_of), k)
     edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     return LTS(
@@ -180,8 +181,8 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         policy=policy,
         actions=acts + (("idle",) if len(dead_ids) else ()),
         propositions=props,
-        sequences=sequences(old_of),
-        labels=_label_rows(rec, space, ev, k, old_of, labels_of, dead),
+        sequences=sequences(old_of, matrix),
+        labels=_label_rows(space, ev, k, xs, matrix, old_of, labels_of, dead),
         robot_edges=edge_of[intervals],
         robot_intervals=intervals,
         witnesses=tuple(witness(rid) for rid in old_of),
