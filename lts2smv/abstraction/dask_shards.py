@@ -222,8 +222,9 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
     try:
         plan = run_missing_shards(system, ev, n, folder, keep, scheduler, workers, on_shard, task, figures, on_plan)
 
-        def refined(config0) -> LTS:
-            return refined_from_shards(system, ev, policy, plan, folder, config0, warn, refined_jobs)
+        def refined(merged, start, config0, scratch) -> LTS:
+            return refined_from_shards(system, ev, policy, plan, folder, merged, start, config0, scratch, warn,
+                                       refined_jobs)
 
         try:
             return merged_lts(system, ev, plan, folder, policy, nudge, warn, on_merge, refined, stages)

@@ -73,8 +73,8 @@ def local_build(system: RobotSystem, ev: Events, workers: int, policy: str = "fr
         tick = (lambda _done, job: progress(len(job.intervals))) if progress else None
         try:
             run_chunks(_run, jobs, ev, workers, tick)
-            def refined(config0) -> LTS:
-                return refined_from_shards(system, ev, policy, plan, folder, config0, warn,
+            def refined(merged, start, config0, scratch) -> LTS:
+                return refined_from_shards(system, ev, policy, plan, folder, merged, start, config0, scratch, warn,
                                            lambda todo: run_chunks(_run_refined, todo, ev, workers))
 
             return merged_lts(system, ev, plan, folder, policy, nudge, warn, None, refined, workers=workers)

@@ -5,24 +5,28 @@ so every LTS that builds without splitting is produced by the plain path, byte f
 """
 from __future__ import annotations
 
-import json
-import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
 
-from lts2smv.abstraction.build import BUILTIN_MOVES, actions, bfs_transitions, policy_filter, propositions, with_idle
+from lts2smv.abstraction.build import (BUILTIN_MOVES, actions, bfs_transitions, idle_warning, policy_filter, propositions,
+                                      with_idle)
 from lts2smv.abstraction.certificates import certificate_texts, point_texts
 from lts2smv.abstraction.policy import resolve_policy
 from lts2smv.abstraction.events import Events
-from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.abstraction.refined import robots_of
+from lts2smv.abstraction.refined_ids import RefinedIds
 from lts2smv.abstraction.refined_walks import refined_walk
+from lts2smv.abstraction.shard_labels import shard_labels
+from lts2smv.abstraction.shard_merge import CHUNK, Scratch, _KeyRows, _renumbered, _value_id, reachable_order
 from lts2smv.abstraction.statetext import StateText
-from lts2smv.abstraction.textarray import sequence_rows
-from lts2smv.abstraction.space import pair_slots, unique_rows as _unique_rows
+from lts2smv.abstraction.textarray import sequence_rows, witness_points
+from lts2smv.abstraction.space import pair_slots
 from lts2smv.geometry.exact import format_number
-from lts2smv.lts import LTS
+from lts2smv.lts import LTS, TextRows
+from lts2smv.lts_npz import PieceRows, _dump
 
 
 def bracket(ev: Events, names, config, trio, unseen: bool) -> str:
@@ -49,51 +53,7 @@ def _allowed_for(policy: str, names, ev: Events, acts, view_of):
     return policy_filter(policy, resolve_policy(policy), names, ev, acts, view_of)
 
 
-def _walk_refined(ev: Events, k: int, config0, certify: bool, progress, complete: bool = True, walked=None):
-    """Walk with the refinement hook; the recorder, the plain space, the refined start state and rows.
-
-    ``complete`` adds the walks from every cell of the refined arrangement (``refined_walks``);
-    without them (tests only) refined transitions that need such a cell are missing. ``walked``:
-    the (walker, recorder) of those walks when they were made elsewhere (``refined_shards``).
-    """
-    walker, rec = walked if walked is not None else refined_walk(ev, k, certify, progress, complete)
-    space = walker.space
-    plain = space.transitions()
-    # Every plain state gets its refined identity; unsplit ones keep values ().
-    split = np.zeros(len(space.keys), dtype=bool)
-    plain_id = np.full(len(space.keys), -1, dtype=np.int64)
-    for x in range(len(space.keys)):
-        if rec.triples_of(x):
-            split[x] = True
-        else:
-            plain_id[x] = rec.state(x, tuple(zip(space.keys[x][:k], space.witness[x])))
-    start_plain = space.index[walker.key_of([a for a, _ in config0], [t for _, t in config0])]
-    start = rec.state(start_plain, tuple(config0))
-    rec.configs[start] = tuple(config0)  # the LTS's initial configuration is the system's
-    keep = ~split[plain[:, 0]] & ~split[plain[:, 2]]
-    simple = np.stack([plain_id[plain[keep, 0]], plain[keep, 1], plain_id[plain[keep, 2]]], axis=1)
-    found = np.array(list(rec.found), dtype=np.int64).reshape(-1, 3)
-    rows = _unique_rows(np.concatenate([simple, found]), len(rec.keys))
-    return rec, space, start, rows
-
-
-def _label_rows(space, ev: Events, k: int, xs: np.ndarray, matrix: np.ndarray, old_of: list[int], labels_of,
-                dead: np.ndarray) -> np.ndarray:
-    """The label matrix of the reachable refined states, in BFS order: a state's labels are its plain
-    state's (``label_matrix``, once per pair cell) unless the sequence leaves its covering open, and
-    those states (split ones among them) are labelled one by one from their values (``labels_of``)."""
-    labels, unsure = label_matrix(ev, k, matrix, lambda r: space.witness[int(xs[r])])
-    slots = pair_slots(k)
-    for i in sorted({r for r, _ in unsure}):
-        lab = labels_of(old_of[i])
-        labels[i, 0], labels[i, 1] = lab.connectivity, lab.covering
-        for p, slot in enumerate(slots):
-            labels[i, 2 + p] = lab.see[slot]
-    labels[:, -1] = dead
-    return labels
-
-
-def _certificates(rec, ev: Events, rows: np.ndarray, old_of: list[int], idle: int) -> tuple:
+def _certificates(rec, ev: Events, rows: np.ndarray, old_of: list[int], plain_of: np.ndarray, idle: int) -> tuple:
     """One certificate per transition row (None for idle loops), in the order of ``rows``.
 
     A row between refined states has its own record; the others have the plain walk's.
@@ -108,7 +68,7 @@ def _certificates(rec, ev: Events, rows: np.ndarray, old_of: list[int], idle: in
         src, dst = old_of[s], old_of[d]
         hit = rec.found.get((src, a, dst))
         if hit is None:
-            pending.append((n, (rec.keys[src][0], a, rec.keys[dst][0])))
+            pending.append((n, (int(plain_of[src]), a, int(plain_of[dst]))))
         else:
             refined.append((n, hit))
     if pending:
@@ -121,72 +81,207 @@ def _certificates(rec, ev: Events, rows: np.ndarray, old_of: list[int], idle: in
     return tuple(out)
 
 
+
+
+class SpacePlain:
+    """A walked Space as the plain arrays the refined assembly reads (those ``shard_merge.Merged`` holds)."""
+
+    def __init__(self, space, ev: Events, k: int):
+        self.n = n = len(space.keys)
+        self.keys = space.key_matrix()
+        table: dict = {}
+        self.values: list = []
+        self.witness = np.array([[_value_id(table, self.values, v) for v in w] for w in space.witness],
+                                np.int32).reshape(n, k)
+        self.labels, self.unsure, _ = shard_labels(ev, k, self.keys, space.witness.__getitem__)
+        self.rows = space.transitions()
+        self.count = np.bincount(self.rows[:, 0], minlength=n)
+        self.starts = np.concatenate(([0], np.cumsum(self.count))).astype(np.int64)
+
+    def gather(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(index into ``states``, action, destination) of every row of the given states, in order."""
+        sizes = self.count[states]
+        at = np.repeat(self.starts[states] - np.concatenate(([0], np.cumsum(sizes)[:-1])), sizes) + np.arange(int(sizes.sum()))
+        return np.repeat(np.arange(len(states)), sizes), self.rows[at, 1], self.rows[at, 2]
+
+
 def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None,
-                  complete: bool = True, walked=None) -> LTS:
-    """Walk again with the refinement hook, assemble refined states and transitions, BFS, labels."""
+                  complete: bool = True) -> LTS:
+    """Walk again with the refinement hook (every plain state and refined piece, in this process), then assemble."""
+    k = len(system.robots)
+    walker, rec = refined_walk(ev, k, certify, progress, complete)
+    plain = SpacePlain(walker.space, ev, k)
+    split = np.array([bool(rec.triples_of(x)) for x in range(plain.n)], dtype=bool)
+    start_plain = walker.space.index[walker.key_of([a for a, _ in config0], [t for _, t in config0])]
+    return refined_lts(system, ev, policy, plain, rec, split, start_plain, config0, Scratch(Path(tempfile.gettempdir())),
+                       certify, warn)
+
+
+def refined_lts(system, ev: Events, policy: str, plain, rec, split: np.ndarray, start_plain: int, config0,
+                scratch: Scratch, certify: bool = False, warn=None) -> LTS:
+    """The refined LTS from the plain states' arrays ``plain`` (a ``SpacePlain`` or a sharded build's
+    ``Merged``) and the recorder after the role exchange: search, labels, sequences, witnesses."""
     k = len(system.robots)
     names = system.names
-    rec, space, start, rows = _walk_refined(ev, k, config0, certify, progress, complete, walked)
-    n_ref = len(rec.keys)
-    offsets = np.searchsorted(rows[:, 0], np.arange(n_ref + 1))
+    ids = RefinedIds(plain, rec, split, start_plain, config0)
     labeler = StateLabeler(ev, k)
 
+    def config(rid: int):
+        cfg = ids.config_of(rid)
+        if cfg is None:
+            x = int(ids.plain_of[rid])
+            cfg = tuple(zip(plain.keys[x][:k].tolist(), (plain.values[j] for j in plain.witness[x].tolist())))
+        return cfg
+
     def labels_of(rid: int):
-        x, values = rec.keys[rid]
-        cfg = rec.configs[rid]
-        lab = labeler.labels([a for a, _ in cfg], [t for _, t in cfg], space.keys[x][k:])
+        x, values, cfg = int(ids.plain_of[rid]), ids.values_of(rid), config(rid)
+        bits = tuple(plain.keys[x][k:].tolist())
+        lab = labeler.labels([a for a, _ in cfg], [t for _, t in cfg], bits)
         if values or lab.unsure:
-            lab = lab._replace(covering=_covering(labeler, cfg, space.keys[x][k:], rec.triples_of(x), values), unsure=())
+            lab = lab._replace(covering=_covering(labeler, cfg, bits, rec.triples_of(x), values), unsure=())
         return lab
 
     def view_of(rid: int):
-        cfg = rec.configs[rid]
+        cfg = config(rid)
         return [a for a, _ in cfg], [t for _, t in cfg], labels_of(rid)
 
+    acts = actions(names)
+    idle = len(acts)
+    order, trans, dead = _search(ids, policy, acts, names, ev, view_of, scratch, warn)
+    acts_out = acts + (("idle",) if dead.any() else ())
+    xs = ids.plain_of[order]
     text = StateText(ev, names)
+    numbers, values = _witness_numbers(plain, ids, order, xs, scratch)
+    intervals = scratch.array(np.int32, (len(order), k))
+    for lo in range(0, len(order), CHUNK):
+        intervals[lo:lo + CHUNK] = np.asarray(plain.keys[xs[lo:lo + CHUNK], :k], np.int32)
+    wit_rows = witness_points(text, intervals, numbers, values, scratch.array(np.int32, (len(order), k)))
+    seq_rows = _sequence_rows(ev, names, text, plain, rec, ids, order, xs, config, scratch)
+    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
 
-    def sequences(old_of: list[int], matrix: np.ndarray) -> tuple[tuple[str, ...], ...]:
-        """Each refined state's tokens: its plain state's (the configuration lies in plain state x,
-        whose key, a row of ``matrix``, gives them: ``sequence_rows``), then one bracket per split triple."""
-        plain = sequence_rows(text, matrix)
-        out = []
-        for i, rid in enumerate(old_of):
-            x, values = rec.keys[rid]
-            seq = tuple(map(sys.intern, json.loads(plain.text(i))))  # tokens shared, as the states share them
-            if values:
-                cfg = rec.configs[rid]
-                seq += tuple(bracket(ev, names, cfg, trio, v) for trio, v in zip(rec.triples_of(x), values))
-            out.append(seq)
-        return tuple(out)
-
-    def witness(rid: int):
-        cfg = rec.configs[rid]
+    def witness(i: int):
+        cfg = config(int(order[i]))
         return text.witness([a for a, _ in cfg], [t for _, t in cfg])
 
-    acts = actions(names)
-    order, parts, dead = bfs_transitions(start, rows, offsets, _allowed_for(policy, names, ev, acts, view_of), n_ref)
-    idle = len(acts)
-    trans, dead_ids = with_idle(parts, dead, idle, policy, warn)
-    trans = LTS.sorted_rows(trans)  # the LTS keeps its rows sorted; the certificates follow them
-    props = propositions(names)
-    old_of = order.tolist()
-    xs = np.array([rec.keys[rid][0] for rid in old_of], dtype=np.int64)  # each refined state's plain state
-    matrix = space.key_matrix()[xs]
-    intervals = np.array([[a for a, _ in rec.configs[rid]] for rid in old_of], dtype=np.int32).reshape(len(old_of), k)
-    edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
     return LTS(
         polygon=tuple(tuple(format_number(c) for c in v) for v in system.vertices),
-        robots=witness(old_of[0]),
+        robots=witness(0),
         names=tuple(names),
         policy=policy,
-        actions=acts + (("idle",) if len(dead_ids) else ()),
-        propositions=props,
-        sequences=sequences(old_of, matrix),
-        labels=_label_rows(space, ev, k, xs, matrix, old_of, labels_of, dead),
+        actions=acts_out,
+        propositions=propositions(names),
+        sequences=TextRows(len(order), seq_rows.value, seq_rows.text, seq_rows.texts, table=seq_rows),
+        labels=_label_rows(plain, ids, order, xs, labels_of, dead),
         robot_edges=edge_of[intervals],
         robot_intervals=intervals,
-        witnesses=tuple(witness(rid) for rid in old_of),
+        witnesses=TextRows(len(order), witness, wit_rows.text, wit_rows.texts, table=wit_rows),
         initial=0,
         transitions=trans,
-        certificates=_certificates(rec, ev, trans, old_of, idle) if certify else None,
+        certificates=_certificates(rec, ev, trans, order.tolist(), ids.plain_of, idle) if certify else None,
     )
+
+
+def _search(ids: RefinedIds, policy: str, acts, names, ev: Events, view_of, scratch: Scratch, warn):
+    """(BFS order of refined ids, the reachable rows in new ids with idle loops, sorted; dead states)."""
+    idle = len(acts)
+    if policy in BUILTIN_MOVES:  # on arrays, a chunk of states at a time (as the plain sharded merge)
+        ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
+        order = reachable_order(ids, ids.start, ok)
+        new_id = np.full(ids.n, -1, np.int64)
+        new_id[order] = np.arange(len(order))
+        allowed = np.zeros(len(order), np.int64)
+        for lo in range(0, len(order), CHUNK):
+            which, act, _ = ids.gather(order[lo:lo + CHUNK])
+            allowed[lo:lo + CHUNK] = np.bincount(which[ok[act]], minlength=min(CHUNK, len(order) - lo))
+        dead = allowed == 0
+        if dead.any() and warn:
+            warn(idle_warning(int(dead.sum()), policy))
+        trans = _renumbered(ids, order, new_id, ok, dead, idle, scratch, int(allowed.sum()) + int(dead.sum()))
+        return order, trans, dead
+    parts = []  # a policy of the user's: every row, then the policy's choice per reached state
+    for lo in range(0, ids.n, CHUNK):
+        which, act, dst = ids.gather(np.arange(lo, min(ids.n, lo + CHUNK)))
+        parts.append(np.stack([which + lo, act, dst], axis=1))
+    rows = np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
+    offsets = np.searchsorted(rows[:, 0], np.arange(ids.n + 1))
+    order, kept, dead = bfs_transitions(ids.start, rows, offsets, _allowed_for(policy, names, ev, acts, view_of), ids.n)
+    trans, _ = with_idle(kept, dead, idle, policy, warn)
+    return np.asarray(order, np.int64), LTS.sorted_rows(trans), dead
+
+
+def _label_rows(plain, ids: RefinedIds, order: np.ndarray, xs: np.ndarray, labels_of, dead: np.ndarray) -> np.ndarray:
+    """The label matrix of the reachable refined states, in BFS order: a state's labels are its plain
+    state's (labelled once per pair cell by the shards) unless the sequence leaves its covering open,
+    and those states (split ones among them) are labelled one by one from their values (``labels_of``)."""
+    labels = np.asarray(plain.labels[xs]).copy()
+    slots = pair_slots(ids.rec.k)
+    for i in np.flatnonzero(np.isin(xs, plain.unsure)).tolist():
+        lab = labels_of(int(order[i]))
+        labels[i, 0], labels[i, 1] = lab.connectivity, lab.covering
+        for p, slot in enumerate(slots):
+            labels[i, 2 + p] = lab.see[slot]
+    labels[:, -1] = dead
+    return labels
+
+
+def _witness_numbers(plain, ids: RefinedIds, order: np.ndarray, xs: np.ndarray, scratch: Scratch):
+    """Each reachable refined state's witness as value numbers: its plain state's witness, or, for a
+    state with its own configuration (met by a refined walk, or the initial one), that configuration's
+    parameters appended to the plain values."""
+    k = ids.rec.k
+    numbers = scratch.array(np.int32, (len(order), k))
+    for lo in range(0, len(order), CHUNK):
+        numbers[lo:lo + CHUNK] = plain.witness[xs[lo:lo + CHUNK]]
+    values = list(plain.values)
+    table = {(type(v), v): j for j, v in enumerate(values)}
+    own = np.flatnonzero((order < ids.created) | (order == ids.start))
+    for i in own.tolist():
+        numbers[i] = [_value_id(table, values, t) for _, t in ids.config_of(int(order[i]))]
+    return numbers, values
+
+
+def _sequence_rows(ev: Events, names, text: StateText, plain, rec, ids: RefinedIds, order: np.ndarray, xs: np.ndarray,
+                   config, scratch: Scratch) -> PieceRows:
+    """Each refined state's sequence text as pieces: its plain state's (``sequence_rows`` of the key),
+    and for a split state one piece per split triple's bracket before the closing ``]``."""
+    base = sequence_rows(text, _KeyRows(plain.keys, xs), spill=scratch.file())
+    split_rows = np.flatnonzero(ids.split[xs])
+    if not len(split_rows):
+        return base
+    pieces = list(base.texts_table)
+    number = {p: j for j, p in enumerate(pieces)}
+
+    def piece(p: str) -> int:
+        j = number.get(p)
+        if j is None:
+            j = number[p] = len(pieces)
+            pieces.append(p)
+        return j
+
+    old = base.offsets
+    tails = []  # per split row: the pieces that replace its last one
+    for i in split_rows.tolist():
+        rid = int(order[i])
+        last = pieces[int(base.flat[old[i + 1] - 1])]
+        head = [piece(last[:-1])] if last != "]" else []
+        cfg = config(rid)
+        marks = [piece("," + _dump(bracket(ev, names, cfg, trio, v)))
+                 for trio, v in zip(rec.triples_of(int(xs[i])), ids.values_of(rid))]
+        tails.append(head + marks + [piece("]")])
+    sizes = np.diff(old)
+    sizes[split_rows] += np.array([len(t) - 1 for t in tails], np.int64)
+    offsets = np.zeros(len(sizes) + 1, np.int64)
+    np.cumsum(sizes, out=offsets[1:])
+    flat = scratch.array(np.int32, (int(offsets[-1]),))
+    shift = offsets[:-1] - old[:-1]
+    for lo in range(0, len(sizes), CHUNK):
+        hi = min(len(sizes), lo + CHUNK)
+        a, b = int(old[lo]), int(old[hi])
+        row = np.repeat(np.arange(lo, hi), np.diff(old[lo:hi + 1]))
+        pos = np.arange(a, b)
+        keep = pos != old[row + 1] - 1  # the last piece of a split row is replaced by its tail
+        keep |= ~ids.split[xs[row]]
+        flat[pos[keep] + shift[row[keep]]] = base.flat[a:b][keep]
+    for i, tail in zip(split_rows.tolist(), tails):
+        flat[offsets[i + 1] - len(tail):offsets[i + 1]] = tail
+    return PieceRows(pieces, flat, offsets)

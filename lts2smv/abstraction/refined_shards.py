@@ -24,10 +24,11 @@ from typing import Callable, Sequence
 import numpy as np
 
 from lts2smv.abstraction.events import Events
-from lts2smv.abstraction.refined import RefineRecorder
+from lts2smv.abstraction.keyarray import SwapTable, permute_matrix
+from lts2smv.abstraction.refined import RefineRecorder, permuted
 from lts2smv.abstraction.refined_walks import Hook, walk_refined_cells
 from lts2smv.abstraction.shard_files import ShardData, ShardFileError, add_states, read_meta, read_shard, shard_name
-from lts2smv.abstraction.shards import PeakRss, ShardJob, ShardPlan, _events, merge_shards
+from lts2smv.abstraction.shards import PeakRss, ShardJob, ShardPlan, _events
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.lts import LTS
 
@@ -143,15 +144,15 @@ def _within(rows: np.ndarray, known: np.ndarray, n: int) -> bool:
     return bool(np.isin(want, have).all())
 
 
-def refined_recorder(ev: Events, k: int, space, parts: Sequence[RefinedPart]) -> RefineRecorder:
+def refined_recorder(ev: Events, k: int, n_plain: int, parts: Sequence[RefinedPart]) -> RefineRecorder:
     """The single-process build's recorder after the walks, from the shards' parts (module docstring)."""
-    rec = RefineRecorder(ev, k, space)
+    rec = RefineRecorder(ev, k, None)
     offsets, at = [], 0
     for part in parts:
         offsets.append(at)
         at += part.n_plain
-    if at != len(space.keys):
-        raise ShardFileError(f"the refined shards hold {at} plain states, the shards {len(space.keys)}")
+    if at != n_plain:
+        raise ShardFileError(f"the refined shards hold {at} plain states, the shards {n_plain}")
     for part, off in zip(parts, offsets):
         rec.triples.update((x + off, t) for x, t in part.triples.items())
     rec.candidates = frozenset(rec.triples)
@@ -182,11 +183,12 @@ def refined_recorder(ev: Events, k: int, space, parts: Sequence[RefinedPart]) ->
     return rec
 
 
-def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder: Path, config0, warn=None,
-                        run: Callable[[list[ShardJob]], None] | None = None) -> LTS:
-    """The refined LTS of a sharded build: the refined shard files missing are made by ``run(jobs)``
-    (in this process by default), then merged; byte for byte ``build_refined``'s LTS."""
-    from lts2smv.abstraction.refined_build import build_refined
+def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder: Path, merged, start_plain: int,
+                        config0, scratch, warn=None, run: Callable[[list[ShardJob]], None] | None = None) -> LTS:
+    """The refined LTS of a sharded build from its merged plain arrays ``merged`` (``shard_merge.Merged``):
+    the refined shard files missing are made by ``run(jobs)`` (in this process by default), their
+    records laid out in creation order, roles exchanged, then assembled; byte for byte ``build_refined``'s LTS."""
+    from lts2smv.abstraction.refined_build import refined_lts
 
     expects, jobs = [], []
     for i, intervals in enumerate(plan.shards):
@@ -202,14 +204,27 @@ def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder
                 run_refined_shard(job)
         else:
             run(jobs)
-    parts = [read_part(folder / refined_name(i), expect) for i, expect in enumerate(expects)]
     k = plan.k
-    hook: list = []
+    rec = refined_recorder(ev, k, merged.n, [read_part(folder / refined_name(i), e) for i, e in enumerate(expects)])
+    exchange_roles(rec, ev, merged)
+    split = np.zeros(merged.n, bool)
+    split[np.fromiter(rec.triples, np.int64, len(rec.triples))] = True
+    return refined_lts(system, ev, policy, merged, rec, split, start_plain, config0, scratch, False, warn)
 
-    def before_exchange(walker: Walker) -> None:
-        rec = refined_recorder(ev, k, walker.space, parts)
-        walker.recorder = Hook(rec)
-        hook.append(rec)
 
-    walker = merge_shards(ev, plan, folder, before_exchange=before_exchange)
-    return build_refined(system, ev, policy, config0, False, warn, None, walked=(walker, hook[0]))
+def exchange_roles(rec: RefineRecorder, ev: Events, merged) -> None:
+    """The other robots' refined rows: robot 0's with roles exchanged (``refined.permuted``), each
+    plain state's image looked up among the merged keys, only for the states robot 0's refined rows touch."""
+    k = rec.k
+    xs = sorted({rec.keys[rid][0] for (s, a, d) in rec.found if a < 2 for rid in (s, d)})
+    if not xs:
+        return
+    keys = np.asarray(merged.keys[np.array(xs, np.int64)], np.int64)
+    slots = [(a, b) for a in range(k) for b in range(a + 1, k)]
+    slot_index = {x: p for p, x in enumerate(slots)}
+    swap = SwapTable(Walker(ev, k).geo)
+    for m in range(1, k):
+        perm = list(range(k))
+        perm[0], perm[m] = m, 0
+        images = merged.lookup.ids(merged.coder.codes(permute_matrix(keys, k, slots, slot_index, perm, swap)))
+        permuted(rec, k, m, dict(zip(xs, images.tolist())))

@@ -309,11 +309,11 @@ def reachable_order(merged: Merged, start: int, ok: np.ndarray) -> np.ndarray:
 
 def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str = "free", nudge: bool = False,
                warn: Callable[[str], None] | None = None, progress: Callable[[int], None] | None = None,
-               refined: Callable[[tuple], LTS] | None = None, stages: dict | None = None, workers: int = 1) -> LTS:
+               refined: Callable[[Merged, int, tuple, Scratch], LTS] | None = None, stages: dict | None = None, workers: int = 1) -> LTS:
     """The LTS of a sharded build from its shard files, without holding all transitions at once.
 
-    Only the built-in policies (``BUILTIN_MOVES``). ``refined(config0)`` builds the LTS when some
-    reachable state's covering is unsure and k = 3 or 4 (as ``build_lts`` does); by default the
+    Only the built-in policies (``BUILTIN_MOVES``). ``refined(merged, start, config0, scratch)`` builds the
+    LTS when some reachable state's covering is unsure and k = 3 or 4 (as ``build_lts`` does); by default the
     shards' refined walks run in this process (``refined_shards``). ``stages``, if given,
     gets the time at the end of each step and the counts (for benchmarks).
     """
@@ -356,11 +356,13 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     if stages is not None:
         stages.update(walked=merged.n, reachable=size, transitions_walked=len(merged.rows), unsure=len(unsure))
     if unsure:  # some covering is not decided by the sequence: the refined build splits those states
+        del order, new_id, allowed, labels, dead
+        config0 = tuple(zip(intervals0, params0))
         if refined is None:  # the shards' refined walks, run in this process
             from lts2smv.abstraction.refined_shards import refined_from_shards
 
-            return refined_from_shards(system, ev, policy, plan, folder, tuple(zip(intervals0, params0)), warn)
-        return refined(tuple(zip(intervals0, params0)))
+            return refined_from_shards(system, ev, policy, plan, folder, merged, start, config0, scratch, warn)
+        return refined(merged, start, config0, scratch)
     text = StateText(ev, names)
     spill = Path(tempfile.mkdtemp(dir=folder, prefix=".merge-"))
     try:  # the sequence ids in a second process while this one renumbers the rows and makes the witnesses

@@ -201,10 +201,8 @@ def certificates_expect(plan: ShardPlan, i: int, meta: dict) -> dict:
     return {**plan.expect(i), "plain_sha256": meta.get("sha256")}
 
 
-def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[int], None] | None = None,
-                 before_exchange: Callable[[Walker], None] | None = None) -> Walker:
-    """The walked free space of all shards, read one at a time in shard order, roles exchanged
-    (``before_exchange(walker)`` may set the walker's recorder first: the refined build's).
+def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[int], None] | None = None) -> Walker:
+    """The walked free space of all shards, read one at a time in shard order, roles exchanged.
 
     Every shard must be present and pass its checks; the states of different shards must be
     distinct (they are, by the partition), so the result is never a silently smaller space.
@@ -228,8 +226,6 @@ def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[
             walker.recorder.extend(*read_certificates(folder / certificates_name(i), certificates_expect(plan, i, meta)), offset)
         if progress:
             progress(len(intervals))
-    if before_exchange is not None:
-        before_exchange(walker)
     if plan.k > 1:
         walker.roles.exchange(space, walker.recorder)
     return walker

@@ -48,23 +48,18 @@ def test_part_file_round_trip_and_refusals(tmp_path):
         read_part(tmp_path / refined_name(2), EXPECT)
 
 
-class _Space:
-    def __init__(self, n):
-        self.keys = [None] * n
-
-
 def test_refined_states_are_laid_out_as_the_single_process_creates_them():
     """Plain walks of every shard first (b ascending), then the refined cells' walks: ids and rows."""
     ev = compute_events(load_system(EXAMPLES / "lshape.json"))
     a, b = tiny_part(3), tiny_part(4)  # states: a 0,1 | b 0,1 (plain walks), a 2 | b 2 (refined cells)
-    rec = refined_recorder(ev, 2, _Space(7), [a, b])
+    rec = refined_recorder(ev, 2, 7, [a, b])
     assert rec.keys == [(1, (True,)), (2, ()), (4, (True,)), (5, ()), (1, (False,)), (4, (False,))]
     assert [rec.ids[key] for key in rec.keys] == list(range(6))
     # a's row 0->1 and b's (offset 2) 0->1 come from the plain walks; then a's 2->0 and b's 2->0.
     assert list(rec.found) == [(0, 0, 1), (2, 0, 3), (4, 1, 0), (5, 1, 2)]
     assert rec.triples == {1: a.triples[1], 4: b.triples[1]} and rec.triples_of(0) == ()
     with pytest.raises(ShardFileError, match="plain states"):
-        refined_recorder(ev, 2, _Space(8), [a, b])
+        refined_recorder(ev, 2, 8, [a, b])
 
 
 # -- end to end (slow: each single-process refined build takes minutes here) --------------------------
