@@ -72,7 +72,11 @@ class RefineRecorder:
         return tuple(out)
 
     def state(self, x: int, config: Config) -> int:
-        key = (x, self.values(x, config))
+        return self.placed(x, self.values(x, config), config)
+
+    def placed(self, x: int, values: tuple[bool, ...], config: Config) -> int:
+        """The refined state (x, values), created with ``config`` if new."""
+        key = (x, values)
         rid = self.ids.get(key)
         if rid is None:
             rid = len(self.keys)
@@ -196,27 +200,36 @@ def triangle_unseen(labeler: StateLabeler, config: Config, trio: Triple) -> bool
     return inside == 3
 
 
-def permuted(rec: RefineRecorder, k: int, m: int, mapped: np.ndarray) -> None:
-    """Refined rows of robot m: robot 0's, with the roles of robots 0 and m exchanged."""
+def permuted(rec: RefineRecorder, k: int, m: int, mapped, add=None) -> None:
+    """Refined rows of robot m: robot 0's, with the roles of robots 0 and m exchanged.
+
+    ``mapped[x]``: the plain state x with the roles exchanged. ``add(row, config, crossing)`` takes
+    each new row (by default the recorder's ``found``).
+    """
+    add = add or rec._add
     mine = [(key, v) for key, v in rec.found.items() if key[1] < 2]
-    for (src, a, dst), (config, crossing) in mine:
-        new = []
-        for rid, cfg in ((src, config), (dst, None)):
-            x, _ = rec.keys[rid]
-            new.append(int(mapped[x]))
+    for (src, a, dst), (config, _crossing) in mine:
         swapped = list(config)
         swapped[0], swapped[m] = swapped[m], swapped[0]
         swapped = tuple(swapped)
-        s2 = rec.state(new[0], swapped)
+        s2 = _exchanged_state(rec, src, m, int(mapped[rec.keys[src][0]]), swapped)
         # The destination's configuration: the source's own, past the crossing, is not stored;
         # its refined identity follows from the destination's values with the roles exchanged.
-        d2 = _mapped_state(rec, dst, m, new[1])
-        rec._add((s2, a + 2 * m, d2), swapped, crossing)
+        cfg = list(rec.configs[dst])
+        cfg[0], cfg[m] = cfg[m], cfg[0]
+        d2 = _exchanged_state(rec, dst, m, int(mapped[rec.keys[dst][0]]), tuple(cfg))
+        add((s2, a + 2 * m, d2), swapped, _crossing)
 
 
-def _mapped_state(rec: RefineRecorder, rid: int, m: int, x2: int) -> int:
-    """The refined state with robot m's role exchanged with robot 0's, of refined state rid."""
-    x, values = rec.keys[rid]
-    cfg = list(rec.configs[rid])
-    cfg[0], cfg[m] = cfg[m], cfg[0]
-    return rec.state(x2, tuple(cfg))
+def _exchanged_state(rec: RefineRecorder, rid: int, m: int, x2: int, config: Config) -> int:
+    """The refined state of plain state x2 at ``config``: refined state rid with the roles of robots 0
+    and m exchanged. Its values are rid's, each under its triple's image (the same three windows, so
+    the same triangle); only when some split triple of x2 is no image are they computed again."""
+    _, values = rec.keys[rid]
+    swap = {0: m, m: 0}
+    image = {tuple(sorted((swap.get(r, r), i) for r, i in robots_of(t))): v
+             for t, v in zip(rec.triples_of(rec.keys[rid][0]), values)}
+    theirs = [image.get(tuple(sorted(robots_of(t)))) for t in rec.triples_of(x2)]
+    if len(theirs) != len(values) or None in theirs:
+        return rec.state(x2, config)
+    return rec.placed(x2, tuple(theirs), config)

@@ -118,12 +118,13 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
 
 
 def refined_lts(system, ev: Events, policy: str, plain, rec, split: np.ndarray, start_plain: int, config0,
-                scratch: Scratch, certify: bool = False, warn=None) -> LTS:
+                scratch: Scratch, certify: bool = False, warn=None, found: np.ndarray | None = None) -> LTS:
     """The refined LTS from the plain states' arrays ``plain`` (a ``SpacePlain`` or a sharded build's
-    ``Merged``) and the recorder after the role exchange: search, labels, sequences, witnesses."""
+    ``Merged``) and the recorder after the role exchange (its rows ``found``, if not the recorder's):
+    search, labels, sequences, witnesses."""
     k = len(system.robots)
     names = system.names
-    ids = RefinedIds(plain, rec, split, start_plain, config0)
+    ids = RefinedIds(plain, rec, split, start_plain, config0, found)
     labeler = StateLabeler(ev, k)
 
     def config(rid: int):

@@ -14,9 +14,10 @@ import numpy as np
 
 
 class RefinedIds:
-    """Refined ids of a plain space ``plain`` (``n``, ``gather``) and a recorder after the exchange."""
+    """Refined ids of a plain space ``plain`` (``n``, ``gather``) and a recorder after the exchange;
+    its refined rows are ``found`` (rows of refined ids) if given, else the recorder's."""
 
-    def __init__(self, plain, rec, split: np.ndarray, start_plain: int, config0):
+    def __init__(self, plain, rec, split: np.ndarray, start_plain: int, config0, found: np.ndarray | None = None):
         self.plain, self.rec, self.split = plain, rec, split
         created = len(rec.keys)
         xs = np.fromiter((x for x, _ in rec.keys), np.int64, created)
@@ -41,7 +42,8 @@ class RefinedIds:
         if self.late:
             self.plain_of[-1] = start_plain
         self.acts = 2 * rec.k + 1  # room for every move action (the idle one comes later)
-        found = np.array(list(rec.found), np.int64).reshape(-1, 3)
+        if found is None:
+            found = np.array(list(rec.found), np.int64).reshape(-1, 3)
         code = np.unique((found[:, 0] * self.acts + found[:, 1]) * n + found[:, 2])
         self.found_src = code // (self.acts * n)
         self.found_rest = code % (self.acts * n)

@@ -14,6 +14,7 @@ ids of the unsplit states and everything after run in the driver as ``build_refi
 from __future__ import annotations
 
 import hashlib
+from array import array
 import os
 import pickle
 import time
@@ -206,25 +207,28 @@ def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder
             run(jobs)
     k = plan.k
     rec = refined_recorder(ev, k, merged.n, [read_part(folder / refined_name(i), e) for i, e in enumerate(expects)])
-    exchange_roles(rec, ev, merged)
+    found = exchange_roles(rec, ev, merged)
     split = np.zeros(merged.n, bool)
     split[np.fromiter(rec.triples, np.int64, len(rec.triples))] = True
-    return refined_lts(system, ev, policy, merged, rec, split, start_plain, config0, scratch, False, warn)
+    return refined_lts(system, ev, policy, merged, rec, split, start_plain, config0, scratch, False, warn, found)
 
 
-def exchange_roles(rec: RefineRecorder, ev: Events, merged) -> None:
-    """The other robots' refined rows: robot 0's with roles exchanged (``refined.permuted``), each
-    plain state's image looked up among the merged keys, only for the states robot 0's refined rows touch."""
+def exchange_roles(rec: RefineRecorder, ev: Events, merged) -> np.ndarray:
+    """Every refined row: robot 0's (the recorder's, whose configurations are then dropped) and the
+    other robots' (robot 0's with roles exchanged, ``refined.permuted``), each plain state's image
+    looked up among the merged keys, only for the states robot 0's refined rows touch."""
     k = rec.k
-    xs = sorted({rec.keys[rid][0] for (s, a, d) in rec.found if a < 2 for rid in (s, d)})
-    if not xs:
-        return
-    keys = np.asarray(merged.keys[np.array(xs, np.int64)], np.int64)
-    slots = [(a, b) for a in range(k) for b in range(a + 1, k)]
-    slot_index = {x: p for p, x in enumerate(slots)}
-    swap = SwapTable(Walker(ev, k).geo)
-    for m in range(1, k):
-        perm = list(range(k))
-        perm[0], perm[m] = m, 0
-        images = merged.lookup.ids(merged.coder.codes(permute_matrix(keys, k, slots, slot_index, perm, swap)))
-        permuted(rec, k, m, dict(zip(xs, images.tolist())))
+    rows = array("q", (v for row in rec.found for v in row))
+    xs = sorted({rec.keys[rid][0] for (s, a, d) in rec.found for rid in (s, d)})
+    if xs:
+        keys = np.asarray(merged.keys[np.array(xs, np.int64)], np.int64)
+        slots = [(a, b) for a in range(k) for b in range(a + 1, k)]
+        slot_index = {x: p for p, x in enumerate(slots)}
+        swap = SwapTable(Walker(ev, k).geo)
+        for m in range(1, k):
+            perm = list(range(k))
+            perm[0], perm[m] = m, 0
+            images = merged.lookup.ids(merged.coder.codes(permute_matrix(keys, k, slots, slot_index, perm, swap)))
+            permuted(rec, k, m, dict(zip(xs, images.tolist())), lambda row, _c, _x: rows.extend(row))
+    rec.found.clear()
+    return np.frombuffer(rows, np.int64).reshape(-1, 3)

@@ -219,3 +219,30 @@ def test_sampled_states_have_their_witness_sequence_and_labels(lemma):
         assert lab.covering == bool(lemma.labels[s, 1])
         assert lab.connectivity == bool(lemma.labels[s, 0])
         assert [lab.see[p] for p in slots] == lemma.labels[s, 2:5].tolist()
+
+
+def _plain(value):
+    """Nested tuples and lists as lists, numpy arrays as lists: what two LTSs are compared on."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def test_refined_assembly_equals_the_per_state_one(lemma):
+    """The refined LTS assembled on arrays (unsplit states by rank, sequences as pieces, robot m's
+    values as the images of robot 0's) is the one the per-state code gave, kept in
+    old_refined_build.py (every refined state a record, each value from the geometry), certificates too."""
+    from old_refined_build import build_refined as per_state
+    from lts2smv.abstraction.build import initial_configuration
+
+    system = load_system(LEMMA1)
+    ev = compute_events(system)
+    intervals, params = initial_configuration(system, ev)
+    old = per_state(system, ev, "free", tuple(zip(intervals, params)), certify=True)
+    assert len(old.sequences) == len(lemma.sequences) > 60_000
+    for field in ("robots", "actions", "propositions", "labels", "robot_edges", "robot_intervals", "transitions",
+                  "sequences", "witnesses", "certificates"):
+        assert _plain(getattr(old, field)) == _plain(getattr(lemma, field)), field
+    assert sum(s[-1].startswith("[") for s in old.sequences) > 200  # split states, with their brackets

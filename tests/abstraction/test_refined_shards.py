@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -78,7 +79,18 @@ def test_twisted_star_four_robots_in_process(tmp_path):
         run_shard(ShardJob(system, plan.build, i, intervals, str(tmp_path / shard_name(i))))
     merged = merged_lts(system, ev, plan, tmp_path)
     assert any((tmp_path / refined_name(i)).exists() for i in range(4))
-    assert _same_file(tmp_path, build_lts(system, events=ev), merged)
+    one = build_lts(system, events=ev)
+    assert _same_file(tmp_path, one, merged)
+    # and the per-state assembly kept as oracle (four robots: states with several split triples)
+    from old_refined_build import build_refined as per_state
+    from lts2smv.abstraction.build import initial_configuration
+
+    intervals, params = initial_configuration(system, ev)
+    old = per_state(system, ev, "free", tuple(zip(intervals, params)))
+    assert max(s[-1].startswith("[") + s[-2].startswith("[") for s in old.sequences) == 2
+    for field in ("labels", "transitions", "robot_intervals"):
+        assert np.array_equal(np.asarray(getattr(old, field)), np.asarray(getattr(one, field))), field
+    assert list(old.sequences) == list(one.sequences) and list(old.witnesses) == list(one.witnesses)
 
 
 @pytest.mark.slow
