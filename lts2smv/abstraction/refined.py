@@ -208,28 +208,31 @@ def permuted(rec: RefineRecorder, k: int, m: int, mapped, add=None) -> None:
     """
     add = add or rec._add
     mine = [(key, v) for key, v in rec.found.items() if key[1] < 2]
-    for (src, a, dst), (config, _crossing) in mine:
+    images: dict[int, tuple | None] = {}  # refined id -> its values with the roles exchanged
+    for (src, a, dst), (config, crossing) in mine:
         swapped = list(config)
         swapped[0], swapped[m] = swapped[m], swapped[0]
         swapped = tuple(swapped)
-        s2 = _exchanged_state(rec, src, m, int(mapped[rec.keys[src][0]]), swapped)
+        s2 = _exchanged_state(rec, src, m, int(mapped[rec.keys[src][0]]), swapped, images)
         # The destination's configuration: the source's own, past the crossing, is not stored;
         # its refined identity follows from the destination's values with the roles exchanged.
         cfg = list(rec.configs[dst])
         cfg[0], cfg[m] = cfg[m], cfg[0]
-        d2 = _exchanged_state(rec, dst, m, int(mapped[rec.keys[dst][0]]), tuple(cfg))
-        add((s2, a + 2 * m, d2), swapped, _crossing)
+        d2 = _exchanged_state(rec, dst, m, int(mapped[rec.keys[dst][0]]), tuple(cfg), images)
+        add((s2, a + 2 * m, d2), swapped, crossing)
 
 
-def _exchanged_state(rec: RefineRecorder, rid: int, m: int, x2: int, config: Config) -> int:
+def _exchanged_state(rec: RefineRecorder, rid: int, m: int, x2: int, config: Config, images: dict) -> int:
     """The refined state of plain state x2 at ``config``: refined state rid with the roles of robots 0
     and m exchanged. Its values are rid's, each under its triple's image (the same three windows, so
     the same triangle); only when some split triple of x2 is no image are they computed again."""
-    _, values = rec.keys[rid]
-    swap = {0: m, m: 0}
-    image = {tuple(sorted((swap.get(r, r), i) for r, i in robots_of(t))): v
-             for t, v in zip(rec.triples_of(rec.keys[rid][0]), values)}
-    theirs = [image.get(tuple(sorted(robots_of(t)))) for t in rec.triples_of(x2)]
-    if len(theirs) != len(values) or None in theirs:
+    theirs = images.get(rid, images)
+    if theirs is images:
+        x, values = rec.keys[rid]
+        swap = {0: m, m: 0}
+        image = {tuple(sorted((swap.get(r, r), i) for r, i in robots_of(t))): v for t, v in zip(rec.triples_of(x), values)}
+        got = [image.get(tuple(sorted(robots_of(t)))) for t in rec.triples_of(x2)]
+        theirs = images[rid] = None if len(got) != len(values) or None in got else tuple(got)
+    if theirs is None:
         return rec.state(x2, config)
-    return rec.placed(x2, tuple(theirs), config)
+    return rec.placed(x2, theirs, config)

@@ -142,6 +142,10 @@ def refined_lts(system, ev: Events, policy: str, plain, rec, split: np.ndarray, 
             lab = lab._replace(covering=_covering(labeler, cfg, bits, rec.triples_of(x), values), unsure=())
         return lab
 
+    def covering_of(rid: int) -> bool:
+        x = int(ids.plain_of[rid])
+        return _covering(labeler, config(rid), tuple(plain.keys[x][k:].tolist()), rec.triples_of(x), ids.values_of(rid))
+
     def view_of(rid: int):
         cfg = config(rid)
         return [a for a, _ in cfg], [t for _, t in cfg], labels_of(rid)
@@ -172,7 +176,7 @@ def refined_lts(system, ev: Events, policy: str, plain, rec, split: np.ndarray, 
         actions=acts_out,
         propositions=propositions(names),
         sequences=TextRows(len(order), seq_rows.value, seq_rows.text, seq_rows.texts, table=seq_rows),
-        labels=_label_rows(plain, ids, order, xs, labels_of, dead),
+        labels=_label_rows(plain, order, xs, covering_of, dead),
         robot_edges=edge_of[intervals],
         robot_intervals=intervals,
         witnesses=TextRows(len(order), witness, wit_rows.text, wit_rows.texts, table=wit_rows),
@@ -210,17 +214,13 @@ def _search(ids: RefinedIds, policy: str, acts, names, ev: Events, view_of, scra
     return np.asarray(order, np.int64), LTS.sorted_rows(trans), dead
 
 
-def _label_rows(plain, ids: RefinedIds, order: np.ndarray, xs: np.ndarray, labels_of, dead: np.ndarray) -> np.ndarray:
+def _label_rows(plain, order: np.ndarray, xs: np.ndarray, covering_of, dead: np.ndarray) -> np.ndarray:
     """The label matrix of the reachable refined states, in BFS order: a state's labels are its plain
-    state's (labelled once per pair cell by the shards) unless the sequence leaves its covering open,
-    and those states (split ones among them) are labelled one by one from their values (``labels_of``)."""
+    state's (labelled once per pair cell by the shards), except covering where the sequence leaves
+    it open: those states (the split ones) get it from their values (``covering_of``)."""
     labels = np.asarray(plain.labels[xs]).copy()
-    slots = pair_slots(ids.rec.k)
     for i in np.flatnonzero(np.isin(xs, plain.unsure)).tolist():
-        lab = labels_of(int(order[i]))
-        labels[i, 0], labels[i, 1] = lab.connectivity, lab.covering
-        for p, slot in enumerate(slots):
-            labels[i, 2 + p] = lab.see[slot]
+        labels[i, 1] = covering_of(int(order[i]))
     labels[:, -1] = dead
     return labels
 
