@@ -213,6 +213,7 @@ class Merged:
         total = int(sizes.sum())
         firsts = np.repeat(self.starts[states] - np.concatenate(([0], np.cumsum(sizes)[:-1])), sizes)
         code = np.asarray(self.rows[firsts + np.arange(total)])
+        release(self.rows)  # the search and the renumbering read every row once: keep none resident
         which = np.repeat(np.arange(len(states)), sizes)
         return which, (code // self.n) % self.acts, code % self.n
 
