@@ -16,9 +16,11 @@ from fractions import Fraction
 from typing import Sequence
 
 import numpy as np
+from gmpy2 import mpq
 
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labels import Chord, StateLabeler, _chord_points, _det3, _triangle_inside, _window_line
+from lts2smv.geometry.predicates import Point
 
 CACHE = 1_000_000  # entries of each of the recorder's geometry caches
 Triple = tuple[tuple[int, int], ...]  # (robot, pocket index in its interval) of three robots, in robot order
@@ -41,6 +43,15 @@ class RefineRecorder:
         # Both depend on the triple's three robots only; the walks meet the same ones many times.
         self._unseen: dict = {}
         self._roots: dict = {}
+        self._chords: dict = {}  # (interval, parameter, pocket index) -> chord: the fixed robots' recur
+
+    def _chord(self, a: int, t, idx: int) -> Chord:
+        hit = self._chords.get((a, t, idx))
+        if hit is None:
+            if len(self._chords) > CACHE:
+                self._chords.clear()
+            hit = self._chords[(a, t, idx)] = exact_chord(self.labeler, a, t, idx)
+        return hit
 
     # -- per plain state ---------------------------------------------------------------------
     def triples_of(self, x: int) -> tuple[Triple, ...]:
@@ -67,7 +78,7 @@ class RefineRecorder:
             if hit is None:
                 if len(self._unseen) > CACHE:
                     self._unseen.clear()
-                hit = self._unseen[key] = triangle_unseen(self.labeler, config, trio)
+                hit = self._unseen[key] = triangle_unseen(self.labeler, config, trio, self._chord)
             out.append(hit)
         return tuple(out)
 
@@ -173,28 +184,36 @@ def concurrency_root(ev: Events, base: Sequence[tuple[int, Fraction]], m: int, a
     """The edge parameter of robot m (in interval a, others at ``base``) where the triple's windows meet.
 
     The determinant of the three window lines is linear in m's parameter: D(t) = D(0) + (D(1) - D(0)) t.
+    (In gmpy2 rationals, exact and several times faster than Fractions; the root is given as a Fraction.)
     """
-    def det(t: Fraction) -> Fraction:
+    def det(t: Fraction):
         lines = []
         for r, x in robots_of(trio):
             b, s = (a, t) if r == m else base[r]
-            lines.append(_window_line(ev, b, x, s))
+            lines.append(tuple(map(mpq, _window_line(ev, b, x, s))))
         return _det3(*lines)
 
     d0, d1 = det(Fraction(0)), det(Fraction(1))
     if d0 == d1:
         return None
-    return d0 / (d0 - d1)
+    root = d0 / (d0 - d1)
+    return Fraction(int(root.numerator), int(root.denominator))
 
 
-def triangle_unseen(labeler: StateLabeler, config: Config, trio: Triple) -> bool:
-    """Whether the small triangle of the triple's windows lies in all three pockets (else in none)."""
-    chords = []
-    for r, idx in robots_of(trio):
-        a, t = config[r]
-        arc = labeler._arcs(a, t)[idx]
-        chords.append(Chord(arc, _chord_points(labeler.ev, a, t, idx, arc)))
-    inside = _triangle_inside(*chords)
+def exact_chord(labeler: StateLabeler, a: int, t: Fraction, idx: int) -> Chord:
+    """Pocket idx's chord of a robot in interval a at t, its end points in gmpy2 rationals (exact, and the
+    triangle test is several times faster on them than on Fractions)."""
+    arc = labeler._arcs(a, t)[idx]
+    return Chord(arc, tuple(Point(mpq(p.x), mpq(p.y)) for p in _chord_points(labeler.ev, a, t, idx, arc)))
+
+
+def triangle_unseen(labeler: StateLabeler, config: Config, trio: Triple, chord=None) -> bool:
+    """Whether the small triangle of the triple's windows lies in all three pockets (else in none).
+
+    ``chord(a, t, idx)``: a robot's pocket chord (``exact_chord`` by default; the recorder caches it).
+    """
+    chord = chord or (lambda a, t, idx: exact_chord(labeler, a, t, idx))
+    inside = _triangle_inside(*(chord(*config[r], idx) for r, idx in robots_of(trio)))
     if inside not in (0, 3):
         raise AssertionError("a split triple's triangle must lie in all or none of the pockets")
     return inside == 3
