@@ -14,27 +14,16 @@ import json
 import resource
 import sys
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from shard_folder import complete_plan, shard_args
 
-from lts2smv.abstraction.dask_shards import prepare_folder  # noqa: E402
-from lts2smv.abstraction.events import compute_events  # noqa: E402
-from lts2smv.abstraction.shard_merge import merged_lts  # noqa: E402
-from lts2smv.abstraction.shards import plan_shards  # noqa: E402
-from lts2smv.system import load_system  # noqa: E402
+from lts2smv.abstraction.shard_merge import merged_lts
 
 
 def main(argv: list[str]) -> None:
-    path, n, folder = argv[0], int(argv[1]), Path(argv[2])
-    workers = int(argv[3]) if len(argv) > 3 else 2
-    system = load_system(path)
     start = time.perf_counter()
-    ev = compute_events(system)
-    plan = plan_shards(system, ev, n)
-    if prepare_folder(folder, plan, system):
-        sys.exit(f"{folder}: some plain shards are missing; run benchmarks/plain_shards.py first")
+    system, ev, n, folder, workers = shard_args(argv)
+    plan = complete_plan(system, ev, n, folder)
     stages: dict = {"start": time.perf_counter()}
     cpu = time.process_time()
 

@@ -14,23 +14,17 @@ from __future__ import annotations
 import json
 import sys
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from shard_folder import shard_args
 
-from lts2smv.abstraction.count import count_states  # noqa: E402
-from lts2smv.abstraction.dask_shards import run_missing_shards  # noqa: E402
-from lts2smv.abstraction.events import compute_events  # noqa: E402
-from lts2smv.abstraction.shard_files import read_meta, shard_name  # noqa: E402
-from lts2smv.system import load_system  # noqa: E402
+from lts2smv.abstraction.count import count_states
+from lts2smv.abstraction.dask_shards import run_missing_shards
+from lts2smv.abstraction.shard_files import read_meta, shard_name
 
 
 def main(argv: list[str]) -> None:
-    path, n, folder = argv[0], int(argv[1]), Path(argv[2])
-    workers = int(argv[3]) if len(argv) > 3 else 2
-    system = load_system(path)
-    ev, k = compute_events(system), len(system.robots)
+    system, ev, n, folder, workers = shard_args(argv)
+    k = len(system.robots)
     folder.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
 

@@ -12,27 +12,18 @@ from __future__ import annotations
 import json
 import sys
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from shard_folder import complete_plan, shard_args
 
-from lts2smv.abstraction.dask_shards import dask_client, prepare_folder, run_jobs  # noqa: E402
-from lts2smv.abstraction.events import compute_events  # noqa: E402
-from lts2smv.abstraction.refined_shards import read_part, refined_name, run_refined_shard  # noqa: E402
-from lts2smv.abstraction.shard_files import ShardFileError, read_meta, shard_name  # noqa: E402
-from lts2smv.abstraction.shards import ShardJob, plan_shards  # noqa: E402
-from lts2smv.system import load_system  # noqa: E402
+from lts2smv.abstraction.dask_shards import dask_client, run_jobs
+from lts2smv.abstraction.refined_shards import read_part, refined_name, run_refined_shard
+from lts2smv.abstraction.shard_files import ShardFileError, read_meta, shard_name
+from lts2smv.abstraction.shards import ShardJob
 
 
 def main(argv: list[str]) -> None:
-    path, n, folder = argv[0], int(argv[1]), Path(argv[2])
-    workers = int(argv[3]) if len(argv) > 3 else 2
-    system = load_system(path)
-    ev = compute_events(system)
-    plan = plan_shards(system, ev, n)
-    if prepare_folder(folder, plan, system):
-        sys.exit(f"{folder}: some plain shards are missing; run benchmarks/plain_shards.py first")
+    system, ev, n, folder, workers = shard_args(argv)
+    plan = complete_plan(system, ev, n, folder)
     jobs = []
     for i, intervals in enumerate(plan.shards):
         expect = {**plan.expect(i), "plain_sha256": read_meta(folder / shard_name(i)).get("sha256")}
