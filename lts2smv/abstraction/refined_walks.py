@@ -26,6 +26,12 @@ class Hook:
     def link(self, *args) -> None:
         self.rec.link(*args)
 
+    def ignores(self, ids) -> bool:
+        """Whether the moves between these states need no record: none is split (the plain move is
+        the refined one) and no certificate is made."""
+        rec = self.rec
+        return rec.certificates is None and not any(rec.triples_of(x) for x in ids)
+
     def add_permuted(self, k: int, m: int, mapped: np.ndarray) -> None:
         if self.rec.certificates is not None:
             self.rec.certificates.add_permuted(k, m, mapped)

@@ -220,16 +220,18 @@ class RobotWalk:
         space, ev, m = self.space, self.ev, frame.m
         arcs_of: dict[int, list[int]] = {}
         samples_of: dict[int, list[Fraction]] = {}
-        memo = self._arcs if self.recorder is None else None
+        recorder = self.recorder
+        memo = self._arcs if recorder is None or hasattr(recorder, "ignores") else None
         for a in sorted(active):
             frame.intervals[m] = a
             if memo is not None:
                 # The arcs of a depend on the fixed robots' intervals and bits and on the parameters of
                 # a's partners only; met before, its states exist and its moves are recorded already.
+                # A recorder that ignores the moves between those states (``ignores``) misses nothing.
                 partners = self.geo.partner_sets[a]
                 seen = (m, *frame.intervals, *frame.base, *(s for b, s in fixed.values() if b in partners))
                 hit = memo.get(seen)
-                if hit is not None:
+                if hit is not None and (recorder is None or recorder.ignores(hit[0])):
                     arcs_of[a], samples_of[a] = hit
                     continue
             ids = []
