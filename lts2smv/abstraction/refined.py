@@ -44,6 +44,15 @@ class RefineRecorder:
         self._unseen: dict = {}
         self._roots: dict = {}
         self._chords: dict = {}  # (interval, parameter, pocket index) -> chord: the fixed robots' recur
+        self._lines: dict = {}  # (interval, pocket index, parameter) -> window line, likewise
+
+    def _line(self, b: int, x: int, s) -> tuple:
+        hit = self._lines.get((b, x, s))
+        if hit is None:
+            if len(self._lines) > CACHE:
+                self._lines.clear()
+            hit = self._lines[(b, x, s)] = exact_line(self.ev, b, x, s)
+        return hit
 
     def _chord(self, a: int, t, idx: int) -> Chord:
         hit = self._chords.get((a, t, idx))
@@ -144,7 +153,7 @@ class RefineRecorder:
             if r is self:
                 if len(self._roots) > CACHE:
                     self._roots.clear()
-                r = self._roots[key] = concurrency_root(self.ev, base, m, a, trio)
+                r = self._roots[key] = concurrency_root(self.ev, base, m, a, trio, self._line)
             if r is not None:
                 roots.add(r)
         ordered = sorted((r for r in roots if t0 < r < end or end < r < t0), reverse=end < t0)
@@ -180,24 +189,29 @@ def robots_of(trio) -> Triple:
     return tuple((r, x) if isinstance(x, int) else x for r, x in enumerate(trio))
 
 
-def concurrency_root(ev: Events, base: Sequence[tuple[int, Fraction]], m: int, a: int, trio: Triple) -> Fraction | None:
+def concurrency_root(ev: Events, base: Sequence[tuple[int, Fraction]], m: int, a: int, trio: Triple,
+                     line=None) -> Fraction | None:
     """The edge parameter of robot m (in interval a, others at ``base``) where the triple's windows meet.
 
     The determinant of the three window lines is linear in m's parameter: D(t) = D(0) + (D(1) - D(0)) t.
     (In gmpy2 rationals, exact and several times faster than Fractions; the root is given as a Fraction.)
+    ``line(b, x, s)``: a window line (``exact_line`` by default; the recorder caches it).
     """
+    line = line or (lambda b, x, s: exact_line(ev, b, x, s))
+
     def det(t: Fraction):
-        lines = []
-        for r, x in robots_of(trio):
-            b, s = (a, t) if r == m else base[r]
-            lines.append(tuple(map(mpq, _window_line(ev, b, x, s))))
-        return _det3(*lines)
+        return _det3(*(line(a, x, t) if r == m else line(base[r][0], x, base[r][1]) for r, x in robots_of(trio)))
 
     d0, d1 = det(Fraction(0)), det(Fraction(1))
     if d0 == d1:
         return None
     root = d0 / (d0 - d1)
     return Fraction(int(root.numerator), int(root.denominator))
+
+
+def exact_line(ev: Events, b: int, x: int, s: Fraction) -> tuple:
+    """The window line of pocket x of a robot in interval b at s (``labels._window_line``) in gmpy2 rationals."""
+    return tuple(map(mpq, _window_line(ev, b, x, s)))
 
 
 def exact_chord(labeler: StateLabeler, a: int, t: Fraction, idx: int) -> Chord:
