@@ -47,20 +47,10 @@ class RefineRecorder:
         self._lines: dict = {}  # (interval, pocket index, parameter) -> window line, likewise
 
     def _line(self, b: int, x: int, s) -> tuple:
-        hit = self._lines.get((b, x, s))
-        if hit is None:
-            if len(self._lines) > CACHE:
-                self._lines.clear()
-            hit = self._lines[(b, x, s)] = exact_line(self.ev, b, x, s)
-        return hit
+        return _cached(self._lines, (b, x, s), lambda: exact_line(self.ev, b, x, s))
 
     def _chord(self, a: int, t, idx: int) -> Chord:
-        hit = self._chords.get((a, t, idx))
-        if hit is None:
-            if len(self._chords) > CACHE:
-                self._chords.clear()
-            hit = self._chords[(a, t, idx)] = exact_chord(self.labeler, a, t, idx)
-        return hit
+        return _cached(self._chords, (a, t, idx), lambda: exact_chord(self.labeler, a, t, idx))
 
     # -- per plain state ---------------------------------------------------------------------
     def triples_of(self, x: int) -> tuple[Triple, ...]:
@@ -175,6 +165,16 @@ class RefineRecorder:
         cuts = [*ordered, end]
         out.extend((config(t), cut) for t, cut in zip(samples, cuts))
         return out
+
+
+def _cached(table: dict, key, make):
+    """``table[key]``, made by ``make()`` when missing; the table is emptied when it holds CACHE entries."""
+    hit = table.get(key)
+    if hit is None:
+        if len(table) > CACHE:
+            table.clear()
+        hit = table[key] = make()
+    return hit
 
 
 def _pocket_index(ev: Events, interval: int, pivot: int) -> int:

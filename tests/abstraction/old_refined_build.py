@@ -8,14 +8,11 @@ import sys
 
 import numpy as np
 
-from lts2smv.abstraction.refined_build import _allowed_for, _covering, bracket
-from lts2smv.abstraction.build import BUILTIN_MOVES, actions, bfs_transitions, policy_filter, propositions, with_idle
-from lts2smv.abstraction.certificates import certificate_texts, point_texts
-from lts2smv.abstraction.policy import resolve_policy
+from lts2smv.abstraction.refined_build import _allowed_for, _certificates, _covering, bracket
+from lts2smv.abstraction.build import actions, bfs_transitions, propositions, with_idle
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.labels import StateLabeler
-from lts2smv.abstraction.refined import robots_of
 from lts2smv.abstraction.refined_walks import Hook
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.certificates import Recorder
@@ -69,34 +66,6 @@ def _label_rows(space, ev: Events, k: int, xs: np.ndarray, matrix: np.ndarray, o
             labels[i, 2 + p] = lab.see[slot]
     labels[:, -1] = dead
     return labels
-
-
-def _certificates(rec, ev: Events, rows: np.ndarray, old_of: list[int], idle: int) -> tuple:
-    """One certificate per transition row (None for idle loops), in the order of ``rows``.
-
-    A row between refined states has its own record; the others have the plain walk's.
-    """
-    plain = rec.certificates
-    out: list = [None] * len(rows)
-    pending = []  # (row position, plain row) of rows certified by the plain walk
-    refined = []  # (row position, configuration, crossing)
-    for n, (s, a, d) in enumerate(rows.tolist()):
-        if a == idle:
-            continue
-        src, dst = old_of[s], old_of[d]
-        hit = rec.found.get((src, a, dst))
-        if hit is None:
-            pending.append((n, (rec.keys[src][0], a, rec.keys[dst][0])))
-        else:
-            refined.append((n, hit))
-    if pending:
-        records = plain.lookup(np.array([r for _, r in pending], dtype=np.int64))
-        for (n, _), text in zip(pending, certificate_texts(ev, plain, records)):
-            out[n] = text
-    point = point_texts(ev)
-    for n, (config, (edge, u)) in refined:
-        out[n] = (tuple(point(ev.intervals[b].edge, t) for b, t in config), point(edge, u))
-    return tuple(out)
 
 
 def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None,
@@ -166,7 +135,7 @@ def build_refined(system, ev: Events, policy: str, config0, certify: bool = Fals
         witnesses=tuple(witness(rid) for rid in old_of),
         initial=0,
         transitions=trans,
-        certificates=_certificates(rec, ev, trans, old_of, idle) if certify else None,
+        certificates=_certificates(rec, ev, trans, old_of, np.array([x for x, _ in rec.keys]), idle) if certify else None,
     )
 
 
