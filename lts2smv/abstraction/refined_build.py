@@ -5,6 +5,7 @@ so every LTS that builds without splitting is produced by the plain path, byte f
 """
 from __future__ import annotations
 
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -20,13 +21,17 @@ from lts2smv.abstraction.refined import robots_of
 from lts2smv.abstraction.refined_ids import RefinedIds
 from lts2smv.abstraction.refined_walks import refined_walk
 from lts2smv.abstraction.shard_labels import shard_labels
-from lts2smv.abstraction.shard_merge import CHUNK, Scratch, _KeyRows, _renumbered, _value_id, reachable_order
+from lts2smv.abstraction.shard_merge import (CHUNK, Scratch, _read_sequence_ids, _renumbered, _sequence_ids, _value_id,
+                                            reachable_order)
 from lts2smv.abstraction.statetext import StateText
-from lts2smv.abstraction.textarray import sequence_rows, witness_points
+from lts2smv.abstraction.textarray import witness_points
 from lts2smv.abstraction.space import pair_slots
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS, TextRows
 from lts2smv.lts_npz import PieceRows, _dump
+from lts2smv.workers import Background
+
+FORK_STATES = 200_000  # from this many reachable states the plain sequence pieces are made in a second process
 
 
 def bracket(ev: Events, names, config, trio, unseen: bool) -> str:
@@ -156,12 +161,19 @@ def refined_lts(system, ev: Events, policy: str, plain, rec, split: np.ndarray, 
     acts_out = acts + (("idle",) if dead.any() else ())
     xs = ids.plain_of[order]
     text = StateText(ev, names)
-    numbers, values = _witness_numbers(plain, ids, order, xs, scratch)
-    intervals = scratch.array(np.int32, (len(order), k))
-    for lo in range(0, len(order), CHUNK):
-        intervals[lo:lo + CHUNK] = np.asarray(plain.keys[xs[lo:lo + CHUNK], :k], np.int32)
-    wit_rows = witness_points(text, intervals, numbers, values, scratch.array(np.int32, (len(order), k)))
-    seq_rows = _sequence_rows(ev, names, text, plain, rec, ids, order, xs, config, scratch)
+    spill = Path(tempfile.mkdtemp(dir=scratch.folder, prefix=".refined-"))
+    try:  # the plain sequence pieces in a second process while this one makes witnesses and labels
+        pieces = Background(_sequence_ids, spill, (text, plain.keys, xs), len(order) >= FORK_STATES)
+        numbers, values = _witness_numbers(plain, ids, order, xs, scratch)
+        intervals = scratch.array(np.int32, (len(order), k))
+        for lo in range(0, len(order), CHUNK):
+            intervals[lo:lo + CHUNK] = np.asarray(plain.keys[xs[lo:lo + CHUNK], :k], np.int32)
+        wit_rows = witness_points(text, intervals, numbers, values, scratch.array(np.int32, (len(order), k)))
+        labels = _label_rows(plain, order, xs, covering_of, dead)
+        seq_rows = _sequence_rows(ev, names, _read_sequence_ids(pieces.result(), len(order)), rec, ids, order, xs,
+                                  config, scratch)
+    finally:
+        shutil.rmtree(spill, ignore_errors=True)
     edge_of = np.array([iv.edge for iv in ev.intervals], dtype=np.int32)
 
     def witness(i: int):
@@ -176,7 +188,7 @@ def refined_lts(system, ev: Events, policy: str, plain, rec, split: np.ndarray, 
         actions=acts_out,
         propositions=propositions(names),
         sequences=TextRows(len(order), seq_rows.value, seq_rows.text, seq_rows.texts, table=seq_rows),
-        labels=_label_rows(plain, order, xs, covering_of, dead),
+        labels=labels,
         robot_edges=edge_of[intervals],
         robot_intervals=intervals,
         witnesses=TextRows(len(order), witness, wit_rows.text, wit_rows.texts, table=wit_rows),
@@ -241,11 +253,10 @@ def _witness_numbers(plain, ids: RefinedIds, order: np.ndarray, xs: np.ndarray, 
     return numbers, values
 
 
-def _sequence_rows(ev: Events, names, text: StateText, plain, rec, ids: RefinedIds, order: np.ndarray, xs: np.ndarray,
+def _sequence_rows(ev: Events, names, base: PieceRows, rec, ids: RefinedIds, order: np.ndarray, xs: np.ndarray,
                    config, scratch: Scratch) -> PieceRows:
-    """Each refined state's sequence text as pieces: its plain state's (``sequence_rows`` of the key),
-    and for a split state one piece per split triple's bracket before the closing ``]``."""
-    base = sequence_rows(text, _KeyRows(plain.keys, xs), spill=scratch.file())
+    """Each refined state's sequence text as pieces: its plain state's (``base``: ``sequence_rows`` of the
+    keys), and for a split state one piece per split triple's bracket before the closing ``]``."""
     split_rows = np.flatnonzero(ids.split[xs])
     if not len(split_rows):
         return base
