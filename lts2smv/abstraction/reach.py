@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from lts2smv.abstraction.space import spans
+
 
 def reachable(start: int, rows: np.ndarray, count: int, ok: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(BFS order of old ids, transitions in new ids, which new states have no allowed row).
@@ -25,11 +27,9 @@ def reachable(start: int, rows: np.ndarray, count: int, ok: np.ndarray) -> tuple
     while len(frontier):
         lo, hi = offsets[frontier], offsets[frontier + 1]
         sizes = hi - lo
-        total = int(sizes.sum())
-        if not total:
+        if not sizes.sum():
             break
-        firsts = np.repeat(lo - np.concatenate(([0], np.cumsum(sizes)[:-1])), sizes)
-        dst = rows[firsts + np.arange(total), 2]
+        dst = rows[spans(lo, sizes), 2]
         dst = dst[~seen[dst]]
         _, first = np.unique(dst, return_index=True)
         frontier = dst[np.sort(first)]

@@ -25,7 +25,7 @@ from lts2smv.abstraction.shard_merge import (CHUNK, Scratch, _read_sequence_ids,
                                             reachable_order)
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.textarray import witness_points
-from lts2smv.abstraction.space import pair_slots
+from lts2smv.abstraction.space import spans
 from lts2smv.geometry.exact import format_number
 from lts2smv.lts import LTS, TextRows
 from lts2smv.lts_npz import PieceRows, _dump
@@ -86,8 +86,6 @@ def _certificates(rec, ev: Events, rows: np.ndarray, old_of: list[int], plain_of
     return tuple(out)
 
 
-
-
 class SpacePlain:
     """A walked Space as the plain arrays the refined assembly reads (those ``shard_merge.Merged`` holds)."""
 
@@ -106,7 +104,7 @@ class SpacePlain:
     def gather(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(index into ``states``, action, destination) of every row of the given states, in order."""
         sizes = self.count[states]
-        at = np.repeat(self.starts[states] - np.concatenate(([0], np.cumsum(sizes)[:-1])), sizes) + np.arange(int(sizes.sum()))
+        at = spans(self.starts[states], sizes)
         return np.repeat(np.arange(len(states)), sizes), self.rows[at, 1], self.rows[at, 2]
 
 
@@ -139,17 +137,16 @@ def refined_lts(system, ev: Events, policy: str, plain, rec, split: np.ndarray, 
             cfg = tuple(zip(plain.keys[x][:k].tolist(), (plain.values[j] for j in plain.witness[x].tolist())))
         return cfg
 
-    def labels_of(rid: int):
-        x, values, cfg = int(ids.plain_of[rid]), ids.values_of(rid), config(rid)
-        bits = tuple(plain.keys[x][k:].tolist())
-        lab = labeler.labels([a for a, _ in cfg], [t for _, t in cfg], bits)
-        if values or lab.unsure:
-            lab = lab._replace(covering=_covering(labeler, cfg, bits, rec.triples_of(x), values), unsure=())
-        return lab
-
     def covering_of(rid: int) -> bool:
         x = int(ids.plain_of[rid])
         return _covering(labeler, config(rid), tuple(plain.keys[x][k:].tolist()), rec.triples_of(x), ids.values_of(rid))
+
+    def labels_of(rid: int):
+        cfg = config(rid)
+        lab = labeler.labels([a for a, _ in cfg], [t for _, t in cfg], tuple(plain.keys[int(ids.plain_of[rid])][k:].tolist()))
+        if ids.values_of(rid) or lab.unsure:
+            lab = lab._replace(covering=covering_of(rid), unsure=())
+        return lab
 
     def view_of(rid: int):
         cfg = config(rid)

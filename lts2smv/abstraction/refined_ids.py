@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from lts2smv.abstraction.space import spans
+
 
 class RefinedIds:
     """Refined ids of a plain space ``plain`` (``n``, ``gather``) and a recorder after the exchange;
@@ -41,7 +43,7 @@ class RefinedIds:
         self.plain_of[created:created + len(rest)] = rest
         if self.late:
             self.plain_of[-1] = start_plain
-        self.acts = 2 * rec.k + 1  # room for every move action (the idle one comes later)
+        self.acts = 2 * rec.k  # the move actions; the idle one is added by the renumbering
         if found is None:
             found = np.array(list(rec.found), np.int64).reshape(-1, 3)
         code = np.unique((found[:, 0] * self.acts + found[:, 1]) * n + found[:, 2])
@@ -71,7 +73,7 @@ class RefinedIds:
         lo = np.searchsorted(self.found_src, rids)
         hi = np.searchsorted(self.found_src, rids, side="right")
         sizes = hi - lo
-        at = np.repeat(lo - np.concatenate(([0], np.cumsum(sizes)[:-1])), sizes) + np.arange(int(sizes.sum()))
+        at = spans(lo, sizes)
         code = np.concatenate(((which * acts + act) * n + dst,
                                np.repeat(np.arange(len(rids)), sizes) * (acts * n) + self.found_rest[at]))
         code = np.sort(code)  # np.unique's hash path is slower on big arrays

@@ -34,7 +34,7 @@ from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, permute_matrix
 from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.shard_files import ShardFileError, read_meta, read_shard, shard_name
 from lts2smv.abstraction.shard_labels import shard_labels, why_trio
-from lts2smv.abstraction.space import unique_rows
+from lts2smv.abstraction.space import spans, unique_rows
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.textarray import sequence_rows, witness_points
@@ -210,9 +210,7 @@ class Merged:
     def gather(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(index into ``states``, action, destination) of every row of the given states, in order."""
         sizes = self.count[states]
-        total = int(sizes.sum())
-        firsts = np.repeat(self.starts[states] - np.concatenate(([0], np.cumsum(sizes)[:-1])), sizes)
-        code = np.asarray(self.rows[firsts + np.arange(total)])
+        code = np.asarray(self.rows[spans(self.starts[states], sizes)])
         release(self.rows)  # the search and the renumbering read every row once: keep none resident
         which = np.repeat(np.arange(len(states)), sizes)
         return which, (code // self.n) % self.acts, code % self.n

@@ -12,6 +12,12 @@ from lts2smv.abstraction.events import Events
 Key = tuple[int, ...]
 
 
+def spans(starts: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """The positions starts[i], ..., starts[i] + sizes[i] - 1 of every i, in order: the rows of many
+    states out of a table sorted by state."""
+    return np.repeat(starts - np.concatenate(([0], np.cumsum(sizes)[:-1])), sizes) + np.arange(int(sizes.sum()))
+
+
 def unique_rows(rows: np.ndarray, n: int) -> np.ndarray:
     """Sorted distinct (src, act, dst) rows, via one integer code per row."""
     if not len(rows):
