@@ -11,6 +11,7 @@ from typing import Sequence
 import numpy as np
 
 from lts2smv.abstraction.arrangement import Geometry
+from lts2smv.abstraction.space import pair_slots
 
 
 def key_matrix(keys: Sequence[Sequence[int]], width: int) -> np.ndarray:
@@ -118,3 +119,14 @@ def permute_matrix(matrix: np.ndarray, k: int, slots: Sequence[tuple[int, int]],
         else:
             out[:, k + n] = table.swap(matrix[:, j], matrix[:, i], matrix[:, k + slot_index[(j, i)]])
     return out
+
+
+def exchanged_keys(matrix: np.ndarray, k: int, table: SwapTable):
+    """(m, every key of ``matrix`` with the roles of robots 0 and m exchanged) for m = 1 .. k - 1:
+    robot m's moves are robot 0's seen through this relabelling (``symmetry``)."""
+    slots = pair_slots(k)
+    slot_index = {x: p for p, x in enumerate(slots)}
+    for m in range(1, k):
+        perm = list(range(k))
+        perm[0], perm[m] = m, 0
+        yield m, permute_matrix(matrix, k, slots, slot_index, perm, table)

@@ -25,7 +25,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from lts2smv.abstraction.events import Events
-from lts2smv.abstraction.keyarray import SwapTable, permute_matrix
+from lts2smv.abstraction.keyarray import SwapTable, exchanged_keys
 from lts2smv.abstraction.refined import RefineRecorder, permuted
 from lts2smv.abstraction.refined_walks import Hook, walk_refined_cells
 from lts2smv.abstraction.shard_files import ShardData, ShardFileError, add_states, read_meta, read_shard, shard_name
@@ -222,13 +222,8 @@ def exchange_roles(rec: RefineRecorder, ev: Events, merged) -> np.ndarray:
     xs = sorted({rec.keys[rid][0] for (s, a, d) in rec.found for rid in (s, d)})
     if xs:
         keys = np.asarray(merged.keys[np.array(xs, np.int64)], np.int64)
-        slots = [(a, b) for a in range(k) for b in range(a + 1, k)]
-        slot_index = {x: p for p, x in enumerate(slots)}
-        swap = SwapTable(Walker(ev, k).geo)
-        for m in range(1, k):
-            perm = list(range(k))
-            perm[0], perm[m] = m, 0
-            images = merged.lookup.ids(merged.coder.codes(permute_matrix(keys, k, slots, slot_index, perm, swap)))
+        for m, exchanged in exchanged_keys(keys, k, SwapTable(Walker(ev, k).geo)):
+            images = merged.lookup.ids(merged.coder.codes(exchanged))
             permuted(rec, k, m, dict(zip(xs, images.tolist())), lambda row, _c, _x: rows.extend(row))
     rec.found.clear()
     return np.frombuffer(rows, np.int64).reshape(-1, 3)

@@ -30,7 +30,7 @@ import numpy as np
 
 from lts2smv.abstraction.build import (BUILTIN_MOVES, idle_warning, initial_configuration)
 from lts2smv.abstraction.events import Events
-from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, permute_matrix
+from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, exchanged_keys
 from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.shard_files import ShardFileError, read_meta, read_shard, shard_name
 from lts2smv.abstraction.shard_labels import shard_labels, why_trio
@@ -221,19 +221,13 @@ def _shard_codes(context: tuple, i: int) -> np.ndarray:
     written to ``parts/codes-i``; the cut of each source shard in that file."""
     merged, parts = context
     k, n, acts = merged.k, merged.n, merged.acts
-    geo = Walker(merged.ev, k).geo
-    slots = [(a, b) for a in range(k) for b in range(a + 1, k)]
-    slot_index = {x: p for p, x in enumerate(slots)}
-    swap = SwapTable(geo)
     lo, hi = int(merged.offsets[i]), int(merged.offsets[i + 1])
     rows = unique_rows(merged.shard_rows(i), max(hi - lo, 1))
     codes = [((rows[:, 0] + lo) * acts + rows[:, 1]) * n + rows[:, 2] + lo]
     sources = [np.full(len(rows), i, np.int64)]
     keys = np.asarray(merged.keys[lo:hi], np.int64)
-    for m in range(1, k):
-        perm = list(range(k))
-        perm[0], perm[m] = m, 0
-        mapped = merged.lookup.ids(merged.coder.codes(permute_matrix(keys, k, slots, slot_index, perm, swap)))
+    for m, images in exchanged_keys(keys, k, SwapTable(Walker(merged.ev, k).geo)):
+        mapped = merged.lookup.ids(merged.coder.codes(images))
         src, dst = mapped[rows[:, 0]], mapped[rows[:, 2]]
         codes.append((src * acts + rows[:, 1] + 2 * m) * n + dst)
         sources.append(np.searchsorted(merged.offsets, src, side="right") - 1)

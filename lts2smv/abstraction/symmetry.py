@@ -6,7 +6,7 @@ from typing import Sequence
 import numpy as np
 
 from lts2smv.abstraction.arrangement import Geometry
-from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, lookup, permute_matrix
+from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, exchanged_keys, lookup
 from lts2smv.abstraction.space import Key, Space, unique_rows
 
 
@@ -57,11 +57,8 @@ class Roles:
         matrix = space.key_matrix()
         coder = KeyCodes(matrix, k)
         known = coder.codes(matrix)
-        table = SwapTable(self.geo)
-        for m in range(1, k):
-            perm = list(range(k))
-            perm[0], perm[m] = m, 0
-            mapped = lookup(known, coder.codes(permute_matrix(matrix, k, self.slots, self.slot_index, perm, table)))
+        for m, images in exchanged_keys(matrix, k, SwapTable(self.geo)):
+            mapped = lookup(known, coder.codes(images))
             moved = np.stack([mapped[rows[:, 0]], rows[:, 1] + 2 * m, mapped[rows[:, 2]]], axis=1)
             space.extra.append(moved)
             if recorder is not None:
