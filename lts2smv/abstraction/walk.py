@@ -217,7 +217,7 @@ class RobotWalk:
 
     def _walk_active(self, frame: _Frame, active: set, fixed: Fixed) -> tuple[dict, dict]:
         """Arcs and moves inside the intervals where m meets a fixed robot: ids and samples per interval."""
-        space, ev, m = self.space, self.ev, frame.m
+        m = frame.m
         arcs_of: dict[int, list[int]] = {}
         samples_of: dict[int, list[Fraction]] = {}
         recorder = self.recorder
@@ -234,20 +234,8 @@ class RobotWalk:
                 if hit is not None and (recorder is None or recorder.ignores(hit[0])):
                     arcs_of[a], samples_of[a] = hit
                     continue
-            ids = []
-            ts = []
-            for t, bits in self.interval_arcs(m, a, fixed, frame.base):
-                frame.params[m] = t
-                ids.append(space.add((*frame.intervals, *bits), tuple(frame.params)))
-                ts.append(t)
-            if self.recorder is not None:
-                edge = ev.intervals[a].edge
-                cuts = self.cut_points(m, a, fixed)
-                for n, (x, y) in enumerate(zip(ids, ids[1:])):
-                    self._link(frame, x, y, (a, ts[n]), (a, ts[n + 1]), (edge, cuts[n]))
-            else:
-                for x, y in zip(ids, ids[1:]):
-                    self._link(frame, x, y)
+            ids, ts = self._arc_states(frame, a, fixed)
+            self._link_inside(frame, a, fixed, ids, ts)
             arcs_of[a] = ids
             samples_of[a] = ts
             if memo is not None:
