@@ -134,7 +134,50 @@ class CoverArrays:
             unsure.extend(why)
         return out, unsure
 
+    def open_choices(self, rows: np.ndarray) -> list:
+        """Per row: None when some choice's pockets share a point, else the choices that only
+        undecided triples leave open, each as those triples' windows ((robot, pocket index) x 3).
+
+        A split state of such a row covers iff none of its open choices has all of them met.
+        """
+        out: list = []
+        for lo in range(0, len(rows), ROWS):
+            out.extend(self._open_slice(rows[lo:lo + ROWS]))
+        return out
+
+    def _open_slice(self, rows: np.ndarray) -> list:
+        got = self._evaluate(rows)
+        if got is None:
+            half = len(rows) // 2
+            return self._open_slice(rows[:half]) + self._open_slice(rows[half:])
+        covering, flat_row, picks, verdict = got
+        out: list = [None if not c else [] for c in covering.tolist()]
+        opened = np.flatnonzero(~(verdict == NO).any(axis=1) & (verdict == UNSURE).any(axis=1) & covering[flat_row])
+        for f, r, pick, marks in zip(opened.tolist(), flat_row[opened].tolist(), picks[opened].tolist(),
+                                     (verdict[opened] == UNSURE).tolist()):
+            out[r].append(tuple(tuple((i, pick[i]) for i in rs) for rs, m in zip(self.triples, marks) if m))
+        return out
+
     def _slice(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
+        got = self._evaluate(rows)
+        if got is None:
+            half = len(rows) // 2
+            (c0, w0), (c1, w1) = self._slice(rows[:half]), self._slice(rows[half:])
+            return np.concatenate([c0, c1]), w0 + w1
+        covering, flat_row, picks, verdict = got
+        opened = ~(verdict == NO).any(axis=1) & (verdict == UNSURE).any(axis=1) & covering[flat_row]
+        first_rows, first = np.unique(flat_row[opened], return_index=True)
+        at = np.flatnonzero(opened)[first]
+        unsure = []
+        ev, keys = self.labeler.ev, self.matrix
+        for r, f in zip(first_rows.tolist(), at.tolist()):
+            rs = self.triples[int(np.argmax(verdict[f] == UNSURE))]
+            unsure.append((int(rows[r]), tuple((i, ev.pockets[int(keys[rows[r], i])][int(picks[f, i])].pivot) for i in rs)))
+        return covering, unsure
+
+    def _evaluate(self, rows: np.ndarray):
+        """(covering of each row, and for the rows not decided by their first choice: every choice's
+        row, pockets and verdicts), or None when that is more than ``CHOICES`` choices (halve the rows)."""
         k = self.k
         combo = [self.table.set_id[self.cell_of[rows, p]] for p in range(len(self.slot))]
         _, first, kind_of = _distinct(combo, [len(self.table.sets)] * len(self.slot))
@@ -142,10 +185,8 @@ class CoverArrays:
         table, counts = choice_table(k, self.table.masks, self.table.ranks, kinds)
         starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
         per_row = counts[kind_of]
-        if per_row.sum() > CHOICES and len(rows) > 1:  # halves, to bound the flat arrays' memory
-            half = len(rows) // 2
-            (c0, w0), (c1, w1) = self._slice(rows[:half]), self._slice(rows[half:])
-            return np.concatenate([c0, c1]), w0 + w1
+        if per_row.sum() > CHOICES and len(rows) > 1:  # bound the flat arrays' memory
+            return None
         params = Params(self.witness_of, rows, k)
         base = [self.lines.base[self.matrix[rows, i]] for i in range(k)]
         cell = [self.cell_of[rows, p] for p in range(len(self.slot))]
@@ -161,15 +202,7 @@ class CoverArrays:
         verdict = self._choice_verdicts(rows, flat_row, picks, params, base, cell)
         meets = (verdict == MEET).all(axis=1)
         covering &= np.bincount(flat_row[meets], minlength=len(rows)) == 0
-        opened = ~(verdict == NO).any(axis=1) & (verdict == UNSURE).any(axis=1) & covering[flat_row]
-        first_rows, first = np.unique(flat_row[opened], return_index=True)
-        at = np.flatnonzero(opened)[first]
-        unsure = []
-        ev, keys = self.labeler.ev, self.matrix
-        for r, f in zip(first_rows.tolist(), at.tolist()):
-            rs = self.triples[int(np.argmax(verdict[f] == UNSURE))]
-            unsure.append((int(rows[r]), tuple((i, ev.pockets[int(keys[rows[r], i])][int(picks[f, i])].pivot) for i in rs)))
-        return covering, unsure
+        return covering, flat_row, picks, verdict
 
     def _choice_verdicts(self, rows, flat_row, picks, params, base, cell) -> np.ndarray:
         """Verdicts (one column per robot triple) of the choices ``picks`` of the rows ``flat_row``."""

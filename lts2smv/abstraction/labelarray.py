@@ -94,3 +94,19 @@ def label_matrix(ev: Events, k: int, matrix: np.ndarray, witness_of) -> tuple[np
     covering, unsure = CoverArrays(facts.cover, table, matrix, cell_of, witness_of).covering(open_rows)
     rows[open_rows, 1] = covering
     return rows, unsure
+
+
+def open_choices(ev: Events, k: int, matrix: np.ndarray, witness_of) -> list:
+    """Per row of ``matrix`` (k >= 3): None when its covering is False whatever its split triples'
+    values, else the pocket choices only undecided triples leave open (``CoverArrays.open_choices``)."""
+    slots = pair_slots(k)
+    facts = label_facts(ev, k)
+    out: list = [[] for _ in range(len(matrix))]
+    if not len(matrix):
+        return out
+    table = facts.pairs
+    cell_of = table.cells(matrix, k, slots, witness_of)
+    open_rows = np.flatnonzero(facts.has_pockets[matrix[:, :k]].all(axis=1) & table.nonempty[cell_of].all(axis=1))
+    for r, choices in zip(open_rows.tolist(), CoverArrays(facts.cover, table, matrix, cell_of, witness_of).open_choices(open_rows)):
+        out[r] = choices
+    return out

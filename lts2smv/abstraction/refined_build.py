@@ -166,7 +166,7 @@ def refined_lts(system, ev: Events, policy: str, plain, rec, split: np.ndarray, 
         for lo in range(0, len(order), CHUNK):
             intervals[lo:lo + CHUNK] = np.asarray(plain.keys[xs[lo:lo + CHUNK], :k], np.int32)
         wit_rows = witness_points(text, intervals, numbers, values, scratch.array(np.int32, (len(order), k)))
-        labels = _label_rows(plain, order, xs, covering_of, dead)
+        labels = _label_rows(plain, order, xs, lambda rids: split_coverings(ev, k, plain, rec, ids, rids), dead)
         seq_rows = _sequence_rows(ev, names, _read_sequence_ids(pieces.result(), len(order)), rec, ids, order, xs,
                                   config, scratch)
     finally:
@@ -223,15 +223,48 @@ def _search(ids: RefinedIds, policy: str, acts, names, ev: Events, view_of, scra
     return np.asarray(order, np.int64), LTS.sorted_rows(trans), dead
 
 
-def _label_rows(plain, order: np.ndarray, xs: np.ndarray, covering_of, dead: np.ndarray) -> np.ndarray:
+def _label_rows(plain, order: np.ndarray, xs: np.ndarray, coverings, dead: np.ndarray) -> np.ndarray:
     """The label matrix of the reachable refined states, in BFS order: a state's labels are its plain
     state's (labelled once per pair cell by the shards), except covering where the sequence leaves
-    it open: those states (the split ones) get it from their values (``covering_of``)."""
+    it open: those states (the split ones) get it from their values (``coverings`` of their ids)."""
     labels = np.asarray(plain.labels[xs]).copy()
-    for i in np.flatnonzero(np.isin(xs, plain.unsure)).tolist():
-        labels[i, 1] = covering_of(int(order[i]))
+    at = np.flatnonzero(np.isin(xs, plain.unsure))
+    labels[at, 1] = coverings(order[at])
     labels[:, -1] = dead
     return labels
+
+
+def split_coverings(ev: Events, k: int, plain, rec, ids: RefinedIds, rids: np.ndarray) -> np.ndarray:
+    """Covering of the refined states ``rids`` from their split triples' values.
+
+    Three robots: uncovered iff some split triple is unseen. Four: per plain state, once, the
+    choices only its undecided triples leave open (``labelarray.open_choices``, at its witness:
+    a decided triple's verdict is the same at every configuration of the state); a refined state
+    is uncovered iff all the triples of one of them have the value +.
+    """
+    out = np.ones(len(rids), dtype=bool)
+    if k == 3:
+        for n, rid in enumerate(rids.tolist()):
+            out[n] = not any(ids.values_of(rid))
+        return out
+    from lts2smv.abstraction.labelarray import open_choices
+
+    xs = ids.plain_of[rids]
+    by_plain = np.argsort(xs, kind="stable")
+    for lo in range(0, len(rids), CHUNK):
+        part = by_plain[lo:lo + CHUNK]
+        uniq, inv = np.unique(xs[part], return_inverse=True)
+        witness = plain.witness[uniq]
+        opens = open_choices(ev, k, np.asarray(plain.keys[uniq]),
+                             lambda r: [plain.values[j] for j in witness[r].tolist()])
+        for n, u, rid in zip(part.tolist(), inv.reshape(-1).tolist(), rids[part].tolist()):
+            choices = opens[u]
+            if choices is None:
+                out[n] = False
+            elif choices:
+                values = dict(zip(rec.triples_of(int(uniq[u])), ids.values_of(rid)))
+                out[n] = not any(all(values[t] for t in choice) for choice in choices)
+    return out
 
 
 def _witness_numbers(plain, ids: RefinedIds, order: np.ndarray, xs: np.ndarray, scratch: Scratch):

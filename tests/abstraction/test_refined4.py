@@ -13,11 +13,13 @@ import json
 import random
 from fractions import Fraction as F
 
+import numpy as np
 import pytest
 from gmpy2 import mpq
 from typer.testing import CliRunner
 
 from lts2smv.abstraction.events import compute_events
+from lts2smv.abstraction.labelarray import open_choices
 from lts2smv.abstraction.labels import StateLabeler, _det3, _window_line, configuration_labels
 from lts2smv.abstraction.refined import _pocket_index, triangle_unseen
 from lts2smv.abstraction.refined4 import box_polys, covering_from_values, grid_samples
@@ -118,6 +120,9 @@ def test_every_undecided_triple_is_reported_and_values_decide_covering(star):
         config = tuple(zip(intervals, params))
         values = {t: triangle_unseen(star.labeler, config, t) for t in triples}
         assert covering_from_values(star.labeler, intervals, params, key[4:], values) == exact
+        (choices,) = open_choices(star.ev, 4, np.array([key], np.int64), lambda r: params)
+        assert choices is not None and choices  # the sequence leaves covering open, so some choice is open
+        assert (not any(all(values[t] for t in choice) for choice in choices)) == exact
         seen_two += len(triples) >= 2
         if any(r == 0 for r, _ in triples[0]):
             flipped.add((tuple(sorted(values.items())), exact))
