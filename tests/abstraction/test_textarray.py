@@ -15,7 +15,7 @@ from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.textarray import sequence_rows, witness_rows
 from lts2smv.lts_npz import canonical_points
-from lts2smv.npzstream import Converted, write_members
+from lts2smv.npzstream import Ahead, Converted, write_members
 from spread_systems import spread_system
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -88,6 +88,25 @@ def test_threaded_members_are_savez_compressed_bytes():
     got = io.BytesIO()
     write_members(got, {**arrays, "transitions": Converted(arrays["transitions"], np.int32, rows=777)}, level=zlib.Z_DEFAULT_COMPRESSION)
     assert got.getvalue() == _savez_bytes(narrow)
+
+
+def test_bytes_made_ahead_of_the_writer_are_bounded():
+    """With a small bound the threads wait for the writer: the bytes are still savez_compressed's,
+    and what was held at once stays near the bound (a huge bound holds most of the file)."""
+    rng = np.random.default_rng(7)
+    arrays = {f"m{n}": rng.integers(0, 1 << 30, (100_000, 3)).astype(np.int32) for n in range(4)}  # barely compressible
+    want = _savez_bytes(arrays)
+    held = {}
+    for limit in (1 << 16, 1 << 40):
+        ahead = Ahead(limit)
+        got = io.BytesIO()
+        write_members(got, {n: Converted(a, np.int32, rows=1000) for n, a in arrays.items()},
+                      level=zlib.Z_DEFAULT_COMPRESSION, ahead=ahead)
+        assert got.getvalue() == want
+        held[limit] = ahead.most
+    piece = 1000 * 3 * 4 + 1024  # one block's deflate output at most
+    assert 0 < held[1 << 16] <= (1 << 16) + len(arrays) * piece
+    assert held[1 << 40] > len(want) // 4
 
 
 def test_a_failing_member_is_an_error():
