@@ -120,7 +120,8 @@ def test_every_undecided_triple_is_reported_and_values_decide_covering(star):
         config = tuple(zip(intervals, params))
         values = {t: triangle_unseen(star.labeler, config, t) for t in triples}
         assert covering_from_values(star.labeler, intervals, params, key[4:], values) == exact
-        (choices,) = open_choices(star.ev, 4, np.array([key], np.int64), lambda r: params)
+        compact = np.array([key]).astype(np.min_scalar_type(max(key)))  # as the sharded merge stores keys
+        (choices,) = open_choices(star.ev, 4, compact, lambda r: params)
         assert choices is not None and choices  # the sequence leaves covering open, so some choice is open
         assert (not any(all(values[t] for t in choice) for choice in choices)) == exact
         seen_two += len(triples) >= 2
