@@ -39,6 +39,7 @@ def generate(template: str, context: dict, path: Path, shown: Path | None = None
     """Stream a template to ``path`` atomically, 7-bit ASCII; return the number of bytes written.
 
     ``shown`` is the name used in messages when ``path`` is a temporary of a file set."""
+    in_set = shown is not None  # path is then a file set's temporary, removed unless the whole set is written
     shown = path if shown is None else shown
     written = 0
 
@@ -59,7 +60,11 @@ def generate(template: str, context: dict, path: Path, shown: Path | None = None
         written += len(data)
 
     try:
-        _atomic_write(Path(path), write)
+        if in_set:
+            with open(path, "wb") as handle:
+                write(handle)
+        else:
+            _atomic_write(Path(path), write)
     except UnicodeEncodeError as err:
         raise ExportError(f"{shown}: output would contain a non-ASCII character ({err.object[err.start:err.end]!r}); rename the item") from err
     except OSError as err:

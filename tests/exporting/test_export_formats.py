@@ -177,3 +177,15 @@ def test_cli_encoding_option(tmp_path):
     result = runner.invoke(app, ["export", str(source), "-f", "nusmv", "-o", str(tmp_path / "x.smv"), "--encoding", "bdd"])
     assert result.exit_code == 2 and "--encoding 'bdd' is unknown" in result.output
     assert not (tmp_path / "x.smv").exists()
+
+
+def test_prism_files_are_written_into_their_set_temporaries(tmp_path, monkeypatch):
+    """The four PRISM files appear together: one temporary each, written in place (no temporary of a temporary)."""
+    import lts2smv.outputs as outputs
+
+    made = []
+    real = outputs.temporary_for
+    monkeypatch.setattr(outputs, "temporary_for", lambda target: made.append(real(target)) or made[-1])
+    export(two_robots_deadlock(), "prism", tmp_path / "m")
+    assert sorted(p.suffix for p in made) == sorted([".tra", ".sta", ".lab", ".props"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.lab", "m.props", "m.sta", "m.tra"]
