@@ -44,7 +44,7 @@ class PairTable:
 
     def cells(self, matrix: np.ndarray, k: int, slots: Sequence[tuple[int, int]], witness_of) -> np.ndarray:
         """Per row and pair slot of ``matrix``, the number of its cell in the table (new cells added)."""
-        matrix = np.asarray(matrix, dtype=np.int64)  # compact keys (the sharded merge's) would wrap below
+        matrix = np.asarray(matrix, dtype=np.int64)  # the codes below overflow compact keys (the sharded merge's)
         if len(matrix) and int(matrix[:, k:].max(initial=0)) >= BITS:
             raise ValueError("pair bits do not fit int64 cell codes")
         found, fresh = [], []  # fresh: (codes not in the table, a row having each, robots i, j)
