@@ -146,38 +146,44 @@ class CoverArrays:
         return out
 
     def _open_slice(self, rows: np.ndarray) -> list:
-        got = self._evaluate(rows)
-        if got is None:
-            half = len(rows) // 2
-            return self._open_slice(rows[:half]) + self._open_slice(rows[half:])
-        covering, flat_row, picks, verdict = got
-        out: list = [None if not c else [] for c in covering.tolist()]
-        opened = np.flatnonzero(~(verdict == NO).any(axis=1) & (verdict == UNSURE).any(axis=1) & covering[flat_row])
-        for f, r, pick, marks in zip(opened.tolist(), flat_row[opened].tolist(), picks[opened].tolist(),
-                                     (verdict[opened] == UNSURE).tolist()):
-            out[r].append(tuple(tuple((i, pick[i]) for i in rs) for rs, m in zip(self.triples, marks) if m))
+        out: list = []
+        for _, covering, flat_row, picks, verdict, opened in self._evaluated(rows):
+            mine: list = [None if not c else [] for c in covering.tolist()]
+            at = np.flatnonzero(opened)
+            for r, pick, marks in zip(flat_row[at].tolist(), picks[at].tolist(), (verdict[at] == UNSURE).tolist()):
+                mine[r].append(tuple(tuple((i, pick[i]) for i in rs) for rs, m in zip(self.triples, marks) if m))
+            out.extend(mine)
         return out
 
     def _slice(self, rows: np.ndarray) -> tuple[np.ndarray, list]:
+        covers, unsure = [], []
+        ev, keys = self.labeler.ev, self.matrix
+        for part, covering, flat_row, picks, verdict, opened in self._evaluated(rows):
+            first_rows, first = np.unique(flat_row[opened], return_index=True)
+            at = np.flatnonzero(opened)[first]
+            for r, f in zip(first_rows.tolist(), at.tolist()):
+                rs = self.triples[int(np.argmax(verdict[f] == UNSURE))]
+                unsure.append((int(part[r]), tuple((i, ev.pockets[int(keys[part[r], i])][int(picks[f, i])].pivot) for i in rs)))
+            covers.append(covering)
+        return np.concatenate(covers), unsure
+
+    def _evaluated(self, rows: np.ndarray):
+        """``_evaluate`` of ``rows``, halved until each part's choices fit ``CHOICES``: per part (its rows,
+        covering, choice rows, pockets, verdicts, and which choices of still covering rows only
+        undecided triples leave open)."""
         got = self._evaluate(rows)
         if got is None:
             half = len(rows) // 2
-            (c0, w0), (c1, w1) = self._slice(rows[:half]), self._slice(rows[half:])
-            return np.concatenate([c0, c1]), w0 + w1
+            yield from self._evaluated(rows[:half])
+            yield from self._evaluated(rows[half:])
+            return
         covering, flat_row, picks, verdict = got
         opened = ~(verdict == NO).any(axis=1) & (verdict == UNSURE).any(axis=1) & covering[flat_row]
-        first_rows, first = np.unique(flat_row[opened], return_index=True)
-        at = np.flatnonzero(opened)[first]
-        unsure = []
-        ev, keys = self.labeler.ev, self.matrix
-        for r, f in zip(first_rows.tolist(), at.tolist()):
-            rs = self.triples[int(np.argmax(verdict[f] == UNSURE))]
-            unsure.append((int(rows[r]), tuple((i, ev.pockets[int(keys[rows[r], i])][int(picks[f, i])].pivot) for i in rs)))
-        return covering, unsure
+        yield rows, covering, flat_row, picks, verdict, opened
 
     def _evaluate(self, rows: np.ndarray):
         """(covering of each row, and for the rows not decided by their first choice: every choice's
-        row, pockets and verdicts), or None when that is more than ``CHOICES`` choices (halve the rows)."""
+        row, pockets and verdicts), or None when that is more than ``CHOICES`` choices (``_evaluated`` halves)."""
         k = self.k
         combo = [self.table.set_id[self.cell_of[rows, p]] for p in range(len(self.slot))]
         _, first, kind_of = _distinct(combo, [len(self.table.sets)] * len(self.slot))

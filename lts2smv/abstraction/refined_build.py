@@ -16,6 +16,7 @@ from lts2smv.abstraction.build import (BUILTIN_MOVES, actions, bfs_transitions, 
 from lts2smv.abstraction.certificates import certificate_texts, point_texts
 from lts2smv.abstraction.policy import resolve_policy
 from lts2smv.abstraction.events import Events
+from lts2smv.abstraction.labelarray import open_choices
 from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.abstraction.refined import robots_of
 from lts2smv.abstraction.refined_ids import RefinedIds
@@ -247,8 +248,6 @@ def split_coverings(ev: Events, k: int, plain, rec, ids: RefinedIds, rids: np.nd
         for n, rid in enumerate(rids.tolist()):
             out[n] = not any(ids.values_of(rid))
         return out
-    from lts2smv.abstraction.labelarray import open_choices
-
     xs = ids.plain_of[rids]
     by_plain = np.argsort(xs, kind="stable")
     for lo in range(0, len(rids), CHUNK):

@@ -73,8 +73,8 @@ def test_slices_give_the_same_rows(monkeypatch):
     matrix = key_matrix(space.keys, len(space.keys[0]))
     whole, whole_unsure = label_matrix(ev, 3, matrix, lambda r: space.witness[r])
     calls = []
-    real = coverarray.CoverArrays._slice
-    monkeypatch.setattr(coverarray.CoverArrays, "_slice", lambda self, rows: calls.append(len(rows)) or real(self, rows))
+    real = coverarray.CoverArrays._evaluate  # once per slice, and again per half of a slice with too many choices
+    monkeypatch.setattr(coverarray.CoverArrays, "_evaluate", lambda self, rows: calls.append(len(rows)) or real(self, rows))
     monkeypatch.setattr(coverarray, "ROWS", 20_000)
     monkeypatch.setattr(coverarray, "CHOICES", 20_000)
     split, split_unsure = label_matrix(ev, 3, matrix, lambda r: space.witness[r])
@@ -185,3 +185,19 @@ def test_corner_signs_in_integers_equal_concurrency_can_change():
         assert f is None or f == want
         seen.add((want, f is None))
     assert {w for w, _ in seen} == {True, False} and {u for _, u in seen} == {True, False}  # both kinds, both paths
+
+
+def test_open_choices_are_the_same_when_slices_are_halved(monkeypatch):
+    """open_choices through halved slices (few choices allowed at once) equals one pass, and its
+    rows with open choices are exactly label_matrix's unsure rows."""
+    from lts2smv.abstraction.labelarray import open_choices
+
+    _, ev = spread_system(polygon("examples/lemma1_counterexample.json"), 3)
+    space = Walker(ev, 3).run()
+    matrix = key_matrix(space.keys, len(space.keys[0]))
+    whole = open_choices(ev, 3, matrix, lambda r: space.witness[r])
+    _, unsure = label_matrix(ev, 3, matrix, lambda r: space.witness[r])
+    assert {r for r, c in enumerate(whole) if c} == {r for r, _ in unsure} != set()
+    monkeypatch.setattr(coverarray, "ROWS", 20_000)
+    monkeypatch.setattr(coverarray, "CHOICES", 20_000)
+    assert open_choices(ev, 3, matrix, lambda r: space.witness[r]) == whole
