@@ -58,10 +58,13 @@ def samples_2d(geo: Geometry, b: int) -> Iterable[tuple[Fraction, int, Fraction]
                 yield s_j, c, s_l
 
 
-def samples_3d(geo: Geometry, b1: int) -> Iterable[tuple[Fraction, int, Fraction, int, Fraction]]:
-    """(s1, b2, s2, b3, s3): a sample of every cell of three other robots' arrangement, s1 in b1."""
+def samples_3d(geo: Geometry, b1: int, within=None) -> Iterable[tuple[Fraction, int, Fraction, int, Fraction]]:
+    """(s1, b2, s2, b3, s3): a sample of every cell of three other robots' arrangement, s1 in b1
+    (``within``: only the boxes (b1, b2, b3) of this set, the others not even sampled)."""
     for b2 in range(geo.m):
         for b3 in range(geo.m):
+            if within is not None and (b1, b2, b3) not in within:
+                continue
             for s1, s2, s3 in box_samples_3d(geo, b1, b2, b3):
                 yield s1, b2, s2, b3, s3
 
@@ -137,14 +140,17 @@ def box_slice(geo: Geometry, s1, b2: int, b3: int, maps, dyn2, dyn3):
             yield s1, b2, s2, b3, s3
 
 
-def samples_of_others(geo: Geometry, k: int, b: int) -> Iterable[tuple[tuple[int, Fraction], ...]]:
-    """Samples of every cell of the k-1 other robots' arrangement, the first of them in b."""
-    if k == 2:
-        for s in samples_1d(geo, b):
-            yield ((b, s),)
-    elif k == 3:
-        for s_j, c, s_l in samples_2d(geo, b):
-            yield ((b, s_j), (c, s_l))
-    else:
-        for s1, b2, s2, b3, s3 in samples_3d(geo, b):
+def samples_of_others(geo: Geometry, k: int, b: int, within=None) -> Iterable[tuple[tuple[int, Fraction], ...]]:
+    """Samples of every cell of the k-1 other robots' arrangement, the first of them in b, in one
+    fixed order; ``within`` (a set of the others' interval tuples) keeps those boxes' samples only."""
+    if k == 4:
+        for s1, b2, s2, b3, s3 in samples_3d(geo, b, within):
             yield ((b, s1), (b2, s2), (b3, s3))
+        return
+    if k == 2:
+        samples = (((b, s),) for s in samples_1d(geo, b))
+    else:
+        samples = (((b, s_j), (c, s_l)) for s_j, c, s_l in samples_2d(geo, b))
+    for sample in samples:
+        if within is None or tuple(c for c, _ in sample) in within:
+            yield sample

@@ -27,6 +27,7 @@ from lts2smv.abstraction.refined import robots_of
 from lts2smv.abstraction.refined_cells import _det3, _line, _mobius_curve, _quad_poly, _root_meets
 from lts2smv.geometry.algebraic import to_fmpq
 from lts2smv.geometry.cylindrical import open_cell_samples
+from lts2smv.geometry.polysigns import signs_at
 
 CTX4 = fmpq_mpoly_ctx.get(("t", "s1", "s2", "s3"))
 CTX3 = fmpq_mpoly_ctx.get(("s1", "s2", "s3"))
@@ -114,21 +115,28 @@ def box_polys(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable
     at each plain cut of robot 0 (a threshold of one fixed robot), the root at each other root;
     for each split triple of robots 1, 2, 3: D = 0.
     """
+    polys, extra, box = _box_polys(geo, boxes, groups)
+    return _distinct(polys + extra if orient else polys), box
+
+
+def _box_polys(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]]) -> tuple[list, list, Box]:
+    """``box_polys``' polynomials, those that orient apart, and the box; neither list made distinct."""
     ev = geo.ev
     gens = CTX3.gens()
     polys: list[fmpq_mpoly] = []
+    extra: list[fmpq_mpoly] = []
     for i in range(3):
         for j in range(i + 1, 3):
             maps = geo.curves(boxes[i], boxes[j])
             polys += [_mobius_curve(f, gens[i], gens[j]) for f in maps]
-            polys += [_denominator(f, gens[i]) for f in maps] if orient else []
+            extra += [_denominator(f, gens[i]) for f in maps]
         polys += [_quad_poly(q, gens[i]) for q in geo.constants(boxes[i])]
-        polys += [_center(q, gens[i]) for q in geo.constants(boxes[i]) if not q.is_rational] if orient else []
+        extra += [_center(q, gens[i]) for q in geo.constants(boxes[i]) if not q.is_rational]
     for a in sorted(groups):
         iv = ev.intervals[a]
         where = (a, *boxes)
         cuts = [(geo.threshold_map(A, B), gens[i]) for i in range(3) for A, B in geo.mover_pairs(a, boxes[i])]
-        polys += [_denominator(f, x) for f, x in cuts] if orient else []
+        extra += [_denominator(f, x) for f, x in cuts]
         parts = []
         for trio in sorted(set(groups[a])):
             d = _concurrency(geo, where, trio)
@@ -140,8 +148,7 @@ def box_polys(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable
             polys += [A, B + A * to_fmpq(iv.lo), B + A * to_fmpq(iv.hi)]
             polys += [_root_meets(A, B, f, x) for f, x in cuts]
             polys += [B * A2 - B2 * A for A2, B2 in parts[n + 1:]]
-    box = tuple((ev.intervals[b].lo, ev.intervals[b].hi) for b in boxes)
-    return _distinct(polys), box
+    return polys, extra, tuple((ev.intervals[b].lo, ev.intervals[b].hi) for b in boxes)
 
 
 def _distinct(polys: Iterable[fmpq_mpoly]) -> list[fmpq_mpoly]:
@@ -155,15 +162,6 @@ def _distinct(polys: Iterable[fmpq_mpoly]) -> list[fmpq_mpoly]:
     return [seen[k] for k in sorted(seen)]
 
 
-def _sign_vector(polys: Sequence[fmpq_mpoly], point) -> tuple[int, ...]:
-    at = [fmpq(int(Fraction(v).numerator), int(Fraction(v).denominator)) for v in point]
-    out = []
-    for p in polys:
-        v = p(*at)
-        out.append((v > 0) - (v < 0))
-    return tuple(out)
-
-
 def distinct_walks(polys: Sequence[fmpq_mpoly], samples: Iterable[tuple]) -> list[tuple]:
     """The first sample of each sign vector of the oriented polynomials (``box_polys(orient=True)``).
 
@@ -171,9 +169,10 @@ def distinct_walks(polys: Sequence[fmpq_mpoly], samples: Iterable[tuple]) -> lis
     split determinants; every one of those comparisons is the sign of a polynomial of the list (the
     oriented curve's sign times its denominator's), so samples with one sign vector walk alike.
     """
-    seen: dict[tuple, tuple] = {}
-    for point in samples:
-        seen.setdefault(_sign_vector(polys, point), point)
+    samples = list(samples)
+    seen: dict[bytes, tuple] = {}
+    for point, signs in zip(samples, signs_at(polys, samples)):
+        seen.setdefault(signs.tobytes(), point)
     return list(seen.values())
 
 
@@ -192,11 +191,11 @@ def grid_samples(polys: Sequence[fmpq_mpoly], box: Box, n: int) -> Iterator[tupl
 def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]]) -> list[tuple]:
     """A sample of every open cell of the box's refined arrangement (``geometry.cylindrical``), one per
     oriented sign vector."""
-    polys, box = box_polys(geo, boxes, groups)
-    if not polys:
+    polys, extra, box = _box_polys(geo, boxes, groups)
+    plain = _distinct(polys)
+    if not plain:
         return [tuple((lo + hi) / 2 for lo, hi in box)]
-    oriented, _ = box_polys(geo, boxes, groups, orient=True)
-    return distinct_walks(oriented, open_cell_samples(polys, box))
+    return distinct_walks(_distinct(polys + extra), open_cell_samples(plain, box))
 
 
 def split_boxes4(rec, space) -> dict[tuple[int, int, int], dict[int, set]]:

@@ -132,9 +132,8 @@ def hooked_walks(ev: Events, k: int, intervals: Sequence[int], data: ShardData) 
     boxes = set(map(tuple, data.keys[data.unsure, 1:k].tolist()))
     others = range(1, k)
     for b in intervals:
-        for sample in walker.samples_of_others(b):
-            if tuple(c for c, _ in sample) in boxes:
-                walker.walk(0, dict(zip(others, sample)))
+        for sample in walker.samples_of_others(b, within=boxes):
+            walker.walk(0, dict(zip(others, sample)))
     return walker, rec
 
 

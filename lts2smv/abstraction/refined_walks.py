@@ -22,9 +22,7 @@ class Hook:
 
     def __init__(self, rec: RefineRecorder):
         self.rec = rec
-
-    def link(self, *args) -> None:
-        self.rec.link(*args)
+        self.link = rec.link  # the walker's calls go straight to the recorder
 
     def ignores(self, ids) -> bool:
         """Whether the moves between these states need no record: none is split (the plain move is

@@ -43,8 +43,8 @@ class Walker(RobotWalk):
     def box_samples_3d(self, b1: int, b2: int, b3: int):
         return cells.box_samples_3d(self.geo, b1, b2, b3)
 
-    def samples_of_others(self, b: int):
-        return cells.samples_of_others(self.geo, self.k, b)
+    def samples_of_others(self, b: int, within=None):
+        return cells.samples_of_others(self.geo, self.k, b, within)
 
     def permute_key(self, key: Key, perm: Sequence[int]) -> Key:
         return self.roles.permute_key(key, perm)

@@ -200,20 +200,28 @@ class RobotWalk:
             ids[a] = sid
         if free:  # the frame as the last quiet state left it
             frame.intervals[m], frame.params[m] = free[-1], mids[-1]
-        if self.recorder is not None:
+        if self._records([i for i in ids if i >= 0]):
             for a in range(count):
                 nxt = (a + 1) % count
                 if ids[a] >= 0 and ids[nxt] >= 0 and a != nxt:
                     self._link(frame, ids[a], ids[nxt], self._mid(a), self._mid(nxt), self._end(a))
             return ids
-        space, cw, ccw = self.space, 2 * frame.m, 2 * frame.m + 1
+        self._rows(frame.m, ((ids[a], ids[(a + 1) % count]) for a in range(count if count > 1 else 0)))
+        return ids
+
+    def _records(self, ids: list[int]) -> bool:
+        """Whether the recorder wants the moves between these states (a hook may ignore them: ``ignores``)."""
+        recorder = self.recorder
+        return recorder is not None and not (hasattr(recorder, "ignores") and recorder.ignores(ids))
+
+    def _rows(self, m: int, pairs) -> None:
+        """The rows ``_link`` records for the moves x -> y of ``pairs`` (ids < 0 skipped), without the recorder."""
+        space, cw, ccw = self.space, 2 * m, 2 * m + 1
         src, act, dst = space.src.append, space.act.append, space.dst.append
-        for a in range(count if count > 1 else 0):  # the rows _link records, without the certificate arguments
-            x, y = ids[a], ids[(a + 1) % count]
+        for x, y in pairs:
             if x >= 0 and y >= 0:
                 src(x); act(cw); dst(y)
                 src(y); act(ccw); dst(x)
-        return ids
 
     def _walk_active(self, frame: _Frame, active: set, fixed: Fixed) -> tuple[dict, dict]:
         """Arcs and moves inside the intervals where m meets a fixed robot: ids and samples per interval."""
@@ -305,11 +313,10 @@ class RobotWalk:
 
     def _link_inside(self, frame: _Frame, a: int, fixed: Fixed, ids: list[int], ts: list[Fraction]) -> None:
         """The moves between consecutive arcs of interval a."""
-        if self.recorder is not None:
+        if self._records(ids):
             edge = self.ev.intervals[a].edge
             cuts = self.cut_points(frame.m, a, fixed)
             for n, (x, y) in enumerate(zip(ids, ids[1:])):
                 self._link(frame, x, y, (a, ts[n]), (a, ts[n + 1]), (edge, cuts[n]))
         else:
-            for x, y in zip(ids, ids[1:]):
-                self._link(frame, x, y)
+            self._rows(frame.m, zip(ids, ids[1:]))

@@ -15,6 +15,7 @@ from fractions import Fraction as F
 
 import numpy as np
 import pytest
+from flint import fmpq
 from gmpy2 import mpq
 from typer.testing import CliRunner
 
@@ -134,7 +135,7 @@ def test_every_undecided_triple_is_reported_and_values_decide_covering(star):
 def test_refined_box_samples_meet_every_sign_vector_of_a_dense_grid(star):
     """The samples walked in a split box (exact open cells, one per oriented sign vector) meet every
     oriented sign vector that a dense exact grid meets, and lie on no curve."""
-    from lts2smv.abstraction.refined4 import _sign_vector, box_samples
+    from lts2smv.abstraction.refined4 import box_samples
 
     geo = Geometry(star.ev)
     intervals, params = star.config([_point(p) for p in SPLIT[0]])
@@ -146,10 +147,16 @@ def test_refined_box_samples_meet_every_sign_vector_of_a_dense_grid(star):
     oriented, _ = box_polys(geo, boxes, groups, orient=True)
     assert any(p.degrees()[1] and p.degrees()[2] for p in polys)  # a split triple of r2, r3, r4 (no r1)
     walked = box_samples(geo, boxes, groups)
-    got = [_sign_vector(oriented, p) for p in walked]
+    got = [_exact_signs(oriented, p) for p in walked]
     assert len(set(got)) == len(got) and all(0 not in v for v in got)
-    grid = {_sign_vector(oriented, p) for p in grid_samples(oriented, box, 13)}
+    grid = {_exact_signs(oriented, p) for p in grid_samples(oriented, box, 13)}
     assert grid and grid <= set(got)
+
+
+def _exact_signs(polys, point) -> tuple[int, ...]:
+    """The polynomials' signs at a rational point, each by one exact evaluation."""
+    at = [fmpq(int(F(v).numerator), int(F(v).denominator)) for v in point]
+    return tuple(int((v > 0) - (v < 0)) for v in (p(*at) for p in polys))
 
 
 # -- the built LTS (slow: about two minutes with certificates) ----------------------------------
