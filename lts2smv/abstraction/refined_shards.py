@@ -124,8 +124,7 @@ def hooked_walks(ev: Events, k: int, intervals: Sequence[int], data: ShardData) 
     refined states and pieces come out as the whole shard's hooked walk makes them.
     """
     walker = Walker(ev, k)
-    if add_states(walker.space, data) != len(data.keys):
-        raise ShardFileError(f"intervals {intervals[0]}-{intervals[-1]}: the plain shard file repeats states")
+    add_states(walker.space, data, f"the plain shard file of intervals {intervals[0]}-{intervals[-1]}")
     rec = RefineRecorder(ev, k, walker.space)
     rec.candidates = frozenset(data.unsure.tolist())
     walker.recorder = Hook(rec)

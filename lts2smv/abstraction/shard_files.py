@@ -108,13 +108,15 @@ def payload(space, k: int) -> ShardData:
     return ShardData(keys, witness, values, space.walked_rows())
 
 
-def add_states(space, data: ShardData) -> int:
-    """Add a shard's states to ``space`` in the file's order, with their witnesses; how many were new."""
-    before = len(space.keys)
-    values = data.values
-    for key, row in zip(map(tuple, data.keys.tolist()), data.witness.tolist()):
-        space.add(key, tuple(values[j] for j in row))
-    return len(space.keys) - before
+def add_states(space, data: ShardData, name: str) -> None:
+    """Add a shard's states to ``space`` in the file's order, with their witnesses; every one must be
+    new (else ShardFileError naming the shard ``name``: never a silently smaller space)."""
+    values = np.empty(len(data.values), object)
+    values[:] = data.values
+    try:
+        space.extend(data.keys, list(map(tuple, values[data.witness].tolist())))
+    except ValueError as err:
+        raise ShardFileError(f"{name} repeats states or holds a malformed key ({err})") from None
 
 
 def write_shard(path: Path, data: ShardData, meta: dict) -> dict:

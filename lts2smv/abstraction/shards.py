@@ -216,8 +216,7 @@ def merge_shards(ev: Events, plan: ShardPlan, folder: Path, progress: Callable[[
         if data.keys.size and not set(data.keys[:, 1].tolist()) <= set(intervals):
             raise ShardFileError(f"{shard_name(i)} holds states outside its intervals")
         offset = len(space.keys)
-        if add_states(space, data) != len(data.keys):
-            raise ShardFileError(f"{shard_name(i)} repeats states of earlier shards")
+        add_states(space, data, shard_name(i))
         rows = data.rows
         space.src.frombytes((rows[:, 0] + offset).astype(np.int64).tobytes())
         space.act.frombytes(rows[:, 1].astype(np.int64).tobytes())

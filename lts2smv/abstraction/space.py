@@ -48,7 +48,9 @@ class KeyStore:
         self.itemsize = 1 if largest < 1 << 8 else 2 if largest < 1 << 16 else 4
         self.records = bytearray()
         self.ids: dict[bytes, int] = {}
-        self._typecode = {1: "B", 2: "H", 4: "L"}[self.itemsize]
+        self._typecode = {1: "B", 2: "H", 4: "I"}[self.itemsize]
+        if array(self._typecode).itemsize != self.itemsize:
+            raise RuntimeError(f"this platform's array type {self._typecode!r} is not {self.itemsize} bytes")
 
     def pack(self, key: Key) -> bytes:
         if self.itemsize == 1:
@@ -65,6 +67,21 @@ class KeyStore:
         self.ids[record] = sid
         self.records += record
         return sid, True
+
+    def extend(self, matrix: np.ndarray) -> None:
+        """Add the rows of an integer key matrix as new keys, in order, at numpy speed: what ``add`` row
+        by row does when every key is new (ValueError, and nothing added, if one is not)."""
+        matrix = np.asarray(matrix)
+        if matrix.ndim != 2 or matrix.shape[1] != self.width:
+            raise ValueError(f"a key matrix has {self.width} columns")
+        if matrix.size and (matrix.min() < 0 or matrix.max() >= 1 << 8 * self.itemsize):
+            raise ValueError("a key value does not fit the store")
+        packed = np.ascontiguousarray(matrix, dtype={1: np.uint8, 2: np.uint16, 4: np.uint32}[self.itemsize])
+        records = packed.view(np.dtype((np.void, self.width * self.itemsize))).ravel().tolist()
+        if len(set(records)) != len(records) or any(map(self.ids.__contains__, records)):
+            raise ValueError("a key repeats")
+        self.ids.update(zip(records, range(len(self.ids), len(self.ids) + len(records))))
+        self.records += packed.tobytes()
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -145,6 +162,14 @@ class Space:
         if new:
             self.witness.append(witness)
         return sid
+
+    def extend(self, keys: np.ndarray, witnesses: list[tuple]) -> None:
+        """Add new keys (an integer matrix) with their witnesses, in order (ValueError, nothing added,
+        if a key is not new)."""
+        if len(keys) != len(witnesses):
+            raise ValueError("one witness per key")
+        self.store.extend(keys)
+        self.witness.extend(witnesses)
 
     def add_along(self, key: SequenceABC, witness: SequenceABC, slot: int, values: SequenceABC,
                   points: SequenceABC) -> list[int]:
