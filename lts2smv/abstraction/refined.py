@@ -45,6 +45,14 @@ class RefineRecorder:
         self._roots: dict = {}
         self._chords: dict = {}  # (interval, parameter, pocket index) -> chord: the fixed robots' recur
         self._lines: dict = {}  # (interval, pocket index, parameter) -> window line, likewise
+        self._trio_robots: dict = {}
+
+    def _robots(self, trio: Triple) -> tuple[int, int, int]:
+        """The triple's three robots, in order (``robots_of``), cached per triple."""
+        hit = self._trio_robots.get(trio)
+        if hit is None:
+            hit = self._trio_robots[trio] = tuple(r for r, _ in robots_of(trio))
+        return hit
 
     def _line(self, b: int, x: int, s) -> tuple:
         return _cached(self._lines, (b, x, s), lambda: exact_line(self.ev, b, x, s))
@@ -71,9 +79,11 @@ class RefineRecorder:
     def values(self, x: int, config: Config) -> tuple[bool, ...]:
         """For each split triple of x: whether its triangle lies in all three pockets at ``config``."""
         out = []
+        unseen = self._unseen
         for trio in self.triples_of(x):
-            key = (trio, *(config[r] for r, _ in robots_of(trio)))
-            hit = self._unseen.get(key)
+            r0, r1, r2 = self._robots(trio)
+            key = (trio, config[r0], config[r1], config[r2])
+            hit = unseen.get(key)
             if hit is None:
                 if len(self._unseen) > CACHE:
                     self._unseen.clear()
@@ -99,7 +109,9 @@ class RefineRecorder:
     def link(self, m: int, intervals, params, x: int, y: int, before, after, crossing) -> None:
         if self.certificates is not None:
             self.certificates.link(m, intervals, params, x, y, before, after, crossing)
-        tx, ty = self.triples_of(x), self.triples_of(y)
+        known = self.candidates
+        tx = self.triples_of(x) if known is None or x in known else ()
+        ty = self.triples_of(y) if known is None or y in known else ()
         if not tx and not ty:
             return  # the plain transition is the refined one
         base = list(zip(intervals, params))
@@ -136,9 +148,10 @@ class RefineRecorder:
         a, t0 = start
         roots = set()
         for trio in triples:
-            if m not in (r for r, _ in trio):
+            robots = self._robots(trio)
+            if m not in robots:
                 continue  # the walker is not in this triple: its value is constant along the walk
-            key = (m, a, trio, *(base[q] for q, _ in robots_of(trio) if q != m))
+            key = (m, a, trio, *(base[q] for q in robots if q != m))
             r = self._roots.get(key, self)
             if r is self:
                 if len(self._roots) > CACHE:
