@@ -28,9 +28,9 @@ def signs_at(polys: Sequence, points: Sequence[Sequence]) -> np.ndarray:
     coef = np.zeros((len(monomials), len(polys)))
     for j, t in enumerate(terms):
         for e, c in t.items():
-            coef[index[e], j] = float(_fraction(c))
+            coef[index[e], j] = float(c)
     exps = np.array(monomials, np.int64).reshape(len(monomials), -1)
-    x = np.array([[float(_fraction(v)) for v in point] for point in points], float).reshape(len(points), -1)
+    x = np.array([list(map(float, point)) for point in points], float).reshape(len(points), -1)
     degree = int(exps.sum(axis=1).max(initial=0))
     mono = np.ones((len(points), len(monomials)))
     for var in range(exps.shape[1]):
@@ -41,11 +41,11 @@ def signs_at(polys: Sequence, points: Sequence[Sequence]) -> np.ndarray:
     with np.errstate(over="ignore", invalid="ignore"):
         value = mono @ coef
         size = np.abs(mono) @ np.abs(coef)
-    # Each coordinate carries a relative error of at most 2u (the conversion), each product and the
-    # coefficient u more: a term is off by at most (3 degree + variables + 2) u of its size, and the
-    # sum of T terms adds (T - 1) u of the sum of sizes. Four times that, plus a subnormal allowance
-    # per term, bounds the error with a margin.
-    n_ops = 3 * degree + exps.shape[1] + 2 + len(monomials)
+    # Each coordinate and coefficient carries a relative error of at most 2u (the conversion, rounded or
+    # truncated), each product u more: a term is off by at most (3 degree + variables + 3) u of its
+    # size, and the sum of T terms adds (T - 1) u of the sum of sizes. Four times that, plus a
+    # subnormal allowance per term, bounds the error with a margin.
+    n_ops = 3 * degree + exps.shape[1] + 3 + len(monomials)
     bound = 4.0 * n_ops * _U * size + len(monomials) * _TINY
     sure = np.isfinite(value) & np.isfinite(size) & (np.abs(value) > bound)
     out[sure] = np.sign(value[sure]).astype(np.int8)
