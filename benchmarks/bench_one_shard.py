@@ -92,7 +92,7 @@ def new_cells(walker, box, groups) -> dict:
 def refined(ev, k: int, only: list[int], shard: Path, n: int) -> None:
     data, _ = read_shard(shard, {})
     cpu = time.process_time()
-    add_states(Space(ev, k), data)
+    add_states(Space(ev, k), data, shard.name)
     load = time.process_time() - cpu
     cpu = time.process_time()
     walker, rec = hooked_walks(ev, k, only, data)

@@ -52,12 +52,25 @@ def simplest_rational(x: mpq, y: mpq) -> mpq:
         return mpq(0)
     if y <= 0:
         return -simplest_rational(-y, -x)
-    n = floor(x)
-    if n + 1 < y:
-        return mpq(n + 1)
-    if x == n:
-        return n + mpq(1, floor(1 / (y - n)) + 1)
-    return n + 1 / simplest_rational(1 / (y - n), 1 / (x - n))
+    # x = a/b, y = c/d. Peel the common partial quotients n of x and y (x, y <- 1/(y - n), 1/(x - n))
+    # until an integer lies strictly between them; the result is n0 + 1/(n1 + ... + 1/last).
+    a, b, c, d = int(x.numerator), int(x.denominator), int(y.numerator), int(y.denominator)
+    terms = []
+    while True:
+        n = a // b
+        if (n + 1) * d < c:
+            last = (n + 1, 1)
+            break
+        if a == n * b:  # x = n: n + 1/m with m = floor(1/(y - n)) + 1
+            m = d // (c - n * d) + 1
+            last = (n * m + 1, m)
+            break
+        terms.append(n)
+        a, b, c, d = d, c - n * d, b, a - n * b
+    p, q = last
+    for n in reversed(terms):
+        p, q = n * p + q, p
+    return mpq(p, q)
 
 
 def simplest_between(x: Rational, y: Rational) -> mpq:

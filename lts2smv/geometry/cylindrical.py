@@ -271,6 +271,11 @@ def open_cell_samples(polys: Iterable, box: Box) -> list[tuple[Fraction, ...]]:
     Every connected open region of the box minus the zero sets holds a sample; no sample is on a zero
     set. Order: lexicographic in (x_1, .., x_n), no duplicates.
     """
+    return [tuple(map(_fraction, point)) for point in open_cell_points(polys, box)]
+
+
+def open_cell_points(polys: Iterable, box: Box) -> list[tuple[mpq, ...]]:
+    """``open_cell_samples`` with gmpy2 rationals (for callers that keep only some of the points)."""
     polys = list(polys)
     if not polys:
         raise ValueError("no polynomials: the context (number of variables) is unknown")
@@ -299,4 +304,4 @@ def open_cell_samples(polys: Iterable, box: Box) -> list[tuple[Fraction, ...]]:
             slices = [fmpq_poly([c(*at) for c in cs]).numer() for cs in coeffs]
             lifted.extend(point + (x,) for x in _between(slices, *mbox[k]))
         samples = lifted
-    return [tuple(Fraction(int(v.numerator), int(v.denominator)) for v in point) for point in samples]
+    return samples

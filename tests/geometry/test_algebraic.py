@@ -76,3 +76,30 @@ def test_simplest_between_is_strict_and_small():
         for d in range(1, min(den, 200)):
             n = (x * d).__floor__() + 1
             assert not (F(n, d) < y), (x, y, q)
+
+
+def _simplest_by_search(x: F, y: F) -> F:
+    """The rational strictly between x < y with the smallest denominator, then the smallest |numerator|."""
+    d = 1
+    while True:
+        inside = [F(n, d) for n in range((x * d).__floor__() + 1, (y * d).__ceil__()) if x < F(n, d) < y]
+        if inside:
+            return min(inside, key=abs)
+        d += 1
+
+
+def test_simplest_rational_is_the_searched_one():
+    """Against a search over denominators: integer and negative ends, intervals holding integers or 0."""
+    rng = random.Random(11)
+    for _ in range(3000):
+        kind = rng.randrange(4)
+        if kind == 0:  # an integer end
+            x = F(rng.randint(-6, 6))
+            y = x + F(rng.randint(1, 40), rng.randint(1, 400))
+        elif kind == 1:
+            y = F(rng.randint(-6, 6))
+            x = y - F(rng.randint(1, 40), rng.randint(1, 400))
+        else:
+            x = F(rng.randint(-3000, 3000), rng.randint(1, 300))
+            y = x + F(rng.randint(1, 3000), rng.randint(1, 3000 if kind == 2 else 40))
+        assert simplest_between(x, y) == _simplest_by_search(x, y), (x, y)
