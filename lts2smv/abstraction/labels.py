@@ -17,7 +17,7 @@ from typing import NamedTuple, Sequence
 from gmpy2 import mpq
 
 from lts2smv.abstraction.events import Events
-from lts2smv.geometry.predicates import Point, cross
+from lts2smv.geometry.predicates import Point
 
 Arc = tuple[Fraction, Fraction]  # clockwise from start to end, boundary coordinate edge + t
 
@@ -81,10 +81,12 @@ def sees_robot(chords_of_i: Sequence[Chord], position_j: Fraction) -> bool:
 
 
 def _param_on(chord: Chord, other: Chord) -> Fraction:
-    """Parameter along ``chord`` (from ends[0]) of its crossing with ``other``."""
-    p, r = chord.ends[0], chord.ends[1] - chord.ends[0]
-    q, s = other.ends[0], other.ends[1] - other.ends[0]
-    return cross(q - p, s) / cross(r, s)
+    """Parameter along ``chord`` (from ends[0]) of its crossing with ``other``: cross(q - p, s) / cross(r, s)
+    with r, s the chords' directions (written out: this is the labels' innermost step)."""
+    (px, py), (ex, ey) = chord.ends
+    (qx, qy), (fx, fy) = other.ends
+    sx, sy = fx - qx, fy - qy
+    return ((qx - px) * sy - (qy - py) * sx) / ((ex - px) * sy - (ey - py) * sx)
 
 
 def _in_pocket_of(chord: Chord, point_param: Fraction, pocket: Chord) -> bool:
