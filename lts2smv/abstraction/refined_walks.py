@@ -28,7 +28,14 @@ class Hook:
         """Whether the moves between these states need no record: none is split (the plain move is
         the refined one) and no certificate is made."""
         rec = self.rec
-        return rec.certificates is None and not any(rec.triples_of(x) for x in ids)
+        if rec.certificates is not None:
+            return False
+        known = rec.candidates
+        if known is not None:
+            if known.isdisjoint(ids):
+                return True
+            ids = [x for x in ids if x in known]
+        return not any(rec.triples_of(x) for x in ids)
 
     def add_permuted(self, k: int, m: int, mapped: np.ndarray) -> None:
         if self.rec.certificates is not None:
