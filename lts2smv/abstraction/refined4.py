@@ -26,7 +26,7 @@ from lts2smv.abstraction.labels import StateLabeler
 from lts2smv.abstraction.refined import robots_of
 from lts2smv.abstraction.refined_cells import _det3, _line, _mobius_curve, _quad_poly, _root_meets
 from lts2smv.geometry.algebraic import to_fmpq
-from lts2smv.geometry.cylindrical import open_cell_points
+from lts2smv.geometry.cylindrical import open_cell_points, to_fraction
 from lts2smv.geometry.polysigns import signs_at
 
 CTX4 = fmpq_mpoly_ctx.get(("t", "s1", "s2", "s3"))
@@ -196,7 +196,7 @@ def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterab
     if not plain:
         return [tuple((lo + hi) / 2 for lo, hi in box)]
     kept = distinct_walks(_distinct(polys + extra), open_cell_points(plain, box))
-    return [tuple(Fraction(int(v.numerator), int(v.denominator)) for v in point) for point in kept]
+    return [tuple(map(to_fraction, point)) for point in kept]
 
 
 def split_boxes4(rec, space) -> dict[tuple[int, int, int], dict[int, set]]:

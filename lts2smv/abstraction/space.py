@@ -49,6 +49,7 @@ class KeyStore:
         self.records = bytearray()
         self.ids: dict[bytes, int] = {}
         self._typecode = {1: "B", 2: "H", 4: "I"}[self.itemsize]
+        self._dtype = {1: np.uint8, 2: np.uint16, 4: np.uint32}[self.itemsize]
         if array(self._typecode).itemsize != self.itemsize:
             raise RuntimeError(f"this platform's array type {self._typecode!r} is not {self.itemsize} bytes")
 
@@ -76,7 +77,7 @@ class KeyStore:
             raise ValueError(f"a key matrix has {self.width} columns")
         if matrix.size and (matrix.min() < 0 or matrix.max() >= 1 << 8 * self.itemsize):
             raise ValueError("a key value does not fit the store")
-        packed = np.ascontiguousarray(matrix, dtype={1: np.uint8, 2: np.uint16, 4: np.uint32}[self.itemsize])
+        packed = np.ascontiguousarray(matrix, dtype=self._dtype)
         records = packed.view(np.dtype((np.void, self.width * self.itemsize))).ravel().tolist()
         if len(set(records)) != len(records) or any(map(self.ids.__contains__, records)):
             raise ValueError("a key repeats")
@@ -95,8 +96,7 @@ class KeyStore:
 
     def matrix(self) -> np.ndarray:
         """All keys as an (n, width) int64 matrix."""
-        dtype = {1: np.uint8, 2: np.uint16, 4: np.uint32}[self.itemsize]
-        flat = np.frombuffer(bytes(self.records), dtype=dtype) if self.records else np.zeros(0, dtype)
+        flat = np.frombuffer(bytes(self.records), dtype=self._dtype) if self.records else np.zeros(0, self._dtype)
         return flat.reshape(len(self.ids), self.width).astype(np.int64)
 
 

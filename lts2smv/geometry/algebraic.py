@@ -22,6 +22,9 @@ Rational = Fraction | mpq
 
 
 def to_fmpq(x) -> fmpq:
+    """An exact rational (int, Fraction, mpq or fmpq) as fmpq."""
+    if isinstance(x, fmpq):
+        return x
     x = mpq(x)
     return fmpq(int(x.numerator), int(x.denominator))
 

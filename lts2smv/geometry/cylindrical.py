@@ -38,7 +38,7 @@ from typing import Iterable, Sequence
 from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly, fmpz_mpoly, fmpz_poly
 from gmpy2 import mpq
 
-from lts2smv.geometry.algebraic import real_root_balls, simplest_rational
+from lts2smv.geometry.algebraic import real_root_balls, simplest_rational, to_fmpq
 
 Box = Sequence[tuple]
 _CACHE_LIMIT = 200_000
@@ -47,15 +47,8 @@ _factor_cache: dict[tuple, tuple] = {}
 _op_cache: dict[tuple, fmpq_mpoly] = {}
 
 
-def _q(x) -> fmpq:
-    """An exact rational (int, Fraction, gmpy2.mpq or fmpq) as fmpq."""
-    if isinstance(x, fmpq):
-        return x
-    f = Fraction(x) if not hasattr(x, "numerator") else x
-    return fmpq(int(f.numerator), int(f.denominator))
-
-
-def _fraction(x) -> Fraction:
+def to_fraction(x) -> Fraction:
+    """An mpq or fmpq as a Fraction."""
     return Fraction(int(x.numerator), int(x.denominator))
 
 
@@ -271,7 +264,7 @@ def open_cell_samples(polys: Iterable, box: Box) -> list[tuple[Fraction, ...]]:
     Every connected open region of the box minus the zero sets holds a sample; no sample is on a zero
     set. Order: lexicographic in (x_1, .., x_n), no duplicates.
     """
-    return [tuple(map(_fraction, point)) for point in open_cell_points(polys, box)]
+    return [tuple(map(to_fraction, point)) for point in open_cell_points(polys, box)]
 
 
 def open_cell_points(polys: Iterable, box: Box) -> list[tuple[mpq, ...]]:
@@ -285,7 +278,7 @@ def open_cell_points(polys: Iterable, box: Box) -> list[tuple[mpq, ...]]:
     ctx = fmpq_mpoly_ctx.get(names)
     if len(box) != ctx.nvars():
         raise ValueError(f"box has {len(box)} intervals for {ctx.nvars()} variables")
-    qbox = [(_q(lo), _q(hi)) for lo, hi in box]
+    qbox = [(to_fmpq(lo), to_fmpq(hi)) for lo, hi in box]
     if any(not lo < hi for lo, hi in qbox):
         raise ValueError("empty box interval")
     qpolys = [_to_q(p, ctx) for p in polys]

@@ -6,11 +6,11 @@ so a point costs one small matrix product, not one exact evaluation per polynomi
 """
 from __future__ import annotations
 
-from fractions import Fraction
 from typing import Sequence
 
 import numpy as np
-from flint import fmpq
+
+from lts2smv.geometry.algebraic import to_fmpq
 
 _U = 2.0 ** -53  # unit roundoff of float64
 _TINY = 2.0 ** -1000  # absolute allowance per term, for products that fall into the subnormal range
@@ -50,20 +50,9 @@ def signs_at(polys: Sequence, points: Sequence[Sequence]) -> np.ndarray:
     sure = np.isfinite(value) & np.isfinite(size) & (np.abs(value) > bound)
     out[sure] = np.sign(value[sure]).astype(np.int8)
     for i in np.flatnonzero(~sure.all(axis=1)).tolist():
-        at = [_fmpq(v) for v in points[i]]
+        at = [to_fmpq(v) for v in points[i]]
         for j in np.flatnonzero(~sure[i]).tolist():
             v = polys[j](*at)
             out[i, j] = (v > 0) - (v < 0)
     return out
 
-
-def _fraction(v) -> Fraction:
-    """A rational of any of the accepted kinds (flint's fmpq and fmpz are not ``numbers.Rational``)."""
-    if hasattr(v, "q"):
-        return Fraction(int(v.p), int(v.q))
-    return Fraction(int(v)) if type(v).__name__ == "fmpz" else Fraction(v)
-
-
-def _fmpq(v) -> fmpq:
-    q = _fraction(v)
-    return fmpq(int(q.numerator), int(q.denominator))
