@@ -119,21 +119,34 @@ def hooked_walks(ev: Events, k: int, intervals: Sequence[int], data: ShardData) 
     """Robot 0's plain walks of the shard that can meet split states, with the refinement hook.
 
     A walk meets split states only if its fixed robots' box (intervals of robots 1..k-1) is one of
-    the unsure states' boxes; other walks record no refined state and no piece. The Space starts as
-    the file's (its ids), and those boxes' samples are walked in ``Walker.run``'s order, so the
-    refined states and pieces come out as the whole shard's hooked walk makes them.
+    the unsure states' boxes; other walks record no refined state and no piece, and inside a box
+    only the moves near the unsure states' intervals can (``near_unsure``). The Space starts as the
+    file's (its ids), and those boxes' samples are walked in ``Walker.run``'s order, so the refined
+    states and pieces come out as the whole shard's hooked walk makes them.
     """
     walker = Walker(ev, k)
     add_states(walker.space, data, f"the plain shard file of intervals {intervals[0]}-{intervals[-1]}")
     rec = RefineRecorder(ev, k, walker.space)
     rec.candidates = frozenset(data.unsure.tolist())
     walker.recorder = Hook(rec)
-    boxes = set(map(tuple, data.keys[data.unsure, 1:k].tolist()))
+    near = near_unsure(data.keys[data.unsure, :k], len(ev.intervals))
     others = range(1, k)
     for b in intervals:
-        for sample in walker.samples_of_others(b, within=boxes):
-            walker.walk(0, dict(zip(others, sample)))
+        for sample in walker.samples_of_others(b, within=near):
+            walker.walk(0, dict(zip(others, sample)), within=near[tuple(c for c, _ in sample)])
     return walker, rec
+
+
+def near_unsure(keys: np.ndarray, count: int) -> dict[tuple[int, ...], frozenset[int]]:
+    """Box of the others -> robot 0's intervals of the unsure states in it, with their neighbours.
+
+    Robot 0's walk in a box records pieces only on moves with an unsure end, and each such move has
+    both ends in those intervals: ``walk(..., within=...)`` walks them alone, in the full walk's order.
+    """
+    near: dict[tuple[int, ...], set[int]] = {}
+    for a, *box in keys.tolist():
+        near.setdefault(tuple(box), set()).update(((a - 1) % count, a, (a + 1) % count))
+    return {box: frozenset(v) for box, v in near.items()}
 
 
 def _within(rows: np.ndarray, known: np.ndarray, n: int) -> bool:

@@ -142,13 +142,17 @@ class RobotWalk:
         return sorted(cuts)
 
     # -- one walk ----------------------------------------------------------------------------
-    def walk(self, m: int, fixed: Fixed, only: set[int] | None = None) -> None:
+    def walk(self, m: int, fixed: Fixed, only: set[int] | None = None, within: frozenset[int] | None = None) -> None:
         """Move robot m once round the boundary with the others fixed; record arcs and moves.
 
         Intervals where m meets none of the others give one arc each and the same states for
         every sample of the others' state, so they are recorded once per such state.
         ``only`` (a set of intervals) walks just those: their arcs, the moves inside them and across
         their ends, and the states just beyond those ends (``_walk_near``).
+        ``within`` (a set of intervals) keeps the full walk's states in those intervals and the moves
+        between two of them, recorded in the full walk's order, memos included: a recorder that
+        wants only the moves with an end in a set F misses nothing when ``within`` holds F and
+        F's neighbours (each other move has no end in F).
         """
         intervals = [0] * self.k
         params = [Fraction(0)] * self.k
@@ -161,11 +165,11 @@ class RobotWalk:
         if only is not None:
             self._walk_near(frame, active, fixed, only)
             return
-        fixed_key = (m, *(intervals[o] for o in sorted(fixed)), *frame.base)
+        fixed_key = (m, *(intervals[o] for o in sorted(fixed)), *frame.base, within)
         quiet = self._walked.get(fixed_key)
         if quiet is None:
-            quiet = self._walked[fixed_key] = self._walk_quiet(frame, active)
-        arcs_of, samples_of = self._walk_active(frame, active, fixed)
+            quiet = self._walked[fixed_key] = self._walk_quiet(frame, active, within)
+        arcs_of, samples_of = self._walk_active(frame, active if within is None else active & within, fixed)
         self._join(frame, arcs_of, samples_of, quiet)
 
     def _link(self, frame: _Frame, x: int, y: int, before=None, after=None, crossing=None) -> None:
@@ -190,10 +194,11 @@ class RobotWalk:
         iv = self.ev.intervals[a]
         return (iv.edge, iv.hi)
 
-    def _walk_quiet(self, frame: _Frame, active: set) -> list[int]:
-        """States and moves between consecutive intervals where m meets none of the others; their ids."""
+    def _walk_quiet(self, frame: _Frame, active: set, within: frozenset[int] | None = None) -> list[int]:
+        """States and moves between consecutive intervals where m meets none of the others (of ``within``
+        if given); their ids, -1 elsewhere."""
         count, m = len(self.ev.intervals), frame.m
-        free = [a for a in range(count) if a not in active]
+        free = [a for a in range(count) if a not in active and (within is None or a in within)]
         mids = [self._mids[a] for a in free]
         ids = [-1] * count
         for a, sid in zip(free, self.space.add_along([*frame.intervals, *frame.base], frame.params, m, free, mids)):
@@ -253,7 +258,8 @@ class RobotWalk:
         return arcs_of, samples_of
 
     def _join(self, frame: _Frame, arcs_of: dict, samples_of: dict, quiet: list[int]) -> None:
-        """Moves across the ends of the active intervals, to the next arc or quiet interval (``quiet``: their ids)."""
+        """Moves across the ends of the active intervals, to the next arc or quiet interval (``quiet``: their
+        ids); a neighbour that is neither (outside the walk's ``within``) is not joined."""
         count = len(self.ev.intervals)
         for a, ids in arcs_of.items():
             nxt = (a + 1) % count
@@ -261,10 +267,10 @@ class RobotWalk:
             last = (a, samples_of[a][-1])
             if following is not None:
                 self._link(frame, ids[-1], following[0], last, (nxt, samples_of[nxt][0]), self._end(a))
-            else:
+            elif quiet[nxt] >= 0:
                 self._link(frame, ids[-1], self._at_quiet(frame, nxt, quiet), last, self._mid(nxt), self._end(a))
             prev = (a - 1) % count
-            if prev not in arcs_of:
+            if prev not in arcs_of and quiet[prev] >= 0:
                 self._link(frame, self._at_quiet(frame, prev, quiet), ids[0], self._mid(prev), (a, samples_of[a][0]), self._end(prev))
 
     def _walk_near(self, frame: _Frame, active: set, fixed: Fixed, only: set[int]) -> None:
