@@ -46,6 +46,12 @@ class RefineRecorder:
         self._chords: dict = {}  # (interval, parameter, pocket index) -> chord: the fixed robots' recur
         self._lines: dict = {}  # (interval, pocket index, parameter) -> window line, likewise
         self._trio_robots: dict = {}
+        # One walk's own caches: the walker gives each walk its own parameter list, in which only the
+        # walking robot's entry changes, so within a walk a root needs only (interval, triple) and a
+        # value only (triple, the walker's place) or the triple alone when the walker is not in it.
+        self._walk_params: list | None = None
+        self._walk_roots: dict = {}
+        self._walk_values: dict = {}
 
     def _robots(self, trio: Triple) -> tuple[int, int, int]:
         """The triple's three robots, in order (``robots_of``), cached per triple."""
@@ -78,18 +84,29 @@ class RefineRecorder:
 
     def values(self, x: int, config: Config) -> tuple[bool, ...]:
         """For each split triple of x: whether its triangle lies in all three pockets at ``config``."""
+        return tuple(self._value(trio, config) for trio in self.triples_of(x))
+
+    def _value(self, trio: Triple, config: Config) -> bool:
+        r0, r1, r2 = self._robots(trio)
+        key = (trio, config[r0], config[r1], config[r2])
+        hit = self._unseen.get(key)
+        if hit is None:
+            if len(self._unseen) > CACHE:
+                self._unseen.clear()
+            hit = self._unseen[key] = triangle_unseen(self.labeler, config, trio, self._chord)
+        return hit
+
+    def _walk_state(self, x: int, config: Config, m: int) -> int:
+        """``state(x, config)`` for a configuration of the current walk of robot m (``_walk_values``)."""
+        seen = self._walk_values
         out = []
-        unseen = self._unseen
         for trio in self.triples_of(x):
-            r0, r1, r2 = self._robots(trio)
-            key = (trio, config[r0], config[r1], config[r2])
-            hit = unseen.get(key)
+            key = (trio, config[m]) if m in self._robots(trio) else trio
+            hit = seen.get(key)
             if hit is None:
-                if len(self._unseen) > CACHE:
-                    self._unseen.clear()
-                hit = self._unseen[key] = triangle_unseen(self.labeler, config, trio, self._chord)
+                hit = seen[key] = self._value(trio, config)
             out.append(hit)
-        return tuple(out)
+        return self.placed(x, tuple(out), config)
 
     def state(self, x: int, config: Config) -> int:
         return self.placed(x, self.values(x, config), config)
@@ -114,6 +131,8 @@ class RefineRecorder:
         ty = self.triples_of(y) if known is None or y in known else ()
         if not tx and not ty:
             return  # the plain transition is the refined one
+        if params is not self._walk_params:  # another walk
+            self._walk_params, self._walk_roots, self._walk_values = params, {}, {}
         base = list(zip(intervals, params))
         ev = self.ev
         a_y = after[0]
@@ -129,7 +148,7 @@ class RefineRecorder:
         for j, (cfg, _) in enumerate(theirs):
             nxt = (edge_y, theirs[j + 1][1]) if j + 1 < len(theirs) else None
             chain.append((y, cfg, nxt))
-        ids = [self.state(p, cfg) for p, cfg, _ in chain]
+        ids = [self._walk_state(p, cfg, m) for p, cfg, _ in chain]
         for i in range(len(ids) - 1):
             cut = chain[i][2]
             self._add((ids[i], 2 * m, ids[i + 1]), chain[i][1], cut)
@@ -147,16 +166,20 @@ class RefineRecorder:
         """
         a, t0 = start
         roots = set()
+        mine = self._walk_roots
         for trio in triples:
             robots = self._robots(trio)
             if m not in robots:
                 continue  # the walker is not in this triple: its value is constant along the walk
-            key = (m, a, trio, *(base[q] for q in robots if q != m))
-            r = self._roots.get(key, self)
-            if r is self:
-                if len(self._roots) > CACHE:
-                    self._roots.clear()
-                r = self._roots[key] = concurrency_root(self.ev, base, m, a, trio, self._line)
+            r = mine.get((a, trio), mine)
+            if r is mine:
+                key = (m, a, trio, *(base[q] for q in robots if q != m))
+                r = self._roots.get(key, self)
+                if r is self:
+                    if len(self._roots) > CACHE:
+                        self._roots.clear()
+                    r = self._roots[key] = concurrency_root(self.ev, base, m, a, trio, self._line)
+                mine[(a, trio)] = r
             if r is not None:
                 roots.add(r)
         ordered = sorted((r for r in roots if t0 < r < end or end < r < t0), reverse=end < t0)
