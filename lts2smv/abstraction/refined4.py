@@ -188,14 +188,21 @@ def grid_samples(polys: Sequence[fmpq_mpoly], box: Box, n: int) -> Iterator[tupl
                     yield x, y, z
 
 
-def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]]) -> list[tuple]:
+def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]],
+                cells: dict | None = None) -> list[tuple]:
     """A sample of every open cell of the box's refined arrangement (``geometry.cylindrical``), one per
-    oriented sign vector."""
+    oriented sign vector; ``cells`` (one box's): the cell samples of each list of polynomials met."""
     polys, extra, box = _box_polys(geo, boxes, groups)
     plain = _distinct(polys)
     if not plain:
         return [tuple((lo + hi) / 2 for lo, hi in box)]
-    kept = distinct_walks(_distinct(polys + extra), open_cell_points(plain, box))
+    key = tuple(map(str, plain))
+    points = None if cells is None else cells.get(key)
+    if points is None:
+        points = list(open_cell_points(plain, box))
+        if cells is not None:
+            cells[key] = points
+    kept = distinct_walks(_distinct(polys + extra), points)
     return [tuple(map(to_fraction, point)) for point in kept]
 
 
@@ -242,13 +249,15 @@ def interval_samples4(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, 
     """(a, the samples of a's refined cells) for each split interval a of the box, a ascending.
 
     The plain curves are those of robot 0 in a - 1, a, a + 1 only (``Geometry.restricted``): the
-    walk near a meets no other interval's cuts.
+    walk near a meets no other interval's cuts. Intervals whose lists of plain polynomials are the
+    same share one decomposition (about a fifth of them in the shards of (d) with four robots).
     """
     count = len(geo.ev.intervals)
     out = []
+    cells: dict = {}
     for a in sorted(groups):
         view = geo.restricted({(a - 1) % count, a, (a + 1) % count, *boxes})
-        out.append((a, box_samples(view, boxes, near_groups(groups, a, count))))
+        out.append((a, box_samples(view, boxes, near_groups(groups, a, count), cells)))
     return out
 
 

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.refined import RefineRecorder
-from lts2smv.abstraction.refined4 import box_samples, fixed_at, split_boxes4, walk_refined_cells4
+from lts2smv.abstraction.refined4 import (_box_polys, _distinct, box_samples, fixed_at, interval_samples4, near_groups, split_boxes4,
+                                           walk_refined_cells4)
 from lts2smv.abstraction.refined_walks import Hook
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.system import load_system
@@ -103,3 +104,26 @@ def test_per_interval_cells_record_the_per_box_cells_refined_states_and_rows():
     assert old[2] > 0  # the cell walks find refined states the plain walks miss
     assert new[0] == old[0]
     assert new[1] == old[1]
+
+
+def test_intervals_with_the_same_plain_polynomials_share_one_decomposition():
+    """``interval_samples4`` gives each interval what ``box_samples`` alone gives it, and some intervals
+    of the twisted star's split boxes (robot 1 in interval 0) do share a decomposition."""
+    ev = compute_events(load_system(STAR))
+    walker = Walker(ev, 4)
+    rec = RefineRecorder(ev, 4, walker.space)
+    walker.recorder = Hook(rec)
+    walker.run(movers=[0], only=[0])
+    count = len(ev.intervals)
+    shared = 0
+    for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):
+        lists = []
+        for a, samples in interval_samples4(walker.geo, boxes, groups):
+            view = walker.geo.restricted({(a - 1) % count, a, (a + 1) % count, *boxes})
+            alone = box_samples(view, boxes, near_groups(groups, a, count))
+            assert samples == alone and [type(s) for p in samples for s in p] == [type(s) for p in alone for s in p]
+            plain = _distinct(_box_polys(view, boxes, near_groups(groups, a, count))[0])
+            if plain:
+                lists.append(tuple(map(str, plain)))
+        shared += len(lists) - len(set(lists))
+    assert shared > 0
