@@ -17,6 +17,7 @@ with its neighbours, and near that interval only (``walk_refined_cells4``).
 from __future__ import annotations
 
 from fractions import Fraction
+from itertools import groupby
 from typing import Iterable, Iterator, Mapping, Sequence
 
 from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx
@@ -137,18 +138,26 @@ def _box_polys(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterabl
         where = (a, *boxes)
         cuts = [(geo.threshold_map(A, B), gens[i]) for i in range(3) for A, B in geo.mover_pairs(a, boxes[i])]
         extra += [_denominator(f, x) for f, x in cuts]
-        parts = []
-        for trio in sorted(set(groups[a])):
-            d = _concurrency(geo, where, trio)
-            if 0 in (r for r, _ in robots_of(trio)):
-                parts.append((_free_of_t(d.derivative("t")), _free_of_t(d.subs({"t": 0}))))
-            else:
-                polys.append(_free_of_t(d))
+        parts, fixed = _split_parts(geo, where, groups[a])
+        polys += fixed
         for n, (A, B) in enumerate(parts):
             polys += [A, B + A * to_fmpq(iv.lo), B + A * to_fmpq(iv.hi)]
             polys += [_root_meets(A, B, f, x) for f, x in cuts]
             polys += [B * A2 - B2 * A for A2, B2 in parts[n + 1:]]
     return polys, extra, tuple((ev.intervals[b].lo, ev.intervals[b].hi) for b in boxes)
+
+
+def _split_parts(geo: Geometry, where: Sequence[int], trios: Iterable[Triple]) -> tuple[list, list]:
+    """For robot 0 in ``where[0]`` and the box ``where[1:]``: (A, B) of D = A t + B for each split triple
+    with robot 0, and D for each without it (no t), triples in sorted order."""
+    parts, fixed = [], []
+    for trio in sorted(set(trios)):
+        d = _concurrency(geo, where, trio)
+        if 0 in (r for r, _ in robots_of(trio)):
+            parts.append((_free_of_t(d.derivative("t")), _free_of_t(d.subs({"t": 0}))))
+        else:
+            fixed.append(_free_of_t(d))
+    return parts, fixed
 
 
 def _distinct(polys: Iterable[fmpq_mpoly]) -> list[fmpq_mpoly]:
@@ -204,6 +213,39 @@ def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterab
             cells[key] = points
     kept = distinct_walks(_distinct(polys + extra), points)
     return [tuple(map(to_fraction, point)) for point in kept]
+
+
+def hooked_samples(walker, groups: Mapping[tuple[int, ...], Mapping[int, Iterable[Triple]]],
+                   samples: Iterable[tuple]) -> Iterator[tuple]:
+    """The plain cell samples ((b1, s1), (b2, s2), (b3, s3)) whose hooked walks can record a refined
+    state or row not recorded yet: per box, the first of each (fixed bits, oriented sign vector), in
+    order; ``groups[box]``: robot 0's intervals walked there (``walk(..., within=...)``), each with its
+    split triples (none for a neighbour).
+
+    The polynomials are the box's oriented ones over those intervals, which place every cut, root and
+    end of robot 0 there, and each root against its interval's middle. The second placing matters
+    because moves between two quiet intervals are recorded by the first walk of each fixed intervals
+    and bits only: a later walk's pieces in a quiet interval stop at its middle, the quiet sample. Every
+    other arc of a split state is walked from both of its ends by every walk, so where a root lies
+    against an active arc's sample changes which move records a piece, not which pieces and rows
+    are recorded. So a later sample alike an earlier one records nothing the earlier one did not; a
+    sample on a zero set keeps its zero signs and is alike only to samples on the same zero sets.
+    """
+    geo = walker.geo
+    for box, run in groupby(samples, key=lambda sample: tuple(b for b, _ in sample)):
+        run = list(run)
+        polys, extra, _ = _box_polys(geo, box, groups[box])
+        for a, trios in groups[box].items():
+            iv = geo.ev.intervals[a]
+            middle = to_fmpq((iv.lo + iv.hi) / 2)
+            extra += [B + A * middle for A, B in _split_parts(geo, (a, *box), trios)[0]]
+        signs = signs_at(_distinct(polys + extra), [tuple(s for _, s in sample) for sample in run])
+        seen = set()
+        for sample, vector in zip(run, signs):
+            key = (*walker.fixed_bits(0, dict(zip((1, 2, 3), sample))), vector.tobytes())
+            if key not in seen:
+                seen.add(key)
+                yield sample
 
 
 def split_boxes4(rec, space) -> dict[tuple[int, int, int], dict[int, set]]:

@@ -27,6 +27,7 @@ import numpy as np
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.keyarray import SwapTable, exchanged_keys
 from lts2smv.abstraction.refined import RefineRecorder, permuted
+from lts2smv.abstraction.refined4 import hooked_samples
 from lts2smv.abstraction.refined_walks import Hook, walk_refined_cells
 from lts2smv.abstraction.shard_files import ShardData, ShardFileError, add_states, read_meta, read_shard, shard_name
 from lts2smv.abstraction.shards import PeakRss, ShardJob, ShardPlan, _events
@@ -130,11 +131,23 @@ def hooked_walks(ev: Events, k: int, intervals: Sequence[int], data: ShardData) 
     rec.candidates = frozenset(data.unsure.tolist())
     walker.recorder = Hook(rec)
     near = near_unsure(data.keys[data.unsure, :k], len(ev.intervals))
+    groups = walked_groups(rec, data, near, k) if k == 4 else None
     others = range(1, k)
     for b in intervals:
-        for sample in walker.samples_of_others(b, within=near):
+        samples = walker.samples_of_others(b, within=near)
+        if groups is not None:
+            samples = hooked_samples(walker, groups, samples)
+        for sample in samples:
             walker.walk(0, dict(zip(others, sample)), within=near[tuple(c for c, _ in sample)])
     return walker, rec
+
+
+def walked_groups(rec: RefineRecorder, data: ShardData, near: dict, k: int) -> dict:
+    """Box -> {robot 0's interval walked there: the split triples of the box's states in it}."""
+    groups = {box: {a: set() for a in sorted(within)} for box, within in near.items()}
+    for x, (a, *box) in zip(data.unsure.tolist(), data.keys[data.unsure, :k].tolist()):
+        groups[tuple(box)][a].update(rec.triples_of(x))
+    return groups
 
 
 def near_unsure(keys: np.ndarray, count: int) -> dict[tuple[int, ...], frozenset[int]]:

@@ -2,18 +2,25 @@
 and gives the part the whole shard's hooked walk gives (old_refined_part.py: the routine before)."""
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from lts2smv.abstraction.events import compute_events
-from lts2smv.abstraction.refined_shards import refined_part
+from lts2smv.abstraction.refined import RefineRecorder
+from lts2smv.abstraction.refined4 import hooked_samples
+from lts2smv.abstraction.refined_shards import near_unsure, refined_part, walked_groups
+from lts2smv.abstraction.refined_walks import Hook
+from lts2smv.abstraction.shard_files import add_states
+from lts2smv.abstraction.statespace import Walker
 from lts2smv.abstraction.shard_files import ShardFileError, read_shard, shard_name
 from lts2smv.abstraction.shards import ShardJob, plan_shards, run_shard
 from lts2smv.system import load_system
 from old_refined_part import old_refined_part
-from repo_paths import EXAMPLES
+from repo_paths import EXAMPLES, POLYGONS
+from spread_systems import spread_system
 
 
 def shard_data(tmp_path, example, n):
@@ -62,3 +69,39 @@ def test_moves_or_states_missing_from_the_shard_file_are_refused(tmp_path):
     assert x < last
     with pytest.raises(ShardFileError, match="plain states"):
         refined_part(ev, k, intervals, short)
+
+
+
+def left_out_add_nothing(ev, k, intervals, data) -> int:
+    """Walk every plain sample of the shard's hooked walks in order; each one ``hooked_samples`` leaves
+    out must add no refined state and no row. The number left out."""
+    walker = Walker(ev, k)
+    add_states(walker.space, data, "shard")
+    rec = RefineRecorder(ev, k, walker.space)
+    rec.candidates = frozenset(data.unsure.tolist())
+    walker.recorder = Hook(rec)
+    near = near_unsure(data.keys[data.unsure, :k], len(ev.intervals))
+    groups = walked_groups(rec, data, near, k)
+    left_out = 0
+    for b in intervals:
+        samples = list(walker.samples_of_others(b, within=near))
+        kept = {id(s) for s in hooked_samples(walker, groups, samples)}
+        for sample in samples:
+            before = len(rec.keys), len(rec.found)
+            walker.walk(0, dict(zip(range(1, k), sample)), within=near[tuple(c for c, _ in sample)])
+            if id(sample) not in kept:
+                left_out += 1
+                assert (len(rec.keys), len(rec.found)) == before, sample
+    return left_out
+
+
+@pytest.mark.slow
+def test_hooked_walks_left_out_in_d_with_four_robots_would_record_nothing_new(tmp_path):
+    """Polygon (d) with four robots, robot 1 in interval 17 (events do not depend on where the robots
+    start): over a tenth of its 8,579 hooked walks are left out, and none of them would add anything.
+    Without the roots placed against the quiet intervals' middles two of them would."""
+    system, ev = spread_system(json.loads((POLYGONS / "fig1d.json").read_text())["polygon"], 4)
+    path = tmp_path / shard_name(0)
+    run_shard(ShardJob(system, "test", 0, (17,), str(path)))
+    data = read_shard(path, {})[0]
+    assert left_out_add_nothing(ev, 4, (17,), data) > 700
