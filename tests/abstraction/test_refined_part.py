@@ -1,5 +1,6 @@
-"""A refined shard task walks only the boxes of its unsure states, from its plain shard file's Space,
-and gives the part the whole shard's hooked walk gives (old_refined_part.py: the routine before)."""
+"""A refined shard task walks only the boxes of its unsure states, near their intervals and (four
+robots) one plain sample per class, from its plain shard file's Space, and gives the part the whole
+shard's hooked walk gives (old_refined_part.py: the routine before)."""
 from __future__ import annotations
 
 import json
@@ -13,10 +14,9 @@ from lts2smv.abstraction.refined import RefineRecorder
 from lts2smv.abstraction.refined4 import hooked_samples
 from lts2smv.abstraction.refined_shards import near_unsure, refined_part, walked_groups
 from lts2smv.abstraction.refined_walks import Hook
-from lts2smv.abstraction.shard_files import add_states
-from lts2smv.abstraction.statespace import Walker
-from lts2smv.abstraction.shard_files import ShardFileError, read_shard, shard_name
+from lts2smv.abstraction.shard_files import ShardFileError, add_states, read_shard, shard_name
 from lts2smv.abstraction.shards import ShardJob, plan_shards, run_shard
+from lts2smv.abstraction.statespace import Walker
 from lts2smv.system import load_system
 from old_refined_part import old_refined_part
 from repo_paths import EXAMPLES, POLYGONS
