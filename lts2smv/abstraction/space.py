@@ -190,6 +190,25 @@ class Space:
             out.append(sid)
         return out
 
+    def add_arcs(self, intervals: SequenceABC, before: tuple, after: tuple, ends: SequenceABC,
+                 bits: SequenceABC) -> list[int]:
+        """The ids of the states (*intervals, *bits[i]) with witnesses (*before, t, *after), t the middle of
+        ends[i] and ends[i + 1], added in that order: ``add`` for one robot's arcs in one interval, the
+        intervals packed once and a middle computed only for a new state."""
+        store = self.store
+        head, pack = store.pack(intervals), store.pack
+        ids, records, witnesses = store.ids, store.records, self.witness
+        out = []
+        for i, arc in enumerate(bits):
+            record = head + pack(arc)
+            sid = ids.get(record)
+            if sid is None:
+                sid = ids[record] = len(ids)
+                records += record
+                witnesses.append((*before, (ends[i] + ends[i + 1]) / 2, *after))
+            out.append(sid)
+        return out
+
     def key_matrix(self) -> np.ndarray:
         """All keys in id order as an (n, k + pairs) int64 matrix."""
         return self.store.matrix()

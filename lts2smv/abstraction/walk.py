@@ -41,7 +41,8 @@ class RobotWalk:
         self.space = Space(events, k)
         self._thresholds: dict = {}
         self._walked: dict = {}  # (mover, fixed intervals, fixed bits) -> the ids of its quiet states, once walked
-        self._arcs: dict = {}  # (mover, intervals, fixed bits, partners' parameters) -> (ids, samples) of an active interval
+        self._arcs: dict = {}  # (mover, fixed intervals and bits, interval, its partners' parameters) -> (ids, samples) of its arcs
+        self._arc_ids: dict = {}  # the same keys -> the ids only, for walks without a recorder
         self._mids = [(iv.lo + iv.hi) / 2 for iv in events.intervals]  # each interval's quiet sample
         self.recorder = None  # a certificates.Recorder when transitions are to be certified
 
@@ -69,13 +70,14 @@ class RobotWalk:
         return base
 
     # -- thresholds and arcs -----------------------------------------------------------------
-    def thresholds(self, a: int, b: int, s_o, first: bool) -> tuple[int, list[tuple[object, int]]]:
+    def thresholds(self, a: int, b: int, s_o, first: bool, slot: int) -> tuple[int, list[tuple[object, int, int]]]:
         """Robot in a against a fixed robot in b at s_o: initial bits just above a's start, cuts.
 
         ``first`` tells whether the moving robot comes first in the pair (its movers are the
-        comparisons' ``first``). Cuts are (parameter, bit) where that comparison flips.
+        comparisons' ``first``). Cuts are (parameter, slot, bit) where that comparison flips, the
+        pair's ``slot`` carried along so that a walk sorts every partner's cuts at once.
         """
-        key = (a, b, s_o, first)
+        key = (a, b, s_o, first, slot)
         hit = self._thresholds.get(key)
         if hit is not None:
             return hit
@@ -95,7 +97,7 @@ class RobotWalk:
             else:
                 after = mine.map.slope_sign < 0  # mine lies after other just above a's start
                 f = mine.map
-                cuts.append(((f.a0 - f.b0 * h) / (f.b1 * h - f.a1), 1 << c))
+                cuts.append(((f.a0 - f.b0 * h) / (f.b1 * h - f.a1), slot, 1 << c))
             if after == first:
                 bits |= 1 << c
         hit = (bits, cuts)
@@ -106,40 +108,44 @@ class RobotWalk:
 
     def interval_arcs(self, m: int, a: int, fixed: Fixed, base: list[int]) -> list[tuple[Fraction, list[int]]]:
         """Robot m inside interval a, others fixed: (sample parameter, pair bits) per arc, in order."""
+        partners = self.geo.partner_sets[a]
+        ends, bits = self._arc_bits(a, [placed for placed in self._placed(m, fixed) if placed[0] in partners], base)
+        return [((ends[i] + ends[i + 1]) / 2, arc) for i, arc in enumerate(bits)]
+
+    def _placed(self, m: int, fixed: Fixed) -> list[tuple[int, object, int, bool]]:
+        """The fixed robots as (interval, parameter, slot of the pair with m, whether m comes first)."""
+        return [(b, s_o, self.slot_index[(m, o) if m < o else (o, m)], m < o) for o, (b, s_o) in fixed.items()]
+
+    def _arc_bits(self, a: int, partners: list[tuple[int, object, int, bool]], base: list[int]) -> tuple[list, list[list[int]]]:
+        """The arcs of a as their ends (a's start, the distinct cuts, a's end) and each arc's pair bits:
+        arc i lies between ends i and i + 1, and its sample is their middle."""
         iv = self.ev.intervals[a]
         bits_now = list(base)
         cuts: list[tuple[Fraction, int, int]] = []
-        partners = self.geo.partner_sets[a]
-        for o, (b, s_o) in fixed.items():
-            if b not in partners:
-                continue
-            first = m < o
-            slot = self.slot_index[(m, o) if first else (o, m)]
-            bits, mine = self.thresholds(a, b, s_o, first)
+        for b, s_o, slot, first in partners:
+            bits, mine = self.thresholds(a, b, s_o, first, slot)
             bits_now[slot] |= bits
-            cuts.extend((tau, slot, bit) for tau, bit in mine)
+            cuts += mine
         if not cuts:
-            return [((iv.lo + iv.hi) / 2, bits_now)]
+            return [iv.lo, iv.hi], [bits_now]
         cuts.sort()
-        arcs = [((iv.lo + cuts[0][0]) / 2, list(bits_now))]
-        i = 0
-        while i < len(cuts):
+        bounds, arcs = [iv.lo], [list(bits_now)]
+        i, n = 0, len(cuts)
+        while i < n:
             tau = cuts[i][0]
-            while i < len(cuts) and cuts[i][0] == tau:
+            while i < n and cuts[i][0] == tau:
                 bits_now[cuts[i][1]] ^= cuts[i][2]
                 i += 1
-            nxt = cuts[i][0] if i < len(cuts) else iv.hi
-            arcs.append(((tau + nxt) / 2, list(bits_now)))
-        return arcs
+            bounds.append(tau)
+            arcs.append(list(bits_now))
+        bounds.append(iv.hi)
+        return bounds, arcs
 
     def cut_points(self, m: int, a: int, fixed: Fixed) -> list[Fraction]:
         """Sorted distinct parameters in interval a where robot m's sequence changes, others fixed."""
         partners = self.geo.partner_sets[a]
-        cuts = set()
-        for o, (b, s_o) in fixed.items():
-            if b in partners:
-                cuts.update(tau for tau, _ in self.thresholds(a, b, s_o, m < o)[1])
-        return sorted(cuts)
+        return sorted({cut[0] for b, s_o, slot, first in self._placed(m, fixed) if b in partners
+                       for cut in self.thresholds(a, b, s_o, first, slot)[1]})
 
     # -- one walk ----------------------------------------------------------------------------
     def walk(self, m: int, fixed: Fixed, only: set[int] | None = None, within: frozenset[int] | None = None) -> None:
@@ -165,11 +171,14 @@ class RobotWalk:
         if only is not None:
             self._walk_near(frame, active, fixed, only)
             return
-        fixed_key = (m, *(intervals[o] for o in sorted(fixed)), *frame.base, within)
-        quiet = self._walked.get(fixed_key)
+        core = (m, *(intervals[o] for o in sorted(fixed)), *frame.base)
+        quiet = self._walked.get((core, within))
         if quiet is None:
-            quiet = self._walked[fixed_key] = self._walk_quiet(frame, active, within)
-        arcs_of, samples_of = self._walk_active(frame, active if within is None else active & within, fixed)
+            quiet = self._walked[(core, within)] = self._walk_quiet(frame, active, within)
+        if self.recorder is None:
+            self._walk_plain(frame, fixed, quiet, core)
+            return
+        arcs_of, samples_of = self._walk_active(frame, active if within is None else active & within, fixed, core)
         self._join(frame, arcs_of, samples_of, quiet)
 
     def _link(self, frame: _Frame, x: int, y: int, before=None, after=None, crossing=None) -> None:
@@ -228,13 +237,13 @@ class RobotWalk:
                 src(x); act(cw); dst(y)
                 src(y); act(ccw); dst(x)
 
-    def _walk_active(self, frame: _Frame, active: set, fixed: Fixed) -> tuple[dict, dict]:
+    def _walk_active(self, frame: _Frame, active: set, fixed: Fixed, core: tuple) -> tuple[dict, dict]:
         """Arcs and moves inside the intervals where m meets a fixed robot: ids and samples per interval."""
         m = frame.m
         arcs_of: dict[int, list[int]] = {}
         samples_of: dict[int, list[Fraction]] = {}
         recorder = self.recorder
-        memo = self._arcs if recorder is None or hasattr(recorder, "ignores") else None
+        memo = self._arcs if hasattr(recorder, "ignores") else None
         for a in sorted(active):
             frame.intervals[m] = a
             if memo is not None:
@@ -242,9 +251,9 @@ class RobotWalk:
                 # a's partners only; met before, its states exist and its moves are recorded already.
                 # A recorder that ignores the moves between those states (``ignores``) misses nothing.
                 partners = self.geo.partner_sets[a]
-                seen = (m, *frame.intervals, *frame.base, *(s for b, s in fixed.values() if b in partners))
+                seen = (core, a, *[s for b, s in fixed.values() if b in partners])
                 hit = memo.get(seen)
-                if hit is not None and (recorder is None or recorder.ignores(hit[0])):
+                if hit is not None and recorder.ignores(hit[0]):
                     arcs_of[a], samples_of[a] = hit
                     continue
             ids, ts = self._arc_states(frame, a, fixed)
@@ -256,6 +265,56 @@ class RobotWalk:
                     memo.clear()
                 memo[seen] = (ids, ts)
         return arcs_of, samples_of
+
+    def _walk_plain(self, frame: _Frame, fixed: Fixed, quiet: list[int], core: tuple) -> None:
+        """``_walk_active`` and ``_join`` without a recorder: the same states added in the same order and
+        the same moves, as rows only (their order is not kept: rows are made distinct by sorting)."""
+        m, count = frame.m, len(self.ev.intervals)
+        memo, partners_of, space = self._arc_ids, self.geo.partners, self.space
+        intervals, base = frame.intervals, frame.base
+        before, after = tuple(frame.params[:m]), tuple(frame.params[m + 1:])
+        near: dict[int, tuple[list, list]] = {}  # active interval -> its partners' parameters, and the partners
+        for placed in self._placed(m, fixed):
+            for a in partners_of[placed[0]]:
+                hit = near.get(a)
+                if hit is None:
+                    near[a] = ([placed[1]], [placed])
+                else:
+                    hit[0].append(placed[1])
+                    hit[1].append(placed)
+        arcs_of: dict[int, list[int]] = {}
+        xs: list[int] = []
+        ys: list[int] = []
+        for a in sorted(near):
+            params, partners = near[a]
+            # The arcs of a depend on the fixed robots' intervals and bits and on the parameters of a's
+            # partners only; met before, its states exist and its moves are recorded already.
+            seen = (core, a, *params)
+            hit = memo.get(seen)
+            if hit is None:
+                intervals[m] = a
+                ids = space.add_arcs(intervals, before, after, *self._arc_bits(a, partners, base))
+                xs += ids[:-1]
+                ys += ids[1:]
+                if len(memo) > 1_000_000:
+                    memo.clear()
+                hit = memo[seen] = ids
+            arcs_of[a] = hit
+        for a, ids in arcs_of.items():
+            nxt = a + 1 if a + 1 < count else 0
+            following = arcs_of.get(nxt)
+            y = following[0] if following is not None else quiet[nxt]
+            if y >= 0:
+                xs.append(ids[-1])
+                ys.append(y)
+            prev = a - 1 if a else count - 1
+            if prev not in arcs_of and quiet[prev] >= 0:
+                xs.append(quiet[prev])
+                ys.append(ids[0])
+        n = len(xs)
+        space.src.extend(xs); space.src.extend(ys)
+        space.act.extend([2 * m] * n); space.act.extend([2 * m + 1] * n)
+        space.dst.extend(ys); space.dst.extend(xs)
 
     def _join(self, frame: _Frame, arcs_of: dict, samples_of: dict, quiet: list[int]) -> None:
         """Moves across the ends of the active intervals, to the next arc or quiet interval (``quiet``: their

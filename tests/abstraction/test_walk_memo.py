@@ -1,4 +1,4 @@
-"""The walker's memo of active-interval arcs (``RobotWalk._arcs``) changes nothing but the repeats.
+"""The walker's memo of active-interval arcs (``RobotWalk._arc_ids``, walks without a recorder) changes nothing but the repeats.
 
 A walk that meets an active interval under the same fixed intervals, fixed bits and partners'
 parameters as an earlier walk skips it; the states, their ids and witnesses and the set of moves
@@ -25,7 +25,7 @@ class Forgetful(dict):
 def walked(ev, k, memo: bool, only=None):
     walker = Walker(ev, k)
     if not memo:
-        walker._arcs = Forgetful()
+        walker._arc_ids = Forgetful()
     space = walker.run(only=only)
     return space, walker
 
@@ -36,7 +36,7 @@ def test_memo_gives_the_same_space(name, k, only, skips):
     folder = EXAMPLES if name == "lshape" else POLYGONS
     _, ev = spread_system(json.loads((folder / f"{name}.json").read_text())["polygon"], k)
     (a, wa), (b, _) = walked(ev, k, True, only), walked(ev, k, False, only)
-    assert len(wa._arcs) > 0
+    assert len(wa._arc_ids) > 0
     assert np.array_equal(a.key_matrix(), b.key_matrix())
     assert list(a.witness) == list(b.witness) and [type(x) for w in a.witness for x in w] == [type(x) for w in b.witness for x in w]
     n = len(a.keys)
