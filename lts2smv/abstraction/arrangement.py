@@ -28,6 +28,7 @@ class Geometry:
         self.partners = [sorted(p) for p in partners]
         self.partner_sets = [frozenset(p) for p in partners]
         self._constants, self._curves = caches if caches is not None else ({}, {})
+        self.derived: dict = {}  # exact objects other modules derive from the geometry alone, by their own keys
 
     def restricted(self, allowed: Iterable[int]) -> "Geometry":
         """The same polygon with only the robots in ``allowed`` intervals present (shared caches)."""
@@ -36,7 +37,7 @@ class Geometry:
         allowed = frozenset(allowed)
         view.partners = [[c for c in p if c in allowed] if a in allowed else [] for a, p in enumerate(self.partners)]
         view.partner_sets = [frozenset(p) for p in view.partners]
-        view._constants, view._curves = self._constants, self._curves
+        view._constants, view._curves, view.derived = self._constants, self._curves, self.derived
         return view
 
     def comps(self, a: int, b: int) -> Sequence:

@@ -152,12 +152,26 @@ def _split_parts(geo: Geometry, where: Sequence[int], trios: Iterable[Triple]) -
     with robot 0, and D for each without it (no t), triples in sorted order."""
     parts, fixed = [], []
     for trio in sorted(set(trios)):
+        part = _split_part(geo, tuple(where), trio)
+        (parts if isinstance(part, tuple) else fixed).append(part)
+    return parts, fixed
+
+
+def _split_part(geo: Geometry, where: tuple[int, ...], trio: Triple):
+    """``_split_parts`` of one triple, kept in ``geo.derived``: the boxes near a box's split intervals and
+    the hooked walks ask for the same ones again."""
+    key = ("split part", where, trio)
+    hit = geo.derived.get(key)
+    if hit is None:
         d = _concurrency(geo, where, trio)
         if 0 in (r for r, _ in robots_of(trio)):
-            parts.append((_free_of_t(d.derivative("t")), _free_of_t(d.subs({"t": 0}))))
+            hit = (_free_of_t(d.derivative("t")), _free_of_t(d.subs({"t": 0})))
         else:
-            fixed.append(_free_of_t(d))
-    return parts, fixed
+            hit = _free_of_t(d)
+        if len(geo.derived) > 200_000:
+            geo.derived.clear()
+        geo.derived[key] = hit
+    return hit
 
 
 def _distinct(polys: Iterable[fmpq_mpoly]) -> list[fmpq_mpoly]:

@@ -31,8 +31,8 @@ class Quad:
     """The real number a + b*sqrt(d) (d >= 0; b = 0 for rationals)."""
 
     a: Fraction
-    b: Fraction = Fraction(0)
-    d: Fraction = Fraction(0)
+    b: Fraction | int = 0  # the int 0 for rationals: tested without a Fraction's Python-level methods
+    d: Fraction | int = 0
 
     @staticmethod
     def of(x: Fraction | int) -> "Quad":
@@ -45,6 +45,8 @@ class Quad:
     def sign_minus(self, other: "Quad") -> int:
         """Sign of self - other, exactly."""
         p = self.a - other.a
+        if (not self.b or not self.d) and (not other.b or not other.d):
+            return (p > 0) - (p < 0)
         q1, c1 = (self.b, self.d) if not self.is_rational else (Fraction(0), Fraction(0))
         q2, c2 = (-other.b, other.d) if not other.is_rational else (Fraction(0), Fraction(0))
         if c1 == 0 or q1 == 0:

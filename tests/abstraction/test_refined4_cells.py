@@ -10,8 +10,9 @@ from __future__ import annotations
 
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.refined import RefineRecorder
-from lts2smv.abstraction.refined4 import (_box_polys, _distinct, box_samples, fixed_at, interval_samples4, near_groups, split_boxes4,
-                                           walk_refined_cells4)
+from lts2smv.abstraction.arrangement import Geometry
+from lts2smv.abstraction.refined4 import (_box_polys, _distinct, _split_parts, box_samples, fixed_at, interval_samples4, near_groups,
+                                           split_boxes4, walk_refined_cells4)
 from lts2smv.abstraction.refined_walks import Hook
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.system import load_system
@@ -88,10 +89,10 @@ def test_walks_near_each_interval_make_up_the_full_walk():
             near.recorder = Links()  # a full walk after the restricted ones still walks the quiet intervals
             near.walk(0, fixed)
             assert by_key(near, near.recorder.seen) == by_key(full, full.recorder.seen)
-            bare = Walker(ev, 4)  # without a recorder: the same rows, and the arcs memo untouched
+            bare = Walker(ev, 4)  # without a recorder: the same rows, and the arcs memos untouched
             for a in range(count):
                 bare.walk(0, fixed, only={a})
-            assert not bare._arcs and rows_by_key(bare) == rows_by_key(full)
+            assert not bare._arcs and not bare._arc_ids and rows_by_key(bare) == rows_by_key(full)
             checked += 1
     assert checked >= 4
 
@@ -127,3 +128,27 @@ def test_intervals_with_the_same_plain_polynomials_share_one_decomposition():
                 lists.append(tuple(map(str, plain)))
         shared += len(lists) - len(set(lists))
     assert shared > 0
+
+
+def test_split_parts_are_kept_per_interval_box_and_triple():
+    """``_split_parts`` keeps each triple's determinant parts in the geometry (``Geometry.derived``). After
+    the hooked and cell walks of the twisted star (robot 1 in interval 0), asked again for every split
+    interval of every split box, last interval first, they are a fresh geometry's; and some triple of one
+    box has other parts in another of its intervals, so a key without the interval would be wrong."""
+    ev = compute_events(load_system(STAR))
+    walker = Walker(ev, 4)
+    rec = RefineRecorder(ev, 4, walker.space)
+    walker.recorder = Hook(rec)
+    walker.run(movers=[0], only=[0])
+    walk_refined_cells4(walker, rec)
+    assert walker.geo.derived
+    fresh = Geometry(ev)
+    differ = 0
+    for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):
+        seen: dict = {}
+        for a in sorted(groups, reverse=True):
+            for trio in sorted(groups[a]):
+                kept = _split_parts(walker.geo, (a, *boxes), [trio])
+                assert tuple(map(str, kept)) == tuple(map(str, _split_parts(fresh, (a, *boxes), [trio])))
+                differ += seen.setdefault(trio, str(kept)) != str(kept)
+    assert differ > 0
