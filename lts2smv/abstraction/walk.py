@@ -43,6 +43,7 @@ class RobotWalk:
         self._walked: dict = {}  # (mover, fixed intervals, fixed bits) -> the ids of its quiet states, once walked
         self._arcs: dict = {}  # (mover, fixed intervals and bits, interval, its partners' parameters) -> (ids, samples) of its arcs
         self._arc_ids: dict = {}  # the same keys -> the ids only, for walks without a recorder
+        self._joined: dict = {}  # mover -> (x, y) of its moves across interval ends recorded by walks without a recorder
         self._mids = [(iv.lo + iv.hi) / 2 for iv in events.intervals]  # each interval's quiet sample
         self.recorder = None  # a certificates.Recorder when transitions are to be certified
 
@@ -300,17 +301,28 @@ class RobotWalk:
                     memo.clear()
                 hit = memo[seen] = ids
             arcs_of[a] = hit
+        # A move across an interval end is made again by most walks of the same fixed intervals (shard 24 of
+        # (d) with four robots: 37.9 M rows for 2.3 M distinct), so each is recorded once per mover.
+        joined = self._joined.setdefault(m, set())
+        if len(joined) > 4_000_000:
+            joined.clear()
         for a, ids in arcs_of.items():
             nxt = a + 1 if a + 1 < count else 0
             following = arcs_of.get(nxt)
             y = following[0] if following is not None else quiet[nxt]
             if y >= 0:
-                xs.append(ids[-1])
-                ys.append(y)
+                pair = (ids[-1], y)
+                if pair not in joined:
+                    joined.add(pair)
+                    xs.append(ids[-1])
+                    ys.append(y)
             prev = a - 1 if a else count - 1
             if prev not in arcs_of and quiet[prev] >= 0:
-                xs.append(quiet[prev])
-                ys.append(ids[0])
+                pair = (quiet[prev], ids[0])
+                if pair not in joined:
+                    joined.add(pair)
+                    xs.append(quiet[prev])
+                    ys.append(ids[0])
         n = len(xs)
         space.src.extend(xs); space.src.extend(ys)
         space.act.extend([2 * m] * n); space.act.extend([2 * m + 1] * n)
