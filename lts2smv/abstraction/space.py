@@ -175,37 +175,32 @@ class Space:
                   points: SequenceABC) -> list[int]:
         """The ids of ``key`` and ``witness`` with entry ``slot`` set to each values[i] and points[i],
         added in that order: ``add`` for states that differ in one robot only, packed once."""
-        store = self.store
-        head, tail = store.pack(key[:slot]), store.pack(key[slot + 1:])
+        pack = self.store.pack
+        head, tail = pack(key[:slot]), pack(key[slot + 1:])
         before, after = tuple(witness[:slot]), tuple(witness[slot + 1:])
-        ids, records, witnesses, pack = store.ids, store.records, self.witness, store.pack
-        out = []
-        for v, p in zip(values, points):
-            record = head + pack((v,)) + tail
-            sid = ids.get(record)
-            if sid is None:
-                sid = ids[record] = len(ids)
-                records += record
-                witnesses.append(before + (p,) + after)
-            out.append(sid)
-        return out
+        return self._add_records([head + pack((v,)) + tail for v in values], lambda i: (*before, points[i], *after))
 
     def add_arcs(self, intervals: SequenceABC, before: tuple, after: tuple, ends: SequenceABC,
                  bits: SequenceABC) -> list[int]:
         """The ids of the states (*intervals, *bits[i]) with witnesses (*before, t, *after), t the middle of
         ends[i] and ends[i + 1], added in that order: ``add`` for one robot's arcs in one interval, the
         intervals packed once and a middle computed only for a new state."""
+        pack = self.store.pack
+        head = pack(intervals)
+        return self._add_records([head + pack(arc) for arc in bits],
+                                 lambda i: (*before, (ends[i] + ends[i + 1]) / 2, *after))
+
+    def _add_records(self, records: list[bytes], witness_of) -> list[int]:
+        """The ids of packed keys, added in order; ``witness_of(i)`` is asked only for a new record i."""
         store = self.store
-        head, pack = store.pack(intervals), store.pack
-        ids, records, witnesses = store.ids, store.records, self.witness
+        ids, stored, witnesses = store.ids, store.records, self.witness
         out = []
-        for i, arc in enumerate(bits):
-            record = head + pack(arc)
+        for i, record in enumerate(records):
             sid = ids.get(record)
             if sid is None:
                 sid = ids[record] = len(ids)
-                records += record
-                witnesses.append((*before, (ends[i] + ends[i + 1]) / 2, *after))
+                stored += record
+                witnesses.append(witness_of(i))
             out.append(sid)
         return out
 
