@@ -25,6 +25,7 @@ from lts2smv.abstraction.statespace import Walker
 from lts2smv.errors import ShardError
 from lts2smv.lts import LTS
 from lts2smv.system import RobotSystem
+from lts2smv.workers import worker_count
 
 CONNECT_TIMEOUT = 5  # seconds to reach an existing scheduler
 RETRIES = 2  # Dask retries of a shard task that raises
@@ -191,6 +192,12 @@ def sharded_walk(system: RobotSystem, n: int, folder: Path, keep: bool = True, s
     return walk
 
 
+def merge_workers(workers: int | None) -> int:
+    """Processes of the driver's merge on this machine: two when it has two cores (each holds one shard's
+    or bucket's rows), one with ``--workers 1``."""
+    return min(2, workers or worker_count())
+
+
 def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: bool = True, scheduler: str | None = None,
                   workers: int | None = None, policy: str = "free", nudge: bool = False,
                   warn: Callable[[str], None] | None = None, on_shard: Callable[[dict], None] | None = None,
@@ -227,7 +234,8 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
                                        refined_jobs)
 
         try:
-            return merged_lts(system, ev, plan, folder, policy, nudge, warn, on_merge, refined, stages)
+            return merged_lts(system, ev, plan, folder, policy, nudge, warn, on_merge, refined, stages,
+                              workers=merge_workers(workers))
         except ShardFileError as err:
             raise ShardError(f"--shard-dir {folder}: {err}; rerun the same command to recompute that shard") from None
     finally:
