@@ -62,11 +62,23 @@ class KeyCodes:
         return np.ascontiguousarray(words).view(np.dtype((np.void, 8 * len(self.layout)))).ravel()
 
 
+def sorted_search(ordered: np.ndarray, queries: np.ndarray) -> np.ndarray:
+    """``np.searchsorted(ordered, queries)``, the queries taken in increasing order: then each search
+    starts near the last one instead of missing the cache at every level (about 7 times faster for
+    10^7 random queries among 8.5 * 10^7 codes)."""
+    if len(queries) < 2:
+        return np.searchsorted(ordered, queries)
+    order = np.argsort(queries)
+    pos = np.empty(len(queries), np.int64)
+    pos[order] = np.searchsorted(ordered, queries[order])
+    return pos
+
+
 def lookup(known: np.ndarray, queries: np.ndarray) -> np.ndarray:
     """Position of each query code in ``known`` (distinct codes); ValueError if one is missing."""
     sorter = np.argsort(known, kind="stable")
     ordered = known[sorter]
-    pos = np.searchsorted(ordered, queries)
+    pos = sorted_search(ordered, queries)
     pos[pos == len(ordered)] = 0
     found = sorter[pos]
     if len(queries) and not np.array_equal(known[found], queries):

@@ -30,7 +30,7 @@ import numpy as np
 
 from lts2smv.abstraction.build import (BUILTIN_MOVES, idle_warning, initial_configuration)
 from lts2smv.abstraction.events import Events
-from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, exchanged_keys
+from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, exchanged_keys, sorted_search
 from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.shard_files import ShardFileError, read_meta, read_shard, shard_name
 from lts2smv.abstraction.shard_labels import shard_labels, why_trio
@@ -109,7 +109,7 @@ class IdLookup:
         return int(self.sorter[same[0]]), int(self.sorter[same[0] + 1])
 
     def ids(self, queries: np.ndarray) -> np.ndarray:
-        pos = np.searchsorted(self.ordered, queries)
+        pos = sorted_search(self.ordered, queries)
         pos[pos == len(self.ordered)] = 0
         if len(queries) and not np.array_equal(self.ordered[pos], queries):
             raise ShardFileError("a state's image under a role exchange is in no shard (a shard is missing states)")

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from lts2smv.abstraction import build
-from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, key_matrix, lookup, permute_matrix
+from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, key_matrix, lookup, permute_matrix, sorted_search
 from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.statespace import Walker
 from spread_systems import spread_system
@@ -70,6 +70,20 @@ def test_lookup_refuses_a_missing_key():
         lookup(known, np.array([4], dtype=np.int64))
     with pytest.raises(ValueError):
         lookup(known, np.array([10], dtype=np.int64))
+
+
+def test_sorted_search_is_searchsorted():
+    """Queries out of order, repeated, missing, past both ends, as one- and two-word codes: each gets
+    the position ``np.searchsorted`` gives it, in the queries' own order."""
+    rng = np.random.default_rng(7)
+    table = np.unique(rng.integers(0, 1000, 400))
+    queries = rng.integers(-10, 1010, 5000)
+    assert sorted_search(table, queries).tolist() == np.searchsorted(table, queries).tolist()
+    words = np.dtype((np.void, 16))
+    table = np.unique(np.ascontiguousarray(rng.integers(0, 6, (200, 2))).view(words).ravel())
+    queries = np.ascontiguousarray(rng.integers(0, 7, (3000, 2))).view(words).ravel()
+    assert sorted_search(table, queries).tolist() == np.searchsorted(table, queries).tolist()
+    assert sorted_search(table, queries[:1]).tolist() == np.searchsorted(table, queries[:1]).tolist()
 
 
 @pytest.mark.parametrize("polygon, k", [(LSHAPE, 3), (UPOLY, 3), (fig("fig1b"), 3)])
