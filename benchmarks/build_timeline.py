@@ -41,7 +41,7 @@ def main(argv: list[str]) -> None:
     wrap(local_shards, "run_chunks", "walks and labels (workers)")
     wrap(shard_merge.Merged, "__init__", "merge")
     wrap(shard_merge.Merged, "_transitions", "  rows and role images (workers)")
-    wrap(shard_merge, "reachable_order", "reachable part")
+    wrap(shard_merge, "reachable", "reachable part")
     wrap(shard_merge, "_renumbered", "renumbered rows (sequences beside)")
     wrap(shard_merge, "witness_points", "witness points")
     wrap(shard_merge.Background, "result", "wait for the sequence ids")

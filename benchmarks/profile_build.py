@@ -83,7 +83,7 @@ def main(argv: list[str]) -> None:
         local_shards.MIN_CELLS = float("inf")
     _wrap_children(local_shards, "run_chunks", "walks and labels (2 workers)", spent)
     _wrap_children(shard_merge.Merged, "__init__", "merge: shards read, rows coded (+ workers)", spent)
-    _wrap(shard_merge, "reachable_order", "reachable part", spent)
+    _wrap(shard_merge, "reachable", "reachable part", spent)
     _wrap(shard_merge, "_renumbered", "renumbered rows", spent)
     _wrap_children(shard_merge.Background, "result", "  sequence id rows (2nd process)", spent)
     _wrap(shard_merge, "witness_points", "  witness point rows", spent)

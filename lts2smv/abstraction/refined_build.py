@@ -6,6 +6,7 @@ so every LTS that builds without splitting is produced by the plain path, byte f
 from __future__ import annotations
 
 import shutil
+from itertools import chain
 import tempfile
 from pathlib import Path
 
@@ -23,7 +24,7 @@ from lts2smv.abstraction.refined_ids import RefinedIds
 from lts2smv.abstraction.refined_walks import refined_walk
 from lts2smv.abstraction.shard_labels import shard_labels
 from lts2smv.abstraction.shard_merge import (CHUNK, Scratch, _read_sequence_ids, _renumbered, _sequence_ids, _value_id,
-                                            reachable_order)
+                                            reachable)
 from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.textarray import witness_points
 from lts2smv.abstraction.space import spans
@@ -201,18 +202,14 @@ def _search(ids: RefinedIds, policy: str, acts, names, ev: Events, view_of, scra
     idle = len(acts)
     if policy in BUILTIN_MOVES:  # on arrays, a chunk of states at a time (as the plain sharded merge)
         ok = np.array([a.rsplit("_", 1)[1] in BUILTIN_MOVES[policy] for a in acts], dtype=bool)
-        order = reachable_order(ids, ids.start, ok)
+        reached = reachable(ids, ids.start, ok, scratch)
+        order = reached.order
         new_id = np.full(ids.n, -1, np.int64)
         new_id[order] = np.arange(len(order))
-        allowed = np.zeros(len(order), np.int64)
-        for lo in range(0, len(order), CHUNK):
-            which, act, _ = ids.gather(order[lo:lo + CHUNK])
-            allowed[lo:lo + CHUNK] = np.bincount(which[ok[act]], minlength=min(CHUNK, len(order) - lo))
-        dead = allowed == 0
+        dead = reached.allowed == 0
         if dead.any() and warn:
             warn(idle_warning(int(dead.sum()), policy))
-        trans = _renumbered(ids, order, new_id, ok, dead, idle, scratch, int(allowed.sum()) + int(dead.sum()))
-        return order, trans, dead
+        return order, _renumbered(reached, new_id, dead, idle, scratch), dead
     parts = []  # a policy of the user's: every row, then the policy's choice per reached state
     for lo in range(0, ids.n, CHUNK):
         which, act, dst = ids.gather(np.arange(lo, min(ids.n, lo + CHUNK)))
@@ -299,6 +296,16 @@ def _sequence_rows(ev: Events, names, base: PieceRows, rec, ids: RefinedIds, ord
             pieces.append(p)
         return j
 
+    marks_of: dict = {}
+
+    def mark(cfg, trio, v) -> int:
+        """The piece of a triple's bracket: it depends on the triple, its value and its robots' intervals."""
+        key = (trio, v, *(cfg[r][0] for r, _ in robots_of(trio)))
+        hit = marks_of.get(key)
+        if hit is None:
+            hit = marks_of[key] = piece("," + _dump(bracket(ev, names, cfg, trio, v)))
+        return hit
+
     old = base.offsets
     tails = []  # per split row: the pieces that replace its last one
     for i in split_rows.tolist():
@@ -306,11 +313,11 @@ def _sequence_rows(ev: Events, names, base: PieceRows, rec, ids: RefinedIds, ord
         last = pieces[int(base.flat[old[i + 1] - 1])]
         head = [piece(last[:-1])] if last != "]" else []
         cfg = config(rid)
-        marks = [piece("," + _dump(bracket(ev, names, cfg, trio, v)))
-                 for trio, v in zip(rec.triples_of(int(xs[i])), ids.values_of(rid))]
+        marks = [mark(cfg, trio, v) for trio, v in zip(rec.triples_of(int(xs[i])), ids.values_of(rid))]
         tails.append(head + marks + [piece("]")])
+    lengths = np.fromiter(map(len, tails), np.int64, len(tails))
     sizes = np.diff(old)
-    sizes[split_rows] += np.array([len(t) - 1 for t in tails], np.int64)
+    sizes[split_rows] += lengths - 1
     offsets = np.zeros(len(sizes) + 1, np.int64)
     np.cumsum(sizes, out=offsets[1:])
     flat = scratch.array(np.int32, (int(offsets[-1]),))
@@ -323,6 +330,6 @@ def _sequence_rows(ev: Events, names, base: PieceRows, rec, ids: RefinedIds, ord
         keep = pos != old[row + 1] - 1  # the last piece of a split row is replaced by its tail
         keep |= ~ids.split[xs[row]]
         flat[pos[keep] + shift[row[keep]]] = base.flat[a:b][keep]
-    for i, tail in zip(split_rows.tolist(), tails):
-        flat[offsets[i + 1] - len(tail):offsets[i + 1]] = tail
+    flat[spans(offsets[split_rows + 1] - lengths, lengths)] = np.fromiter(chain.from_iterable(tails), np.int32,
+                                                                          int(lengths.sum()))
     return PieceRows(pieces, flat, offsets)

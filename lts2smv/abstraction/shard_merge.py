@@ -23,6 +23,7 @@ from __future__ import annotations
 import shutil
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -274,21 +275,40 @@ def _value_id(table: dict, values: list, v) -> int:
     return j
 
 
-def reachable_order(merged: Merged, start: int, ok: np.ndarray) -> np.ndarray:
-    """Breadth-first order from ``start`` over the allowed rows, as ``reach.reachable`` numbers it.
+@dataclass(frozen=True)
+class Reached:
+    """The states reached from the start, in breadth-first order; each one's count of allowed rows;
+    and, when kept, those rows as codes ``act * n + destination`` in the same order, on disk."""
+
+    order: np.ndarray
+    allowed: np.ndarray
+    n: int
+    rows: np.ndarray | None
+
+
+def reachable(space, start: int, ok: np.ndarray, scratch: Scratch | None = None) -> Reached:
+    """Breadth-first order from ``start`` over the allowed rows, as ``reach.reachable`` numbers it; the
+    rows are kept (in ``scratch``) so that the renumbering need not gather every state's rows again.
 
     A layer is taken in chunks of its states; marking a chunk's new states seen before the next
     chunk keeps exactly the first occurrences in the layer's order.
     """
-    seen = np.zeros(merged.n, dtype=bool)
+    n = space.n
+    seen = np.zeros(n, dtype=bool)
     seen[start] = True
     frontier = np.array([start], np.int64)
-    layers = [frontier]
+    layers, counts = [frontier], []
+    spill = scratch.file() if scratch is not None else None
     while len(frontier):
         found = []
         for lo in range(0, len(frontier), CHUNK):
-            _, act, dst = merged.gather(frontier[lo:lo + CHUNK])
-            dst = dst[ok[act]]
+            chunk = frontier[lo:lo + CHUNK]
+            which, act, dst = space.gather(chunk)
+            mine = ok[act]
+            which, act, dst = which[mine], act[mine], dst[mine]
+            counts.append(np.bincount(which, minlength=len(chunk)).astype(np.int32))
+            if spill is not None:
+                spill.write((act * n + dst).tobytes())
             dst = dst[~seen[dst]]
             _, first = np.unique(dst, return_index=True)
             new = dst[np.sort(first)]
@@ -297,7 +317,13 @@ def reachable_order(merged: Merged, start: int, ok: np.ndarray) -> np.ndarray:
         frontier = np.concatenate(found) if found else np.zeros(0, np.int64)
         if len(frontier):
             layers.append(frontier)
-    return np.concatenate(layers)
+    allowed = np.concatenate(counts)
+    rows = None
+    if spill is not None:
+        spill.flush()
+        total = int(allowed.sum(dtype=np.int64))
+        rows = np.memmap(spill, dtype=np.int64, mode="r", shape=(total,)) if total else np.zeros(0, np.int64)
+    return Reached(np.concatenate(layers), allowed, n, rows)
 
 
 def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str = "free", nudge: bool = False,
@@ -326,12 +352,13 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     start = int(merged.lookup.ids(merged.coder.codes(np.array([start_key], np.int64)))[0])
 
     mark("merged")
-    order = reachable_order(merged, start, ok)
+    # The rows are kept for the renumbering unless a refined build (which renumbers its own) may follow.
+    reached = reachable(merged, start, ok, None if len(merged.unsure) else scratch)
+    order = reached.order
     size = len(order)
     new_id = np.full(merged.n, -1, np.int64)
     new_id[order] = np.arange(size)
-    allowed = _allowed_counts(merged, ok)
-    dead = allowed[order] == 0
+    dead = reached.allowed == 0
     idle = len(acts)
     if dead.any() and warn:
         warn(idle_warning(int(dead.sum()), policy))
@@ -349,7 +376,7 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     if stages is not None:
         stages.update(walked=merged.n, reachable=size, transitions_walked=len(merged.rows), unsure=len(unsure))
     if unsure:  # some covering is not decided by the sequence: the refined build splits those states
-        del order, new_id, allowed, labels, dead
+        del order, new_id, reached, labels, dead
         config0 = tuple(zip(intervals0, params0))
         if refined is None:  # the shards' refined walks, run in this process
             from lts2smv.abstraction.refined_shards import refined_from_shards
@@ -360,8 +387,10 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
     spill = Path(tempfile.mkdtemp(dir=folder, prefix=".merge-"))
     try:  # the sequence ids in a second process while this one renumbers the rows and makes the witnesses
         sequences = Background(_sequence_ids, spill, (text, merged.keys, order), workers > 1)
-        trans = _renumbered(merged, order, new_id, ok, dead, idle, scratch, int(allowed[order].sum()) + int(dead.sum()))
-        del new_id, allowed
+        if reached.rows is None:  # no unsure state is reachable: search again, keeping the rows
+            reached = reachable(merged, start, ok, scratch)
+        trans = _renumbered(reached, new_id, dead, idle, scratch)
+        del new_id, reached
         merged.drop_rows()
         mark("renumbered")
         acts_out = acts + (("idle",) if dead.any() else ())
@@ -371,31 +400,23 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
         shutil.rmtree(spill, ignore_errors=True)
 
 
-def _allowed_counts(merged: Merged, ok: np.ndarray) -> np.ndarray:
-    """Per state, its rows with an allowed action (all rows when every action is)."""
-    if ok.all():
-        return merged.count
-    out = np.zeros(merged.n, np.int64)
-    for lo in range(0, merged.n, CHUNK):
-        states = np.arange(lo, min(merged.n, lo + CHUNK))
-        which, act, _ = merged.gather(states)
-        out[lo:lo + len(states)] = np.bincount(which[ok[act]], minlength=len(states))
-    return out
-
-
-def _renumbered(merged: Merged, order: np.ndarray, new_id: np.ndarray, ok: np.ndarray, dead: np.ndarray, idle: int,
-                scratch: Scratch, total: int) -> np.ndarray:
+def _renumbered(reached: Reached, new_id: np.ndarray, dead: np.ndarray, idle: int, scratch: Scratch) -> np.ndarray:
     """The reachable rows in new ids with idle loops on dead states, sorted: chunk by chunk of new sources."""
+    order, n = reached.order, reached.n
     size = len(order)
+    total = int(reached.allowed.sum(dtype=np.int64)) + int(dead.sum())
     out = scratch.array(np.int64, (total, 3))
     width = idle + 1
-    at = 0
+    at = read = 0
     for lo in range(0, size, CHUNK):
         hi = min(size, lo + CHUNK)
-        which, act, dst = merged.gather(order[lo:hi])
-        keep = ok[act]
-        src = which[keep] + lo
-        code = (src * width + act[keep]) * size + new_id[dst[keep]]
+        sizes = reached.allowed[lo:hi]
+        count = int(sizes.sum(dtype=np.int64))
+        rows = np.asarray(reached.rows[read:read + count])
+        release(reached.rows[read:read + count])
+        read += count
+        src = np.repeat(np.arange(lo, hi), sizes)
+        code = (src * width + rows // n) * size + new_id[rows % n]
         loops = np.flatnonzero(dead[lo:hi]) + lo
         code = np.sort(np.concatenate((code, (loops * width + idle) * size + loops)))
         rest = code // size

@@ -56,6 +56,25 @@ def test_merged_lts_is_the_single_process_lts(tmp_path, monkeypatch, polygon, k,
     assert any("loop on 'idle'" in w for w in warnings) == ("idle" in plain.actions)
 
 
+def test_a_search_that_kept_no_rows_is_made_again(tmp_path, monkeypatch):
+    """The plain search keeps no rows when a refined build may follow (some state is unsure); if none
+    is reachable after all, the merge searches again, keeping them: the same LTS, byte for byte."""
+    import lts2smv.abstraction.shard_merge as shard_merge
+
+    kept, search = [], shard_merge.reachable
+
+    def first_keeps_none(space, start, ok, scratch=None):
+        kept.append(scratch is not None and len(kept) > 0)
+        return search(space, start, ok, scratch if kept[-1] else None)
+
+    monkeypatch.setattr(shard_merge, "reachable", first_keeps_none)
+    system, ev = spread_system(LSHAPE, 2)
+    plain = build_lts(system, policy="cw", nudge=True, events=ev)
+    merged = merged_lts(system, ev, shards_of(tmp_path, system, ev, 3), tmp_path, "cw", nudge=True)
+    assert kept == [False, True]
+    assert same_bytes(tmp_path, plain, merged)
+
+
 def test_labels_are_made_on_the_worker_and_checked(tmp_path):
     system, ev = spread_system(LSHAPE, 3)
     plan = shards_of(tmp_path, system, ev, 2)
