@@ -215,13 +215,14 @@ def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder
     records laid out in creation order, roles exchanged, then assembled; byte for byte ``build_refined``'s LTS."""
     from lts2smv.abstraction.refined_build import refined_lts
 
-    expects, jobs = [], []
+    expects, parts, jobs = [], [], []
     for i, intervals in enumerate(plan.shards):
         plain = read_meta(folder / shard_name(i))
         expects.append({"build": plan.build, "shard": i, "intervals": list(intervals), "plain_sha256": plain.get("sha256")})
         try:
-            read_part(folder / refined_name(i), expects[i])
+            parts.append(read_part(folder / refined_name(i), expects[i]))
         except ShardFileError:
+            parts.append(None)
             jobs.append(ShardJob(system, plan.build, i, intervals, str((folder / shard_name(i)).resolve())))
     if jobs:
         if run is None:
@@ -229,8 +230,10 @@ def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder
                 run_refined_shard(job)
         else:
             run(jobs)
+        for job in jobs:
+            parts[job.index] = read_part(folder / refined_name(job.index), expects[job.index])
     k = plan.k
-    rec = refined_recorder(ev, k, merged.n, [read_part(folder / refined_name(i), e) for i, e in enumerate(expects)])
+    rec = refined_recorder(ev, k, merged.n, parts)
     found = exchange_roles(rec, ev, merged)
     split = np.zeros(merged.n, bool)
     split[np.fromiter(rec.triples, np.int64, len(rec.triples))] = True
