@@ -33,7 +33,7 @@ centre) are dropped at every level; factorisations, resultants and discriminants
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Iterable, Sequence
+from typing import Iterable, NamedTuple, Sequence
 
 from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly, fmpz_mpoly, fmpz_poly
 from gmpy2 import mpq
@@ -68,8 +68,15 @@ def _to_q(p, ctx: fmpq_mpoly_ctx) -> fmpq_mpoly:
     raise TypeError(f"not a flint multivariate polynomial: {p!r}")
 
 
-def _key(ctx: fmpq_mpoly_ctx, p: fmpq_mpoly) -> tuple:
-    return (ctx.names(), str(p))
+class _Keyed(NamedTuple):
+    """An exact value (polynomial or box side) with its text, made once: the text keys every cache."""
+
+    text: str
+    value: object
+
+
+def _keyed(value) -> _Keyed:
+    return _Keyed(str(value), value)
 
 
 def _main(p: fmpq_mpoly) -> int:
@@ -78,17 +85,17 @@ def _main(p: fmpq_mpoly) -> int:
     return max((i for i, d in enumerate(degs) if d > 0), default=-1)
 
 
-def _factors(ctx: fmpq_mpoly_ctx, p: fmpq_mpoly) -> tuple[fmpq_mpoly, ...]:
+def _factors(names: tuple, p: _Keyed) -> tuple[_Keyed, ...]:
     """The distinct irreducible non-constant factors of p, each made monic (flint's term order)."""
-    key = _key(ctx, p)
+    key = (names, p.text)
     hit = _factor_cache.get(key)
     if hit is not None:
         return hit
     out = []
-    if not p.is_constant():
-        for f, _ in p.factor()[1]:
+    if not p.value.is_constant():
+        for f, _ in p.value.factor()[1]:
             if not f.is_constant():
-                out.append(f / f.leading_coefficient())
+                out.append(_keyed(f / f.leading_coefficient()))
     return _put(_factor_cache, key, tuple(out))
 
 
@@ -105,21 +112,24 @@ def _lead(ctx, p: fmpq_mpoly, k: int) -> fmpq_mpoly:
     return ctx.from_dict(cs[max(cs)])
 
 
-def _cached(ctx, op: str, p: fmpq_mpoly, k: int, extra=None) -> fmpq_mpoly:
-    key = (ctx.names(), op, k, str(p), str(extra))
+def _cached(ctx, op: str, p: _Keyed, k: int, extra: _Keyed | None = None) -> _Keyed:
+    key = (ctx.names(), op, k, p.text, extra.text if extra is not None else "")
     hit = _op_cache.get(key)
     if hit is not None:
         return hit
     name = ctx.names()[k]
+    f = p.value
     if op == "disc":
-        value = p.discriminant(name)
+        value = f.discriminant(name)
     elif op == "res":
-        value = p.resultant(extra, name)
+        value = f.resultant(extra.value, name)
     elif op == "side":
-        value = p.subs({name: extra})
+        value = f.subs({name: extra.value})
+    elif op == "coefficients":
+        return _put(_op_cache, key, _coefficient_polys(ctx, f, k))
     else:
-        value = _lead(ctx, p, k)
-    return _put(_op_cache, key, value)
+        value = _lead(ctx, f, k)
+    return _put(_op_cache, key, _keyed(value))
 
 
 def _surely_nonzero(ctx, p: fmpq_mpoly, box: Sequence[tuple[fmpq, fmpq]]) -> bool:
@@ -137,17 +147,24 @@ def _surely_nonzero(ctx, p: fmpq_mpoly, box: Sequence[tuple[fmpq, fmpq]]) -> boo
     return rest < const
 
 
-def _on_a_side(ctx, f: fmpq_mpoly, k: int, lo: fmpq, hi: fmpq) -> bool:
-    """f is x_k - lo or x_k - hi (up to a constant): no zero in the open box."""
-    return f.degrees()[k] == 1 and any(_cached(ctx, "side", f, k, end).is_zero() for end in (lo, hi))
+def _vanishes_maybe(ctx, f: _Keyed, k: int, sides: Sequence[tuple[_Keyed, _Keyed]], box_text: str) -> bool:
+    """Whether f may vanish in the open box: it is no side x_k - lo, x_k - hi (up to a constant) and
+    not ``_surely_nonzero`` (kept per polynomial and box: neighbouring intervals share a box)."""
+    if f.value.degrees()[k] == 1 and any(_cached(ctx, "side", f, k, end).value.is_zero() for end in sides[k]):
+        return False
+    key = (ctx.names(), "nonzero", f.text, box_text)
+    hit = _op_cache.get(key)
+    if hit is None:
+        hit = _put(_op_cache, key, not _surely_nonzero(ctx, f.value, [(lo.value, hi.value) for lo, hi in sides]))
+    return hit
 
 
-def _projection(ctx, fs: Sequence[fmpq_mpoly], k: int, lo: fmpq, hi: fmpq) -> list[fmpq_mpoly]:
+def _projection(ctx, fs: Sequence[_Keyed], k: int, lo: _Keyed, hi: _Keyed) -> list[_Keyed]:
     """The open-CAD projection of the factors fs (main variable x_k) with the box sides x_k = lo, hi."""
     out = []
     for n, f in enumerate(fs):
         out.append(_cached(ctx, "lead", f, k))
-        if f.degrees()[k] >= 2:
+        if f.value.degrees()[k] >= 2:
             out.append(_cached(ctx, "disc", f, k))
         out.append(_cached(ctx, "side", f, k, lo))
         out.append(_cached(ctx, "side", f, k, hi))
@@ -156,30 +173,33 @@ def _projection(ctx, fs: Sequence[fmpq_mpoly], k: int, lo: fmpq, hi: fmpq) -> li
     return out
 
 
-def _order(f: fmpq_mpoly) -> tuple:
-    return (f.total_degree(), str(f))
+def _order(f: _Keyed) -> tuple:
+    return (f.value.total_degree(), f.text)
 
 
-def _levels(ctx, polys: Iterable[fmpq_mpoly], box: Sequence[tuple[fmpq, fmpq]]) -> list[list[fmpq_mpoly]]:
+def _levels(ctx, polys: Iterable[fmpq_mpoly], box: Sequence[tuple[fmpq, fmpq]]) -> list[list[_Keyed]]:
     """levels[k]: the irreducible factors with main variable x_k that may vanish in the box."""
     n = ctx.nvars()
-    pending: dict[int, dict[str, fmpq_mpoly]] = {k: {} for k in range(n)}
+    names = ctx.names()
+    sides = [(_keyed(lo), _keyed(hi)) for lo, hi in box]
+    box_text = repr([(lo.text, hi.text) for lo, hi in sides])
+    pending: dict[int, dict[str, _Keyed]] = {k: {} for k in range(n)}
 
-    def add(p: fmpq_mpoly) -> None:
-        if p.is_zero():
+    def add(p: _Keyed) -> None:
+        if p.value.is_zero():
             raise AssertionError("a projection polynomial vanishes identically")
-        for f in _factors(ctx, p):
-            pending[_main(f)].setdefault(str(f), f)
+        for f in _factors(names, p):
+            pending[_main(f.value)].setdefault(f.text, f)
 
     for p in polys:
-        add(p)
-    levels: list[list[fmpq_mpoly]] = [[] for _ in range(n)]
+        add(_keyed(p))
+    levels: list[list[_Keyed]] = [[] for _ in range(n)]
     for k in range(n - 1, -1, -1):
         fs = sorted(pending[k].values(), key=_order)
-        fs = [f for f in fs if not _on_a_side(ctx, f, k, *box[k]) and not _surely_nonzero(ctx, f, box)]
+        fs = [f for f in fs if _vanishes_maybe(ctx, f, k, sides, box_text)]
         levels[k] = fs
         if k:
-            for p in _projection(ctx, fs, k, *box[k]):
+            for p in _projection(ctx, fs, k, *sides[k]):
                 add(p)
     return levels
 
@@ -289,7 +309,7 @@ def open_cell_points(polys: Iterable, box: Box) -> list[tuple[mpq, ...]]:
     mbox = [(mpq(int(lo.p), int(lo.q)), mpq(int(hi.p), int(hi.q))) for lo, hi in qbox]
     samples: list[tuple] = [()]
     for k, fs in enumerate(levels):
-        coeffs = [_coefficient_polys(ctx, f, k) for f in fs]
+        coeffs = [_cached(ctx, "coefficients", f, k) for f in fs]
         pad = (fmpq(0),) * (n - k)
         lifted = []
         for point in samples:
