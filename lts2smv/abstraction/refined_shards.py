@@ -234,6 +234,7 @@ def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder
             parts[job.index] = read_part(folder / refined_name(job.index), expects[job.index])
     k = plan.k
     rec = refined_recorder(ev, k, merged.n, parts)
+    del parts  # the recorder holds what the rest needs: the parts' lists would stay beside it to the end
     found = exchange_roles(rec, ev, merged)
     split = np.zeros(merged.n, bool)
     split[np.fromiter(rec.triples, np.int64, len(rec.triples))] = True
