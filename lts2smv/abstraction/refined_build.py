@@ -6,8 +6,8 @@ so every LTS that builds without splitting is produced by the plain path, byte f
 from __future__ import annotations
 
 import shutil
-from itertools import chain
 import tempfile
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
@@ -109,6 +109,9 @@ class SpacePlain:
         at = spans(self.starts[states], sizes)
         return np.repeat(np.arange(len(states)), sizes), self.rows[at, 1], self.rows[at, 2]
 
+    def drop_rows(self) -> None:
+        self.rows = self.starts = self.count = None
+
 
 def build_refined(system, ev: Events, policy: str, config0, certify: bool = False, warn=None, progress=None,
                   complete: bool = True) -> LTS:
@@ -157,6 +160,7 @@ def refined_lts(system, ev: Events, policy: str, plain, rec, split: np.ndarray, 
     acts = actions(names)
     idle = len(acts)
     order, trans, dead = _search(ids, policy, acts, names, ev, view_of, scratch, warn)
+    plain.drop_rows()  # nothing reads the plain rows or looks keys up after the search
     acts_out = acts + (("idle",) if dead.any() else ())
     xs = ids.plain_of[order]
     text = StateText(ev, names)

@@ -13,8 +13,9 @@ mapped; the sequences and witnesses become the NPZ's id tables (``textarray``) b
 
 The result is byte-identical to ``build_lts`` without shards (tests/abstraction/test_shards.py).
 Held in memory for the whole merge: the sorted codes and their ids (12 bytes per state), the
-per-state row counts and offsets (16), the order, ``new_id`` and the search's ``seen`` mask (17)
-and the labels (one byte per proposition), about 50 bytes per state; everything else is one
+per-state row counts and offsets (16), the order, ``new_id`` and the search's ``seen`` mask (17),
+its first positions (4, during the search) and the reached states' allowed row counts (4), and the
+labels (one byte per proposition), about 58 bytes per state; everything else is one
 shard or bucket at a time or memory-mapped temporary files (so are the sequence and witness id
 tables, written a block of states at a time).
 """
