@@ -125,11 +125,16 @@ def _cached(ctx, op: str, p: _Keyed, k: int, extra: _Keyed | None = None) -> _Ke
         value = f.resultant(extra.value, name)
     elif op == "side":
         value = f.subs({name: extra.value})
-    elif op == "coefficients":
-        return _put(_op_cache, key, _coefficient_polys(ctx, f, k))
     else:
         value = _lead(ctx, f, k)
     return _put(_op_cache, key, _keyed(value))
+
+
+def _coefficients_kept(ctx, f: _Keyed, k: int) -> list[fmpq_mpoly]:
+    """``_coefficient_polys`` of a factor, kept per polynomial: the lifting asks again at every box."""
+    key = (ctx.names(), "coefficients", k, f.text)
+    hit = _op_cache.get(key)
+    return hit if hit is not None else _put(_op_cache, key, _coefficient_polys(ctx, f.value, k))
 
 
 def _surely_nonzero(ctx, p: fmpq_mpoly, box: Sequence[tuple[fmpq, fmpq]]) -> bool:
@@ -309,7 +314,7 @@ def open_cell_points(polys: Iterable, box: Box) -> list[tuple[mpq, ...]]:
     mbox = [(mpq(int(lo.p), int(lo.q)), mpq(int(hi.p), int(hi.q))) for lo, hi in qbox]
     samples: list[tuple] = [()]
     for k, fs in enumerate(levels):
-        coeffs = [_cached(ctx, "coefficients", f, k) for f in fs]
+        coeffs = [_coefficients_kept(ctx, f, k) for f in fs]
         pad = (fmpq(0),) * (n - k)
         lifted = []
         for point in samples:
