@@ -33,7 +33,8 @@ centre) are dropped at every level; factorisations, resultants and discriminants
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Iterable, NamedTuple, Sequence
+from itertools import groupby
+from typing import Iterable, Iterator, NamedTuple, Sequence
 
 from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly, fmpz_mpoly, fmpz_poly
 from gmpy2 import mpq
@@ -217,11 +218,8 @@ def _coefficient_polys(ctx, f: fmpq_mpoly, k: int) -> list[fmpq_mpoly]:
 
 
 def _roots_in(p: fmpz_poly, lo: mpq, hi: mpq, prec: int) -> list[tuple[mpq, mpq]] | None:
-    """Isolating intervals (l, u) inside (lo, hi) of the real roots of the square-free p there, or None
-    if a ball still touches an end at this precision. Degree 1: the exact root (l == u)."""
-    if p.degree() == 1:
-        (r, _), = real_root_balls(p, prec)
-        return [(r, r)] if lo < r < hi else []
+    """Isolating intervals (l, u) inside (lo, hi) of the real roots of the square-free p (degree >= 2)
+    there, or None if a ball still touches an end at this precision."""
     out = []
     for l, u in real_root_balls(p, prec):
         if u < lo or l > hi:
@@ -232,46 +230,54 @@ def _roots_in(p: fmpz_poly, lo: mpq, hi: mpq, prec: int) -> list[tuple[mpq, mpq]
     return out
 
 
-def _isolate(slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[tuple[mpq, mpq]]:
-    """Disjoint sorted isolating intervals of the real roots in (lo, hi) of square-free, pairwise coprime slices.
+def _isolate(roots: Sequence[fmpq], slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[tuple[mpq, mpq]]:
+    """Disjoint sorted isolating intervals of the real roots in (lo, hi) of pairwise coprime factors at a point:
+    ``roots`` those of the linear ones (exact), ``slices`` the others (square-free, degree >= 2).
 
     At a cell sample the slices have simple roots, none shared, none at lo or hi (the projection);
-    these are checked exactly, so precision refinement always ends."""
-    ends = (fmpq(int(lo.numerator), int(lo.denominator)), fmpq(int(hi.numerator), int(hi.denominator)))
-    for p in slices:
-        if p.degree() >= 1 and (p(ends[0]) == 0 or p(ends[1]) == 0):
+    these are checked exactly, so precision refinement always ends: a root at a side is looked for
+    when a ball first touches one."""
+    ends = (_to_flint(lo), _to_flint(hi))
+    found = {}
+    for n, r in enumerate(roots):
+        if ends[0] < r < ends[1]:
+            q = mpq(int(r.p), int(r.q))
+            found[n] = [(q, q)]
+        elif r == ends[0] or r == ends[1]:
             raise AssertionError("a slice vanishes at a box side at a cell sample")
-    prec = {n: 64 for n, p in enumerate(slices) if p.degree() >= 1}
-    found: dict[int, list] = {}
+    off = len(roots)
+    prec = {off + n: 64 for n in range(len(slices))}
     while True:
         for n in prec:
             if n not in found:
-                boxes = _roots_in(slices[n], lo, hi, prec[n])
+                p = slices[n - off]
+                boxes = _roots_in(p, lo, hi, prec[n])
                 while boxes is None:
+                    if p(ends[0]) == 0 or p(ends[1]) == 0:
+                        raise AssertionError("a slice vanishes at a box side at a cell sample")
                     prec[n] *= 2
                     if prec[n] > _MAX_PREC:
                         raise AssertionError("a slice root at a box side at a cell sample")
-                    boxes = _roots_in(slices[n], lo, hi, prec[n])
+                    boxes = _roots_in(p, lo, hi, prec[n])
                 found[n] = boxes
         tagged = sorted((l, u, n) for n, boxes in found.items() for l, u in boxes)
         clash = {n for a, b in zip(tagged, tagged[1:]) if not a[1] < b[0] for n in (a[2], b[2])}
         if not clash:
             return [(l, u) for l, u, _ in tagged]
-        for n in clash:
-            if slices[n].degree() >= 2:
-                prec[n] *= 2
-                del found[n]
-        if not any(slices[n].degree() >= 2 for n in clash) or max(prec.values()) > _MAX_PREC:
+        for n in clash & prec.keys():
+            prec[n] *= 2
+            del found[n]
+        if not clash & prec.keys() or max(prec.values()) > _MAX_PREC:
             raise AssertionError("two slices at a cell sample share a root")
 
 
-def _between(slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[mpq]:
-    """The simplest rational in each open piece of (lo, hi) cut at the slices' real roots, in order.
+def _between(roots: Sequence[fmpq], slices: Sequence[fmpz_poly], lo: mpq, hi: mpq) -> list[mpq]:
+    """The simplest rational in each open piece of (lo, hi) cut at the factors' real roots (``_isolate``), in order.
 
     Certified isolating intervals (not the quadratic fast path of geometry.algebraic, whose samples have
     large denominators that would grow the lifted coefficients)."""
     ends = [lo]
-    for l, u in _isolate(slices, lo, hi):
+    for l, u in _isolate(roots, slices, lo, hi):
         ends += [l, u]
     ends.append(hi)
     out = []
@@ -310,16 +316,60 @@ def open_cell_points(polys: Iterable, box: Box) -> list[tuple[mpq, ...]]:
     if any(p.is_zero() for p in qpolys):
         raise ValueError("the zero polynomial vanishes on the whole box")
     levels = _levels(ctx, qpolys, qbox)
-    n = ctx.nvars()
     mbox = [(mpq(int(lo.p), int(lo.q)), mpq(int(hi.p), int(hi.q))) for lo, hi in qbox]
     samples: list[tuple] = [()]
     for k, fs in enumerate(levels):
-        coeffs = [_coefficients_kept(ctx, f, k) for f in fs]
-        pad = (fmpq(0),) * (n - k)
         lifted = []
-        for point in samples:
-            at = tuple(fmpq(int(v.numerator), int(v.denominator)) for v in point) + pad
-            slices = [fmpq_poly([c(*at) for c in cs]).numer() for cs in coeffs]
-            lifted.extend(point + (x,) for x in _between(slices, *mbox[k]))
+        for point, roots, slices in _slices(ctx, fs, k, samples):
+            lifted.extend(point + (x,) for x in _between(roots, slices, *mbox[k]))
         samples = lifted
     return samples
+
+
+def _slices(ctx, fs: Sequence[_Keyed], k: int, samples: Sequence[tuple]) -> Iterator[tuple[tuple, list, list]]:
+    """Each sample point (k coordinates) with the factors fs there, in x_k: the roots of the linear ones,
+    the others as integer polynomials.
+
+    The points that share all but their last coordinate (consecutive: the samples are in lexicographic
+    order) share the coefficients as polynomials in that coordinate, made once. At a cell sample no
+    leading coefficient vanishes (the projection), so a linear factor has one root."""
+    n = ctx.nvars()
+    if k == 0:  # one point, (); the coefficients are constants
+        zeros = (fmpq(0),) * n
+        groups = [([[fmpq_poly([c(*zeros)]) for c in _coefficients_kept(ctx, f, 0)] for f in fs], samples)]
+    else:
+        nested = [_nested_kept(ctx, f, k) for f in fs]
+        pad = (fmpq(0),) * (n - k + 1)
+        groups = ((_at(nested, prefix, pad), run) for prefix, run in groupby(samples, key=lambda point: point[:-1]))
+    for inner, run in groups:
+        linear = [cs for cs in inner if len(cs) == 2]
+        other = [cs for cs in inner if len(cs) != 2]
+        for point in run:
+            w = _to_flint(point[-1]) if k else fmpq(0)
+            roots = []
+            for c0, c1 in linear:
+                lead = c1(w)
+                if lead == 0:
+                    raise AssertionError("a leading coefficient vanishes at a cell sample")
+                roots.append(-c0(w) / lead)
+            yield point, roots, [fmpq_poly([c(w) for c in cs]).numer() for cs in other]
+
+
+def _at(nested: list, prefix: tuple, pad: tuple) -> list[list[fmpq_poly]]:
+    """The nested coefficients (``_nested_kept``) at the prefix: polynomials in the prefix's next coordinate."""
+    at = tuple(map(_to_flint, prefix)) + pad
+    return [[fmpq_poly([d(*at) for d in ds]) for ds in cs] for cs in nested]
+
+
+def _nested_kept(ctx, f: _Keyed, k: int) -> list[list[fmpq_mpoly]]:
+    """f's coefficients in x_k (k >= 1), each as its coefficients in x_(k-1), kept per polynomial."""
+    key = (ctx.names(), "nested", k, f.text)
+    hit = _op_cache.get(key)
+    if hit is None:
+        cs = _coefficients_kept(ctx, f, k)
+        hit = _put(_op_cache, key, [[] if c.is_zero() else _coefficient_polys(ctx, c, k - 1) for c in cs])
+    return hit
+
+
+def _to_flint(v: mpq) -> fmpq:
+    return fmpq(int(v.numerator), int(v.denominator))

@@ -6,6 +6,7 @@ so a point costs one small matrix product, not one exact evaluation per polynomi
 """
 from __future__ import annotations
 
+from itertools import chain
 from typing import Sequence
 
 import numpy as np
@@ -30,7 +31,8 @@ def signs_at(polys: Sequence, points: Sequence[Sequence]) -> np.ndarray:
         for e, c in t.items():
             coef[index[e], j] = float(c)
     exps = np.array(monomials, np.int64).reshape(len(monomials), -1)
-    x = np.array([list(map(float, point)) for point in points], float).reshape(len(points), -1)
+    width = len(points[0])
+    x = np.fromiter(chain.from_iterable(points), float, width * len(points)).reshape(len(points), width)
     degree = int(exps.sum(axis=1).max(initial=0))
     mono = np.ones((len(points), len(monomials)))
     for var in range(exps.shape[1]):
