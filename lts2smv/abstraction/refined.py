@@ -12,6 +12,7 @@ there. Consecutive pieces are transitions, each with a configuration and crossin
 """
 from __future__ import annotations
 
+from bisect import bisect_left, bisect_right
 from fractions import Fraction
 from typing import Sequence
 
@@ -52,6 +53,7 @@ class RefineRecorder:
         self._walk_params: list | None = None
         self._walk_roots: dict = {}
         self._walk_values: dict = {}
+        self._walk_arc_roots: dict = {}
 
     def _robots(self, trio: Triple) -> tuple[int, int, int]:
         """The triple's three robots, in order (``robots_of``), cached per triple."""
@@ -132,7 +134,7 @@ class RefineRecorder:
         if not tx and not ty:
             return  # the plain transition is the refined one
         if params is not self._walk_params:  # another walk
-            self._walk_params, self._walk_roots, self._walk_values = params, {}, {}
+            self._walk_params, self._walk_roots, self._walk_values, self._walk_arc_roots = params, {}, {}, {}
         base = list(zip(intervals, params))
         ev = self.ev
         a_y = after[0]
@@ -158,19 +160,18 @@ class RefineRecorder:
         if key not in self.found:
             self.found[key] = (config, crossing)
 
-    def pieces(self, base: list, m: int, start: tuple[int, Fraction], end: Fraction, triples) -> list[tuple[Config, Fraction]]:
-        """Pieces of robot m's arc from its sample ``start`` towards ``end``: (sample config, cut after it).
-
-        The cut after a piece is the root where the next piece begins (towards ``end``); the
-        last piece's cut is ``end``.
-        """
-        a, t0 = start
+    def _arc_roots(self, base: list, m: int, a: int, triples) -> list[Fraction]:
+        """The distinct concurrency roots, sorted, of robot m in interval a (the others at ``base``) of the
+        triples with m in them: the others' values are constant along the walk. Kept per walk."""
+        hit = self._walk_arc_roots.get((a, triples))
+        if hit is not None:
+            return hit
         roots = set()
         mine = self._walk_roots
         for trio in triples:
             robots = self._robots(trio)
             if m not in robots:
-                continue  # the walker is not in this triple: its value is constant along the walk
+                continue
             r = mine.get((a, trio), mine)
             if r is mine:
                 key = (m, a, trio, *(base[q] for q in robots if q != m))
@@ -182,7 +183,21 @@ class RefineRecorder:
                 mine[(a, trio)] = r
             if r is not None:
                 roots.add(r)
-        ordered = sorted((r for r in roots if t0 < r < end or end < r < t0), reverse=end < t0)
+        hit = self._walk_arc_roots[(a, triples)] = sorted(roots)
+        return hit
+
+    def pieces(self, base: list, m: int, start: tuple[int, Fraction], end: Fraction, triples) -> list[tuple[Config, Fraction]]:
+        """Pieces of robot m's arc from its sample ``start`` towards ``end``: (sample config, cut after it).
+
+        The cut after a piece is the root where the next piece begins (towards ``end``); the
+        last piece's cut is ``end``.
+        """
+        a, t0 = start
+        roots = self._arc_roots(base, m, a, triples)
+        if t0 < end:
+            ordered = roots[bisect_right(roots, t0):bisect_left(roots, end)]
+        else:
+            ordered = roots[bisect_right(roots, end):bisect_left(roots, t0)][::-1]
 
         def config(t):
             cfg = list(base)

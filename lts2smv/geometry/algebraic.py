@@ -57,7 +57,7 @@ def simplest_rational(x: mpq, y: mpq) -> mpq:
         return -simplest_rational(-y, -x)
     # x = a/b, y = c/d. Peel the common partial quotients n of x and y (x, y <- 1/(y - n), 1/(x - n))
     # until an integer lies strictly between them; the result is n0 + 1/(n1 + ... + 1/last).
-    a, b, c, d = int(x.numerator), int(x.denominator), int(y.numerator), int(y.denominator)
+    a, b, c, d = x.numerator, x.denominator, y.numerator, y.denominator  # gmpy2 integers: faster than ints here
     terms = []
     while True:
         n = a // b
