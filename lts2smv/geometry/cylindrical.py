@@ -154,14 +154,13 @@ def _surely_nonzero(ctx, p: fmpq_mpoly, box: Sequence[tuple[fmpq, fmpq]]) -> boo
 
 
 def _vanishes_maybe(ctx, f: _Keyed, k: int, sides: Sequence[tuple[_Keyed, _Keyed]], box_text: str) -> bool:
-    """Whether f may vanish in the open box: it is no side x_k - lo, x_k - hi (up to a constant) and
-    not ``_surely_nonzero`` (kept per polynomial and box: neighbouring intervals share a box)."""
-    if f.value.degrees()[k] == 1 and any(_cached(ctx, "side", f, k, end).value.is_zero() for end in sides[k]):
-        return False
-    key = (ctx.names(), "nonzero", f.text, box_text)
+    """Whether f (main variable x_k) may vanish in the open box: it is no side x_k - lo, x_k - hi (up to a
+    constant) and not ``_surely_nonzero``. Kept per polynomial and box: neighbouring intervals share a box."""
+    key = (ctx.names(), "vanishes", f.text, box_text)
     hit = _op_cache.get(key)
     if hit is None:
-        hit = _put(_op_cache, key, not _surely_nonzero(ctx, f.value, [(lo.value, hi.value) for lo, hi in sides]))
+        side = f.value.degrees()[k] == 1 and any(_cached(ctx, "side", f, k, end).value.is_zero() for end in sides[k])
+        hit = _put(_op_cache, key, not side and not _surely_nonzero(ctx, f.value, [(lo.value, hi.value) for lo, hi in sides]))
     return hit
 
 
