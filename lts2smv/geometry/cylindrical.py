@@ -236,15 +236,21 @@ def _isolate(roots: Sequence[fmpq], slices: Sequence[fmpz_poly], lo: mpq, hi: mp
     At a cell sample the slices have simple roots, none shared, none at lo or hi (the projection);
     these are checked exactly, so precision refinement always ends: a root at a side is looked for
     when a ball first touches one."""
-    ends = (_to_flint(lo), _to_flint(hi))
-    found = {}
-    for n, r in enumerate(roots):
-        if ends[0] < r < ends[1]:
-            q = mpq(int(r.p), int(r.q))
-            found[n] = [(q, q)]
-        elif r == ends[0] or r == ends[1]:
+    exact = []
+    for r in roots:
+        q = mpq(int(r.p), int(r.q))
+        if lo < q < hi:
+            exact.append(q)
+        elif q == lo or q == hi:
             raise AssertionError("a slice vanishes at a box side at a cell sample")
-    off = len(roots)
+    if not slices:  # the usual case
+        exact.sort()
+        if any(not u < v for u, v in zip(exact, exact[1:])):
+            raise AssertionError("two slices at a cell sample share a root")
+        return [(q, q) for q in exact]
+    ends = (_to_flint(lo), _to_flint(hi))
+    found = {n: [(q, q)] for n, q in enumerate(exact)}
+    off = len(exact)
     prec = {off + n: 64 for n in range(len(slices))}
     while True:
         for n in prec:
