@@ -337,7 +337,7 @@ def _slices(ctx, fs: Sequence[_Keyed], k: int, samples: Sequence[tuple]) -> Iter
 
     The points that share all but their last coordinate (consecutive: the samples are in lexicographic
     order) share the coefficients as polynomials in that coordinate, made once. At a cell sample no
-    leading coefficient vanishes (the projection), so a linear factor has one root."""
+    leading coefficient vanishes (the projection): checked, so each factor keeps its degree."""
     n = ctx.nvars()
     if k == 0:  # one point, (); the coefficients are constants
         zeros = (fmpq(0),) * n
@@ -357,7 +357,10 @@ def _slices(ctx, fs: Sequence[_Keyed], k: int, samples: Sequence[tuple]) -> Iter
                 if lead == 0:
                     raise AssertionError("a leading coefficient vanishes at a cell sample")
                 roots.append(-c0(w) / lead)
-            yield point, roots, [fmpq_poly([c(w) for c in cs]).numer() for cs in other]
+            slices = [fmpq_poly([c(w) for c in cs]).numer() for cs in other]
+            if any(p.degree() != len(cs) - 1 for p, cs in zip(slices, other)):
+                raise AssertionError("a leading coefficient vanishes at a cell sample")
+            yield point, roots, slices
 
 
 def _at(nested: list, prefix: tuple, pad: tuple) -> list[list[fmpq_poly]]:
