@@ -39,7 +39,7 @@ from typing import Iterable, Iterator, NamedTuple, Sequence
 from flint import fmpq, fmpq_mpoly, fmpq_mpoly_ctx, fmpq_poly, fmpz_mpoly, fmpz_poly
 from gmpy2 import mpq
 
-from lts2smv.geometry.algebraic import real_root_balls, simplest_rational, to_fmpq
+from lts2smv.geometry.algebraic import real_root_balls, simplest_rational, to_fmpq, to_mpq
 
 Box = Sequence[tuple]
 _CACHE_LIMIT = 200_000
@@ -238,7 +238,7 @@ def _isolate(roots: Sequence[fmpq], slices: Sequence[fmpz_poly], lo: mpq, hi: mp
     when a ball first touches one."""
     exact = []
     for r in roots:
-        q = mpq(int(r.p), int(r.q))
+        q = to_mpq(r)
         if lo < q < hi:
             exact.append(q)
         elif q == lo or q == hi:
@@ -248,7 +248,7 @@ def _isolate(roots: Sequence[fmpq], slices: Sequence[fmpz_poly], lo: mpq, hi: mp
         if any(not u < v for u, v in zip(exact, exact[1:])):
             raise AssertionError("two slices at a cell sample share a root")
         return [(q, q) for q in exact]
-    ends = (_to_flint(lo), _to_flint(hi))
+    ends = (to_fmpq(lo), to_fmpq(hi))
     found = {n: [(q, q)] for n, q in enumerate(exact)}
     off = len(exact)
     prec = {off + n: 64 for n in range(len(slices))}
@@ -321,7 +321,7 @@ def open_cell_points(polys: Iterable, box: Box) -> list[tuple[mpq, ...]]:
     if any(p.is_zero() for p in qpolys):
         raise ValueError("the zero polynomial vanishes on the whole box")
     levels = _levels(ctx, qpolys, qbox)
-    mbox = [(mpq(int(lo.p), int(lo.q)), mpq(int(hi.p), int(hi.q))) for lo, hi in qbox]
+    mbox = [(to_mpq(lo), to_mpq(hi)) for lo, hi in qbox]
     samples: list[tuple] = [()]
     for k, fs in enumerate(levels):
         lifted = []
@@ -350,7 +350,7 @@ def _slices(ctx, fs: Sequence[_Keyed], k: int, samples: Sequence[tuple]) -> Iter
         linear = [cs for cs in inner if len(cs) == 2]
         other = [cs for cs in inner if len(cs) != 2]
         for point in run:
-            w = _to_flint(point[-1]) if k else fmpq(0)
+            w = to_fmpq(point[-1]) if k else fmpq(0)
             roots = []
             for c0, c1 in linear:
                 lead = c1(w)
@@ -365,7 +365,7 @@ def _slices(ctx, fs: Sequence[_Keyed], k: int, samples: Sequence[tuple]) -> Iter
 
 def _at(nested: list, prefix: tuple, pad: tuple) -> list[list[fmpq_poly]]:
     """The nested coefficients (``_nested_kept``) at the prefix: polynomials in the prefix's next coordinate."""
-    at = tuple(map(_to_flint, prefix)) + pad
+    at = tuple(map(to_fmpq, prefix)) + pad
     return [[fmpq_poly([d(*at) for d in ds]) for ds in cs] for cs in nested]
 
 
@@ -378,6 +378,3 @@ def _nested_kept(ctx, f: _Keyed, k: int) -> list[list[fmpq_mpoly]]:
         hit = _put(_op_cache, key, [[] if c.is_zero() else _coefficient_polys(ctx, c, k - 1) for c in cs])
     return hit
 
-
-def _to_flint(v: mpq) -> fmpq:
-    return fmpq(int(v.numerator), int(v.denominator))
