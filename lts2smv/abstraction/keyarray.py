@@ -74,16 +74,29 @@ def sorted_search(ordered: np.ndarray, queries: np.ndarray) -> np.ndarray:
     return pos
 
 
-def lookup(known: np.ndarray, queries: np.ndarray) -> np.ndarray:
-    """Position of each query code in ``known`` (distinct codes); ValueError if one is missing."""
-    sorter = np.argsort(known, kind="stable")
-    ordered = known[sorter]
-    pos = sorted_search(ordered, queries)
-    pos[pos == len(ordered)] = 0
-    found = sorter[pos]
-    if len(queries) and not np.array_equal(known[found], queries):
-        raise ValueError("a permuted key is not a state of the space")
-    return found
+class SortedCodes:
+    """Key codes sorted once, for many lookups: each query code's position among the codes."""
+
+    def __init__(self, codes: np.ndarray):
+        self.sorter = np.argsort(codes, kind="stable")
+        self.ordered = codes[self.sorter]
+        if len(codes) < 1 << 31:
+            self.sorter = self.sorter.astype(np.int32)
+
+    def repeated(self) -> tuple[int, int] | None:
+        """Two positions of one code, if some code is held twice."""
+        same = np.flatnonzero(self.ordered[1:] == self.ordered[:-1])
+        if not len(same):
+            return None
+        return int(self.sorter[same[0]]), int(self.sorter[same[0] + 1])
+
+    def positions(self, queries: np.ndarray) -> np.ndarray:
+        """Position of each query code (int64); KeyError if one is missing."""
+        pos = sorted_search(self.ordered, queries)
+        pos[pos == len(self.ordered)] = 0
+        if len(queries) and not np.array_equal(self.ordered[pos], queries):
+            raise KeyError("a query code is not among the codes")
+        return self.sorter[pos].astype(np.int64)
 
 
 class SwapTable:

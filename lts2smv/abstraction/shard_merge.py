@@ -32,7 +32,7 @@ import numpy as np
 
 from lts2smv.abstraction.build import (BUILTIN_MOVES, idle_warning, initial_configuration)
 from lts2smv.abstraction.events import Events
-from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, exchanged_keys, sorted_search
+from lts2smv.abstraction.keyarray import KeyCodes, SortedCodes, SwapTable, exchanged_keys
 from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.shard_files import ShardFileError, read_meta, read_shard, shard_name
 from lts2smv.abstraction.shard_labels import shard_labels, why_trio
@@ -95,28 +95,14 @@ def key_coder(ev: Events, k: int):
     return coder
 
 
-class IdLookup:
+class IdLookup(SortedCodes):
     """Key code -> global id, by binary search in the sorted codes of all states."""
 
-    def __init__(self, codes: np.ndarray):
-        self.sorter = np.argsort(codes, kind="stable")
-        self.ordered = codes[self.sorter]
-        if len(codes) < 1 << 31:
-            self.sorter = self.sorter.astype(np.int32)
-
-    def repeated(self) -> tuple[int, int] | None:
-        """Two ids of one key, if some key is held twice."""
-        same = np.flatnonzero(self.ordered[1:] == self.ordered[:-1])
-        if not len(same):
-            return None
-        return int(self.sorter[same[0]]), int(self.sorter[same[0] + 1])
-
     def ids(self, queries: np.ndarray) -> np.ndarray:
-        pos = sorted_search(self.ordered, queries)
-        pos[pos == len(self.ordered)] = 0
-        if len(queries) and not np.array_equal(self.ordered[pos], queries):
-            raise ShardFileError("a state's image under a role exchange is in no shard (a shard is missing states)")
-        return self.sorter[pos].astype(np.int64)
+        try:
+            return self.positions(queries)
+        except KeyError:
+            raise ShardFileError("a state's image under a role exchange is in no shard (a shard is missing states)") from None
 
 
 class Merged:

@@ -6,7 +6,7 @@ from typing import Sequence
 import numpy as np
 
 from lts2smv.abstraction.arrangement import Geometry
-from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, exchanged_keys, lookup
+from lts2smv.abstraction.keyarray import KeyCodes, SortedCodes, SwapTable, exchanged_keys
 from lts2smv.abstraction.space import Key, Space, unique_rows
 
 
@@ -56,9 +56,12 @@ class Roles:
         rows = unique_rows(space.walked_rows(), len(space.keys))
         matrix = space.key_matrix()
         coder = KeyCodes(matrix, k)
-        known = coder.codes(matrix)
+        known = SortedCodes(coder.codes(matrix))
         for m, images in exchanged_keys(matrix, k, SwapTable(self.geo)):
-            mapped = lookup(known, coder.codes(images))
+            try:
+                mapped = known.positions(coder.codes(images))
+            except KeyError:
+                raise ValueError("a permuted key is not a state of the space") from None
             moved = np.stack([mapped[rows[:, 0]], rows[:, 1] + 2 * m, mapped[rows[:, 2]]], axis=1)
             space.extra.append(moved)
             if recorder is not None:

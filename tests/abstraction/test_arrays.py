@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from lts2smv.abstraction import build
-from lts2smv.abstraction.keyarray import KeyCodes, SwapTable, key_matrix, lookup, permute_matrix, sorted_search
+from lts2smv.abstraction.keyarray import KeyCodes, SortedCodes, SwapTable, key_matrix, permute_matrix, sorted_search
 from lts2smv.abstraction.labelarray import label_matrix
 from lts2smv.abstraction.statespace import Walker
 from spread_systems import spread_system
@@ -59,17 +59,17 @@ def test_permuted_key_matrix_equals_permute_key(k):
     for perm in perms:
         moved = permute_matrix(matrix, k, walker.slots, walker.slot_index, perm, table)
         assert [tuple(r) for r in moved.tolist()] == [walker.permute_key(key, perm) for key in space.keys]
-        ids = lookup(known, coder.codes(moved))
+        ids = SortedCodes(known).positions(coder.codes(moved))
         assert [space.keys[i] for i in ids.tolist()] == [walker.permute_key(key, perm) for key in space.keys]
 
 
-def test_lookup_refuses_a_missing_key():
-    known = np.array([5, 1, 9], dtype=np.int64)
-    assert lookup(known, np.array([9, 5], dtype=np.int64)).tolist() == [2, 0]
-    with pytest.raises(ValueError):
-        lookup(known, np.array([4], dtype=np.int64))
-    with pytest.raises(ValueError):
-        lookup(known, np.array([10], dtype=np.int64))
+def test_sorted_codes_refuse_a_missing_key():
+    known = SortedCodes(np.array([5, 1, 9], dtype=np.int64))
+    assert known.positions(np.array([9, 5], dtype=np.int64)).tolist() == [2, 0]
+    with pytest.raises(KeyError):
+        known.positions(np.array([4], dtype=np.int64))
+    with pytest.raises(KeyError):
+        known.positions(np.array([10], dtype=np.int64))
 
 
 def test_sorted_search_is_searchsorted():
