@@ -165,8 +165,11 @@ def near_unsure(keys: np.ndarray, count: int) -> dict[tuple[int, ...], frozenset
 def _within(rows: np.ndarray, known: np.ndarray, n: int) -> bool:
     """Whether every (src, act, dst) row of ``rows`` is one of ``known`` (ids below n)."""
     acts = 1 + int(max(rows[:, 1].max(initial=0), known[:, 1].max(initial=0)))
-    want, have = ((r[:, 0] * acts + r[:, 1]) * n + r[:, 2] for r in (rows, known))
-    return bool(np.isin(want, have).all())
+    want, have = (np.sort((r[:, 0] * acts + r[:, 1]) * n + r[:, 2]) for r in (rows, known))
+    if not len(have):
+        return not len(want)
+    # Both sorted: a binary search each (np.isin sorts the two together, 50 times slower for a shard's rows).
+    return bool(np.array_equal(have[np.minimum(np.searchsorted(have, want), len(have) - 1)], want))
 
 
 def refined_recorder(ev: Events, k: int, n_plain: int, parts: Sequence[RefinedPart]) -> RefineRecorder:

@@ -111,10 +111,10 @@ def payload(space, k: int) -> ShardData:
 def add_states(space, data: ShardData, name: str) -> None:
     """Add a shard's states to ``space`` in the file's order, with their witnesses; every one must be
     new (else ShardFileError naming the shard ``name``: never a silently smaller space)."""
-    values = np.empty(len(data.values), object)
-    values[:] = data.values
+    values = list(data.values)
+    columns = (map(values.__getitem__, column) for column in data.witness.T.tolist())
     try:
-        space.extend(data.keys, list(map(tuple, values[data.witness].tolist())))
+        space.extend(data.keys, list(zip(*columns)))
     except ValueError as err:
         raise ShardFileError(f"{name} repeats states or holds a malformed key ({err})") from None
 

@@ -12,7 +12,7 @@ import pytest
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.refined import RefineRecorder
 from lts2smv.abstraction.refined4 import hooked_samples
-from lts2smv.abstraction.refined_shards import near_unsure, refined_part, walked_groups
+from lts2smv.abstraction.refined_shards import _within, near_unsure, refined_part, walked_groups
 from lts2smv.abstraction.refined_walks import Hook
 from lts2smv.abstraction.shard_files import ShardFileError, add_states, read_shard, shard_name
 from lts2smv.abstraction.shards import ShardJob, plan_shards, run_shard
@@ -70,6 +70,18 @@ def test_moves_or_states_missing_from_the_shard_file_are_refused(tmp_path):
     with pytest.raises(ShardFileError, match="plain states"):
         refined_part(ev, k, intervals, short)
 
+
+
+def test_within_is_membership_of_every_row():
+    """``_within`` against a set of rows written out by hand: repeats and any order are fine, one row
+    of another state, action or destination is not, nor any row when none is known."""
+    known = np.array([[2, 3, 0], [0, 0, 1], [0, 1, 2]])
+    assert _within(known[[2, 0, 2, 1]], known, 3)
+    assert _within(np.zeros((0, 3), np.int64), known, 3)
+    for row in ([0, 0, 2], [0, 2, 2], [1, 0, 1], [2, 3, 2], [2, 4, 0]):
+        assert not _within(np.array([[0, 1, 2], row]), known, 3), row
+    assert not _within(known[:1], known[:0], 3)
+    assert _within(known[:0], known[:0], 3)
 
 
 def left_out_add_nothing(ev, k, intervals, data) -> int:
