@@ -12,6 +12,9 @@ from lts2smv.abstraction.events import Events, Mover
 from lts2smv.geometry.mobius import Mobius, meeting_points
 from lts2smv.geometry.quadratic import Quad, rational_between
 
+_NONE: list[int] = []
+_NO_SET: frozenset[int] = frozenset()
+
 
 class Geometry:
     """Index-level view of the events: comparisons, partners and the curves between intervals."""
@@ -35,8 +38,12 @@ class Geometry:
         view = Geometry.__new__(Geometry)
         view.ev, view.m, view.comparisons = self.ev, self.m, self.comparisons
         allowed = frozenset(allowed)
-        view.partners = [[c for c in p if c in allowed] if a in allowed else [] for a, p in enumerate(self.partners)]
-        view.partner_sets = [frozenset(p) for p in view.partners]
+        # Only the allowed intervals have partners: the others share one empty list and set (never changed).
+        view.partners, view.partner_sets = [_NONE] * self.m, [_NO_SET] * self.m
+        for a in allowed:
+            if 0 <= a < self.m:
+                view.partners[a] = [c for c in self.partners[a] if c in allowed]
+                view.partner_sets[a] = frozenset(view.partners[a])
         view._constants, view._curves, view.derived = self._constants, self._curves, self.derived
         return view
 
