@@ -92,6 +92,8 @@ class SortedCodes:
 
     def positions(self, queries: np.ndarray) -> np.ndarray:
         """Position of each query code (int64); KeyError if one is missing."""
+        if not len(self.ordered) and len(queries):
+            raise KeyError("a query code is not among the codes (there are none)")
         pos = sorted_search(self.ordered, queries)
         pos[pos == len(self.ordered)] = 0
         if len(queries) and not np.array_equal(self.ordered[pos], queries):

@@ -25,7 +25,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from lts2smv.abstraction.events import Events
-from lts2smv.abstraction.keyarray import SwapTable, exchanged_keys
+from lts2smv.abstraction.keyarray import SortedCodes, SwapTable, exchanged_keys
 from lts2smv.abstraction.refined import RefineRecorder, permuted
 from lts2smv.abstraction.refined4 import hooked_samples
 from lts2smv.abstraction.refined_walks import Hook, walk_refined_cells
@@ -165,11 +165,12 @@ def near_unsure(keys: np.ndarray, count: int) -> dict[tuple[int, ...], frozenset
 def _within(rows: np.ndarray, known: np.ndarray, n: int) -> bool:
     """Whether every (src, act, dst) row of ``rows`` is one of ``known`` (ids below n)."""
     acts = 1 + int(max(rows[:, 1].max(initial=0), known[:, 1].max(initial=0)))
-    want, have = (np.sort((r[:, 0] * acts + r[:, 1]) * n + r[:, 2]) for r in (rows, known))
-    if not len(have):
-        return not len(want)
-    # Both sorted: a binary search each (np.isin sorts the two together, 50 times slower for a shard's rows).
-    return bool(np.array_equal(have[np.minimum(np.searchsorted(have, want), len(have) - 1)], want))
+    want, have = ((r[:, 0] * acts + r[:, 1]) * n + r[:, 2] for r in (rows, known))
+    try:  # sorted once, then a binary search per row (np.isin, sorting both together, is 6 to 13 times slower)
+        SortedCodes(have).positions(want)
+    except KeyError:
+        return False
+    return True
 
 
 def refined_recorder(ev: Events, k: int, n_plain: int, parts: Sequence[RefinedPart]) -> RefineRecorder:
