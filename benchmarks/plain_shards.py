@@ -18,7 +18,7 @@ import time
 from shard_folder import shard_args
 
 from lts2smv.abstraction.count import count_states
-from lts2smv.abstraction.dask_shards import run_missing_shards
+from lts2smv.abstraction.dask_shards import ShardCluster, cluster_size, planned_folder, run_plain_shards, shard_job
 from lts2smv.abstraction.shard_files import read_meta, shard_name
 
 
@@ -32,7 +32,12 @@ def main(argv: list[str]) -> None:
         shown = {key: v for key, v in figures.items() if key != "sha256"}
         print(json.dumps({**shown, "at": round(time.perf_counter() - start, 1)}), flush=True)
 
-    plan = run_missing_shards(system, ev, n, folder, True, None, workers, done, _task(), None, None)
+    plan, todo = planned_folder(system, ev, n, folder, None)
+    cluster = ShardCluster(None, cluster_size(workers, n), "rerun to resume")
+    try:
+        run_plain_shards([shard_job(system, plan, folder, i) for i in todo], cluster, done, _task(), None)
+    finally:
+        cluster.close()
     wall = time.perf_counter() - start
     metas = [read_meta(folder / shard_name(i)) for i in range(len(plan.shards))]
     states = sum(int(m["states"]) for m in metas)

@@ -15,7 +15,7 @@ import time
 
 from shard_folder import complete_plan, shard_args
 
-from lts2smv.abstraction.dask_shards import dask_client, run_jobs
+from lts2smv.abstraction.dask_shards import ShardCluster
 from lts2smv.abstraction.refined_shards import read_part, refined_name, run_refined_shard
 from lts2smv.abstraction.shard_files import ShardFileError, read_meta, shard_name
 from lts2smv.abstraction.shards import ShardJob
@@ -38,8 +38,11 @@ def main(argv: list[str]) -> None:
         print(json.dumps({**got, "at": round(time.perf_counter() - start, 1)}), flush=True)
 
     if jobs:
-        with dask_client(None, min(workers, len(jobs))) as client:
-            figures = run_jobs(client, jobs, done, "rerun to resume", run_refined_shard)
+        cluster = ShardCluster(None, min(workers, len(jobs)), "rerun to resume")
+        try:
+            figures = cluster.collect(cluster.submit(jobs, run_refined_shard, "refined"), done)
+        finally:
+            cluster.close()
     print(json.dumps({"shards": len(plan.shards), "run": len(jobs), "wall_this_run": round(time.perf_counter() - start, 1),
                       "cpu_this_run": round(sum(f["cpu"] for f in figures), 1),
                       "refined_this_run": sum(f["refined"] for f in figures),

@@ -12,7 +12,7 @@ import json
 import logging
 import os
 import shutil
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import Callable, Iterator, Sequence
 
@@ -29,6 +29,7 @@ from lts2smv.workers import worker_count
 
 CONNECT_TIMEOUT = 5  # seconds to reach an existing scheduler
 RETRIES = 2  # Dask retries of a shard task that raises
+AFTER_PLAIN = 1 << 40  # subtracted from a refined shard's Dask priority: below the plain shards' 0
 
 
 def check_shard_count(n: int, m: int, k: int) -> None:
@@ -119,48 +120,84 @@ def dask_client(scheduler: str | None, workers: int) -> Iterator[object]:
         cluster.close()
 
 
-def run_jobs(client, jobs: Sequence[ShardJob], on_done: Callable[[dict], None], resume: str,
-             task: Callable[[ShardJob], dict] = run_shard) -> list[dict]:
-    """Run the shard jobs on the client's cluster; each finished shard's figures, in finishing order."""
-    from dask.distributed import as_completed
+class ShardCluster:
+    """The Dask client of one sharded build, opened at its first shard job and kept until ``close``:
+    a shard's refined walk can then start as soon as its plain shard is written, beside the driver's merge."""
 
-    futures = {client.submit(task, job, key=f"lts2smv-{job.build[:12]}-{shard_name(job.index)}", retries=RETRIES,
-                             pure=False): job for job in jobs}
-    done = []
-    try:
-        for future in as_completed(list(futures), loop=client.loop):
+    def __init__(self, scheduler: str | None, workers: int, resume: str):
+        self.scheduler, self.workers, self.resume = scheduler, workers, resume
+        self._open = ExitStack()
+        self._client = None
+        self._futures: list = []
+
+    def submit(self, jobs: Sequence[ShardJob], task: Callable[[ShardJob], dict], kind: str,
+               priority: int = 0) -> dict:
+        """The jobs as Dask tasks (``kind`` names them; higher ``priority`` runs first): future -> job."""
+        if not jobs:
+            return {}
+        if self._client is None:
+            self._client = self._open.enter_context(dask_client(self.scheduler, self.workers))
+        futures = {self._client.submit(task, job, key=f"lts2smv-{job.build[:12]}-{kind}-{shard_name(job.index)}",
+                                       retries=RETRIES, pure=False, priority=priority): job for job in jobs}
+        self._futures.extend(futures)
+        return futures
+
+    def collect(self, futures: dict, on_done: Callable[[dict], None]) -> list[dict]:
+        """Wait for the futures; each finished shard's figures, in finishing order (a failed one: ShardError)."""
+        from dask.distributed import as_completed
+
+        done: list[dict] = []
+        if not futures:
+            return done
+        for future in as_completed(list(futures), loop=self._client.loop):
             job = futures[future]
             if future.status != "finished":
                 err = future.exception()
                 raise ShardError(f"{shard_name(job.index)} ({_describe(job.intervals)}) failed after {RETRIES} retries: "
-                                 f"{type(err).__name__}: {str(err)[:200]}; {resume}")
+                                 f"{type(err).__name__}: {str(err)[:200]}; {self.resume}")
             figures = future.result()
             done.append(figures)
             on_done(figures)
-    finally:
-        client.cancel(list(futures))
-    return done
+        return done
+
+    def close(self) -> None:
+        """Cancel what still runs and close the client (and its LocalCluster): its workers' memory is freed."""
+        if self._client is not None:
+            self._client.cancel(self._futures)
+        self._futures = []
+        self._client = None
+        self._open.close()
 
 
-def run_missing_shards(system: RobotSystem, ev: Events, n: int, folder: Path, keep: bool, scheduler: str | None,
-                       workers: int | None, on_shard: Callable[[dict], None] | None, task: Callable[[ShardJob], dict],
-                       figures: list | None, on_plan: Callable[[int, int], None] | None, certify: bool = False) -> ShardPlan:
-    """Plan the shards, check (or start) the folder and run the shards still missing on Dask; the plan."""
+def resume_hint(folder: Path, keep: bool) -> str:
+    """How to go on after a failed shard."""
+    return (f"rerun the same command to resume (the complete shards in {folder} are kept)" if keep else
+            "rerun with --shard-dir DIR to keep complete shards for a resume")
+
+
+def planned_folder(system: RobotSystem, ev: Events, n: int, folder: Path, on_plan: Callable[[int, int], None] | None,
+                   certify: bool = False) -> tuple[ShardPlan, list[int]]:
+    """Plan the shards and check (or start) the folder; the plan and the shards still to compute
+    (``on_plan(shards, still to compute)`` is told)."""
     check_shard_count(n, len(ev.intervals), len(system.robots))
     plan = plan_shards(system, ev, n, certify=certify)
     todo = prepare_folder(folder, plan, system)
     if on_plan:
         on_plan(len(plan.shards), len(todo))
-    if todo:
-        jobs = [ShardJob(system, plan.build, i, plan.shards[i], str((folder / shard_name(i)).resolve()), certify) for i in todo]
-        count = workers or os.cpu_count() or 1
-        with dask_client(scheduler, min(count, len(jobs))) as client:
-            resume = (f"rerun the same command to resume (the complete shards in {folder} are kept)" if keep else
-                      "rerun with --shard-dir DIR to keep complete shards for a resume")
-            got = run_jobs(client, jobs, on_shard or (lambda _f: None), resume, task)
-        if figures is not None:
-            figures.extend(got)
-    return plan
+    return plan, todo
+
+
+def shard_job(system: RobotSystem, plan: ShardPlan, folder: Path, i: int) -> ShardJob:
+    """Shard i's job: its intervals and the absolute path of its plain shard file."""
+    return ShardJob(system, plan.build, i, plan.shards[i], str((folder / shard_name(i)).resolve()), plan.certify)
+
+
+def run_plain_shards(jobs: list[ShardJob], cluster: ShardCluster, on_shard: Callable[[dict], None],
+                     task: Callable[[ShardJob], dict], figures: list | None) -> None:
+    """Run the plain shard jobs on ``cluster``, ahead of any refined one; their figures to ``figures``."""
+    got = cluster.collect(cluster.submit(jobs, task, "plain"), on_shard)
+    if figures is not None:
+        figures.extend(got)
 
 
 def sharded_walk(system: RobotSystem, n: int, folder: Path, keep: bool = True, scheduler: str | None = None,
@@ -178,9 +215,14 @@ def sharded_walk(system: RobotSystem, n: int, folder: Path, keep: bool = True, s
     """
 
     def walk(ev: Events, k: int, _progress) -> Walker:
+        cluster = ShardCluster(scheduler, cluster_size(workers, n), resume_hint(folder, keep))
         try:
-            plan = run_missing_shards(system, ev, n, folder, keep, scheduler, workers, on_shard, task, figures, on_plan,
-                                      certify)
+            plan, todo = planned_folder(system, ev, n, folder, on_plan, certify)
+            try:
+                run_plain_shards([shard_job(system, plan, folder, i) for i in todo], cluster, on_shard or (lambda _f: None),
+                                 task, figures)
+            finally:
+                cluster.close()
             try:
                 return merge_shards(ev, plan, folder, on_merge)
             except ShardFileError as err:
@@ -190,6 +232,11 @@ def sharded_walk(system: RobotSystem, n: int, folder: Path, keep: bool = True, s
                 shutil.rmtree(folder, ignore_errors=True)
 
     return walk
+
+
+def cluster_size(workers: int | None, n: int) -> int:
+    """Workers of the LocalCluster: ``--workers``, else one per core, at most one per shard."""
+    return min(workers or os.cpu_count() or 1, n)
 
 
 def merge_workers(workers: int | None) -> int:
@@ -215,29 +262,46 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
     from lts2smv.abstraction.shard_merge import merged_lts
 
     refined_task = refined_task or run_refined_shard
+    cluster = ShardCluster(scheduler, cluster_size(workers, n), resume_hint(folder, keep))
+    ahead: dict[int, dict] = {}  # shard -> its refined walk's future, started once its plain shard was written
 
     def refined_jobs(jobs: list[ShardJob]) -> None:
-        """The shards' refined walks, on Dask like the shards."""
-        count = workers or os.cpu_count() or 1
-        with dask_client(scheduler, min(count, len(jobs))) as client:
-            resume = (f"rerun the same command to resume (the complete shards in {folder} are kept)" if keep else
-                      "rerun with --shard-dir DIR to keep complete shards for a resume")
-            got = run_jobs(client, jobs, lambda _f: None, resume, refined_task)
+        """The shards' refined walks, on Dask like the shards (those started ahead are awaited)."""
+        futures: dict = {}
+        for job in jobs:
+            futures.update(ahead.pop(job.index, None) or cluster.submit([job], refined_task, "refined"))
+        got = cluster.collect(futures, lambda _f: None)
+        cluster.close()  # before the assembly: the workers' memory is freed
         if figures is not None:
             figures.extend(got)
 
     try:
-        plan = run_missing_shards(system, ev, n, folder, keep, scheduler, workers, on_shard, task, figures, on_plan)
+        plan, todo = planned_folder(system, ev, n, folder, on_plan)
+
+        def plain_done(done: dict) -> None:
+            if on_shard:
+                on_shard(done)
+            if done.get("unsure"):  # its refined walk is needed when any unsure state is reachable: start it now,
+                # after every plain shard, the shards with most unsure states (the longest walks) first
+                ahead[done["shard"]] = cluster.submit([shard_job(system, plan, folder, done["shard"])], refined_task,
+                                                      "refined", priority=done["unsure"] - AFTER_PLAIN)
+
+        run_plain_shards([shard_job(system, plan, folder, i) for i in todo], cluster, plain_done, task, figures)
 
         def refined(merged, start, config0, scratch) -> LTS:
             return refined_from_shards(system, ev, policy, plan, folder, merged, start, config0, scratch, warn,
                                        refined_jobs)
 
+        def searched(refining: bool) -> None:
+            if not refining:  # the refined walks started ahead are not needed
+                cluster.close()
+
         try:
             return merged_lts(system, ev, plan, folder, policy, nudge, warn, on_merge, refined, stages,
-                              workers=merge_workers(workers))
+                              workers=merge_workers(workers), searched=searched)
         except ShardFileError as err:
             raise ShardError(f"--shard-dir {folder}: {err}; rerun the same command to recompute that shard") from None
     finally:
+        cluster.close()
         if not keep:
             shutil.rmtree(folder, ignore_errors=True)

@@ -318,12 +318,14 @@ def reachable(space, start: int, ok: np.ndarray, scratch: Scratch | None = None)
 
 def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str = "free", nudge: bool = False,
                warn: Callable[[str], None] | None = None, progress: Callable[[int], None] | None = None,
-               refined: Callable[[Merged, int, tuple, Scratch], LTS] | None = None, stages: dict | None = None, workers: int = 1) -> LTS:
+               refined: Callable[[Merged, int, tuple, Scratch], LTS] | None = None, stages: dict | None = None, workers: int = 1,
+               searched: Callable[[bool], None] | None = None) -> LTS:
     """The LTS of a sharded build from its shard files, without holding all transitions at once.
 
     Only the built-in policies (``BUILTIN_MOVES``). ``refined(merged, start, config0, scratch)`` builds the
     LTS when some reachable state's covering is unsure and k = 3 or 4 (as ``build_lts`` does); by default the
-    shards' refined walks run in this process (``refined_shards``). ``stages``, if given,
+    shards' refined walks run in this process (``refined_shards``); ``searched(refining)`` is told, after the
+    plain search, whether that refined build follows. ``stages``, if given,
     gets the time at the end of each step and the counts (for benchmarks).
     """
 
@@ -365,6 +367,8 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
         unsure = sorted(unsure + [(0, start_unsure[0][1])])
     if stages is not None:
         stages.update(walked=merged.n, reachable=size, transitions_walked=len(merged.rows), unsure=len(unsure))
+    if searched is not None:
+        searched(bool(unsure))
     if unsure:  # some covering is not decided by the sequence: the refined build splits those states
         del order, new_id, reached, labels, dead
         config0 = tuple(zip(intervals0, params0))

@@ -192,7 +192,7 @@ def shard_task(ev: Events, job: ShardJob) -> dict:
             write_certificates(Path(job.path).with_name(certificates_name(job.index)), walker.recorder,
                                {**expect, "plain_sha256": meta["sha256"]})
     return {"shard": job.index, "intervals": list(job.intervals), "states": meta["states"], "rows": meta["rows"], "sha256": meta["sha256"],
-            "seconds": time.perf_counter() - start, "cpu": time.process_time() - cpu, "peak_rss": rss.peak,
+            "unsure": int(len(unsure)), "seconds": time.perf_counter() - start, "cpu": time.process_time() - cpu, "peak_rss": rss.peak,
             "pid": os.getpid()}
 
 

@@ -7,7 +7,9 @@ against ``build`` without shards (the in-process Lemma 1 case is in test_shard_m
 """
 from __future__ import annotations
 
+import time
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,7 +17,8 @@ from typer.testing import CliRunner
 
 from lts2smv.abstraction.build import build_lts
 from lts2smv.abstraction.events import compute_events
-from lts2smv.abstraction.refined_shards import RefinedPart, read_part, refined_name, refined_recorder, write_part
+from lts2smv.abstraction.refined_shards import (RefinedPart, read_part, refined_name, refined_recorder, run_refined_shard,
+                                              write_part)
 from lts2smv.abstraction.shard_files import ShardFileError, shard_name
 from lts2smv.abstraction.shard_merge import merged_lts
 from lts2smv.abstraction.shards import ShardJob, plan_shards, run_shard
@@ -106,3 +109,37 @@ def test_sharded_refined_build_on_a_local_cluster(tmp_path, example, n):
     assert result.exit_code == 0, result.stderr
     assert sorted(p.name for p in (tmp_path / "sd").glob("refined-*.pkl")) == [refined_name(i) for i in range(n)]
     assert plain.read_bytes() == sharded.read_bytes()
+
+
+# Module-level tasks, so Dask's workers import them from this test module.
+def last_plain_shard_waits(job: ShardJob) -> dict:
+    """A plain shard; the last one first waits a few seconds, so a worker is free before the merge can start."""
+    if job.index == 2:
+        time.sleep(4)
+    return run_shard(job)
+
+
+def refined_noting_its_start(job: ShardJob) -> dict:
+    """A refined shard that first writes the time it started beside its plain shard file."""
+    Path(job.path).with_suffix(".started").write_text(repr(time.time()))
+    return run_refined_shard(job)
+
+
+def test_refined_shards_start_before_the_merge(tmp_path):
+    """A refined shard starts as soon as its plain shard is written: here, while the last plain shard still runs."""
+    pytest.importorskip("distributed", reason="dask.distributed is the shards extra: pip install -e '.[shards]'")
+    from lts2smv.abstraction.dask_shards import sharded_build
+
+    system = load_system(EXAMPLES / "lemma1_counterexample.json")
+    ev = compute_events(system)
+    merging: list[float] = []
+    figures: list[dict] = []
+    lts = sharded_build(system, ev, 3, tmp_path / "sd", workers=2, figures=figures, task=last_plain_shard_waits,
+                        refined_task=refined_noting_its_start, on_merge=lambda _n: merging.append(time.time()))
+    started = {int(p.stem.split("-")[1]): float(p.read_text()) for p in (tmp_path / "sd").glob("shard-*.started")}
+    plain = {f["shard"]: f for f in figures if "states" in f}
+    assert sorted(plain) == [0, 1, 2] and sorted(started) == [0, 1, 2]
+    early = [i for i in (0, 1) if plain[i]["unsure"]]
+    assert early, "the test needs unsure states in a shard before the last"
+    assert all(started[i] < merging[0] for i in early), (started, merging[0])
+    assert lts.num_states == len(lts.sequences) > 0
