@@ -266,12 +266,16 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
     ahead: dict[int, dict] = {}  # shard -> its refined walk's future, started once its plain shard was written
 
     def refined_jobs(jobs: list[ShardJob]) -> None:
-        """The shards' refined walks, on Dask like the shards (those started ahead are awaited)."""
+        """The shards' refined walks, on Dask like the shards; all those started ahead are awaited too (a
+        finished one's file may already have been read), so that ``figures`` gets every refined shard's."""
         futures: dict = {}
         for job in jobs:
             futures.update(ahead.pop(job.index, None) or cluster.submit([job], refined_task, "refined"))
+        for started in ahead.values():
+            futures.update(started)
+        ahead.clear()
         got = cluster.collect(futures, lambda _f: None)
-        cluster.close()  # before the assembly: the workers' memory is freed
+        cluster.close()  # the assembly follows: the workers' memory is freed first
         if figures is not None:
             figures.extend(got)
 

@@ -215,7 +215,8 @@ def refined_recorder(ev: Events, k: int, n_plain: int, parts: Sequence[RefinedPa
 def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder: Path, merged, start_plain: int,
                         config0, scratch, warn=None, run: Callable[[list[ShardJob]], None] | None = None) -> LTS:
     """The refined LTS of a sharded build from its merged plain arrays ``merged`` (``shard_merge.Merged``):
-    the refined shard files missing are made by ``run(jobs)`` (in this process by default), their
+    the refined shard files missing are made by ``run(jobs)`` (in this process by default; called once, also
+    with no job, before the assembly), their
     records laid out in creation order, roles exchanged, then assembled; byte for byte ``build_refined``'s LTS."""
     from lts2smv.abstraction.refined_build import refined_lts
 
@@ -228,14 +229,13 @@ def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder
         except ShardFileError:
             parts.append(None)
             jobs.append(ShardJob(system, plan.build, i, intervals, str((folder / shard_name(i)).resolve())))
-    if jobs:
-        if run is None:
-            for job in jobs:
-                run_refined_shard(job)
-        else:
-            run(jobs)
+    if run is None:
         for job in jobs:
-            parts[job.index] = read_part(folder / refined_name(job.index), expects[job.index])
+            run_refined_shard(job)
+    else:
+        run(jobs)
+    for job in jobs:
+        parts[job.index] = read_part(folder / refined_name(job.index), expects[job.index])
     k = plan.k
     rec = refined_recorder(ev, k, merged.n, parts)
     del parts  # the recorder holds what the rest needs: the parts' lists would stay beside it to the end
