@@ -103,7 +103,8 @@ def bench_build(args) -> str:
     same = None
     if args.compare and failed is None:
         same = Path(args.compare).read_bytes() == out.read_bytes()
-    figures.sort(key=lambda f: f["shard"])
+    refined = [f for f in figures if "refined" in f]  # a refined shard's figures (no "states")
+    figures = sorted((f for f in figures if "states" in f), key=lambda f: f["shard"])
     lines = [f"### `{Path(args.system).name}`, k = {len(system.robots)}, {args.shards} shards, "
              f"{args.workers or os.cpu_count()} workers (LocalCluster, processes)", "",
              f"`python benchmarks/bench_shards.py build {args.system} {args.shards}"
@@ -119,6 +120,10 @@ def bench_build(args) -> str:
     cpu_shards = sum(f["cpu"] for f in figures)
     shards_end = marks.get("shards", marks.get("plan", start))
     lines += [f"| all | | {total_states:,} | {total_rows:,} | | {cpu_shards:.1f} | max {mib(max((f['peak_rss'] for f in figures), default=0))} |", ""]
+    if refined:
+        lines.append(f"- refined shards: {len(refined)}, {sum(f['refined'] for f in refined):,} refined states, CPU "
+                     f"{sum(f['cpu'] for f in refined):.1f} s, worker peak RSS at most "
+                     f"{mib(max(f['peak_rss'] for f in refined))} MiB")
     if failed is None:
         lines.append(f"- LTS: {lts.num_states:,} reachable states, {len(lts.transitions):,} transitions; file "
                      f"{out.stat().st_size:,} bytes ({out.stat().st_size / lts.num_states:.0f} bytes/state)"
