@@ -4,7 +4,8 @@ The same code path serves both: shards are submitted as tasks (retried by Dask w
 a worker that dies is replaced and its task rescheduled), each writes its own shard file into
 the shard folder, which must therefore be reachable under the same path by every worker. The
 folder's manifest names the build; complete, valid shard files are kept, so rerunning the same
-command resumes a partial run.
+command resumes a partial run. One client serves the whole build, so a shard's refined walk starts
+as soon as its plain shard is written, while the driver still merges (docs/refinement.md).
 """
 from __future__ import annotations
 

@@ -317,6 +317,36 @@ def always_fails(job: ShardJob) -> dict:
     return run_shard(job)
 
 
+def sleeps_then_marks(job: ShardJob) -> dict:
+    """A task still running when its cluster is closed: it marks its start, and its end 6 s later."""
+    Path(job.path + ".started").write_text("x")
+    time.sleep(6)
+    Path(job.path).write_text("ran")
+    return {"shard": job.index}
+
+
+def test_closing_the_build_cluster_stops_what_still_runs(tmp_path):
+    """The refined walks started ahead are dropped when the search needs none: closing the cluster
+    ends them (its workers go), and a cluster given no job never starts one."""
+    need_dask()
+    from lts2smv.abstraction.dask_shards import ShardCluster
+
+    idle = ShardCluster(None, 1, "rerun")
+    assert idle.submit([], sleeps_then_marks, "refined") == {} and idle.collect({}, print) == []
+    idle.close()
+    assert idle._client is None
+    cluster = ShardCluster(None, 1, "rerun")
+    path = tmp_path / "ran"
+    cluster.submit([ShardJob(None, "b" * 64, 0, (0,), str(path))], sleeps_then_marks, "refined")
+    for _ in range(600):
+        if Path(f"{path}.started").exists():
+            break
+        time.sleep(0.1)
+    cluster.close()
+    time.sleep(8)  # past the task's end, had it gone on
+    assert Path(f"{path}.started").exists() and not path.exists()
+
+
 def test_a_dead_worker_is_replaced_and_its_shard_rerun(tmp_path, scheduler):
     from lts2smv.abstraction.build import build_lts
     from lts2smv.abstraction.dask_shards import sharded_walk
