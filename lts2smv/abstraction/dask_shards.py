@@ -251,12 +251,14 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
                   warn: Callable[[str], None] | None = None, on_shard: Callable[[dict], None] | None = None,
                   on_merge: Callable[[int], None] | None = None, task: Callable[[ShardJob], dict] = run_shard,
                   figures: list | None = None, on_plan: Callable[[int, int], None] | None = None,
-                  stages: dict | None = None, refined_task: Callable[[ShardJob], dict] | None = None) -> LTS:
+                  stages: dict | None = None, refined_task: Callable[[ShardJob], dict] | None = None,
+                  on_refined: Callable[[dict], None] | None = None) -> LTS:
     """The LTS of a sharded build under a built-in policy: shards on Dask, then the low-memory merge.
 
     When some reachable state's covering is undecided, the shards' refined walks run on Dask too
     (``refined_task``, by default ``run_refined_shard``) and ``refined_shards`` merges them. Same
-    folder handling and callbacks as ``sharded_walk``; the LTS's big arrays are memory-mapped
+    folder handling and callbacks as ``sharded_walk``, and ``on_refined`` gets each refined shard's figures
+    as the driver collects them (after its plain search); the LTS's big arrays are memory-mapped
     temporary files (already unlinked, so removing the folder does not touch them).
     """
     from lts2smv.abstraction.refined_shards import refined_from_shards, run_refined_shard
@@ -275,7 +277,7 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
         for started in ahead.values():
             futures.update(started)
         ahead.clear()
-        got = cluster.collect(futures, lambda _f: None)
+        got = cluster.collect(futures, on_refined or (lambda _f: None))
         cluster.close()  # the assembly follows: the workers' memory is freed first
         if figures is not None:
             figures.extend(got)

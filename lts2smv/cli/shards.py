@@ -38,7 +38,8 @@ def sharded_lts(system: RobotSystem, ev: Events, output: Path, shards: int, sche
     with Progress(*columns, console=_stderr, transient=True, disable=not _stderr.is_terminal) as bar:
         walked = bar.add_task("shards", total=shards, states="")
         merged = bar.add_task("merging", total=len(ev.intervals), states="", visible=False)
-        found = [0]
+        refined = bar.add_task("refined shards", total=shards, states="", visible=False)
+        found, split = [0], [0]
 
         def on_plan(total: int, todo: int) -> None:
             bar.update(walked, completed=total - todo, states="(resumed)" if todo < total else "")
@@ -50,10 +51,15 @@ def sharded_lts(system: RobotSystem, ev: Events, output: Path, shards: int, sche
         def on_merge(n: int) -> None:
             bar.update(merged, advance=n, visible=True)
 
+        def on_refined(figures: dict) -> None:
+            split[0] += figures["refined"]
+            bar.update(refined, advance=1, visible=True, states=f"{split[0]:,} refined states")
+
         keep = shard_dir is not None
         if policy in BUILTIN_MOVES and not witnesses:  # the low-memory merge (docs/scale.md)
             return sharded_build(system, ev, shards, folder, keep=keep, scheduler=scheduler, workers=workers, policy=policy,
-                                 nudge=nudge, warn=warn, on_shard=on_shard, on_merge=on_merge, on_plan=on_plan)
+                                 nudge=nudge, warn=warn, on_shard=on_shard, on_merge=on_merge, on_plan=on_plan,
+                                 on_refined=on_refined)
         walk = sharded_walk(system, shards, folder, keep=keep, scheduler=scheduler, workers=workers,
                             on_shard=on_shard, on_merge=on_merge, on_plan=on_plan, certify=witnesses)
         return build_lts(system, policy=policy, nudge=nudge, warn=warn, events=ev, walk=walk, certify=witnesses)

@@ -134,11 +134,14 @@ def test_refined_shards_start_before_the_merge(tmp_path):
     ev = compute_events(system)
     merging: list[float] = []
     figures: list[dict] = []
+    told: list[dict] = []
     lts = sharded_build(system, ev, 3, tmp_path / "sd", workers=2, figures=figures, task=last_plain_shard_waits,
-                        refined_task=refined_noting_its_start, on_merge=lambda _n: merging.append(time.time()))
+                        refined_task=refined_noting_its_start, on_merge=lambda _n: merging.append(time.time()),
+                        on_refined=told.append)
     started = {int(p.stem.split("-")[1]): float(p.read_text()) for p in (tmp_path / "sd").glob("shard-*.started")}
     plain = {f["shard"]: f for f in figures if "states" in f}
     assert sorted(plain) == [0, 1, 2] and sorted(started) == [0, 1, 2]
+    assert sorted(f["shard"] for f in told) == [0, 1, 2]  # the progress bar's: every refined shard, once
     early = [i for i in (0, 1) if plain[i]["unsure"]]
     assert early, "the test needs unsure states in a shard before the last"
     assert all(started[i] < merging[0] for i in early), (started, merging[0])
