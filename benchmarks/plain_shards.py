@@ -18,7 +18,8 @@ import time
 from shard_folder import shard_args
 
 from lts2smv.abstraction.count import count_states
-from lts2smv.abstraction.dask_shards import ShardCluster, cluster_size, planned_folder, run_plain_shards, shard_job
+from lts2smv.abstraction.dask_shards import ShardCluster, cluster_size, planned_folder, run_plain_shards
+from lts2smv.abstraction.shards import shard_job
 from lts2smv.abstraction.shard_files import read_meta, shard_name
 
 

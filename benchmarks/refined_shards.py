@@ -18,7 +18,7 @@ from shard_folder import complete_plan, shard_args
 from lts2smv.abstraction.dask_shards import ShardCluster
 from lts2smv.abstraction.refined_shards import read_part, refined_name, run_refined_shard
 from lts2smv.abstraction.shard_files import ShardFileError, read_meta, shard_name
-from lts2smv.abstraction.shards import ShardJob
+from lts2smv.abstraction.shards import shard_job
 
 
 def main(argv: list[str]) -> None:
@@ -30,7 +30,7 @@ def main(argv: list[str]) -> None:
         try:
             read_part(folder / refined_name(i), expect)
         except ShardFileError:
-            jobs.append(ShardJob(system, plan.build, i, intervals, str((folder / shard_name(i)).resolve())))
+            jobs.append(shard_job(system, plan, folder, i))
     start = time.perf_counter()
     figures = []
 

@@ -21,7 +21,7 @@ from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.shard_certificates import certificates_name, read_certificates
 from lts2smv.abstraction.shard_files import ShardFileError, read_shard, shard_name, valid_shard
 from lts2smv.abstraction.shards import (MANIFEST, ShardJob, ShardPlan, certificates_expect, merge_shards, plan_shards,
-                                       run_shard)
+                                       run_shard, shard_job)
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.errors import ShardError
 from lts2smv.lts import LTS
@@ -188,11 +188,6 @@ def planned_folder(system: RobotSystem, ev: Events, n: int, folder: Path, on_pla
     return plan, todo
 
 
-def shard_job(system: RobotSystem, plan: ShardPlan, folder: Path, i: int) -> ShardJob:
-    """Shard i's job: its intervals and the absolute path of its plain shard file."""
-    return ShardJob(system, plan.build, i, plan.shards[i], str((folder / shard_name(i)).resolve()), plan.certify)
-
-
 def run_plain_shards(jobs: list[ShardJob], cluster: ShardCluster, on_shard: Callable[[dict], None],
                      task: Callable[[ShardJob], dict], figures: list | None) -> None:
     """Run the plain shard jobs on ``cluster``, ahead of any refined one; their figures to ``figures``."""
@@ -216,9 +211,9 @@ def sharded_walk(system: RobotSystem, n: int, folder: Path, keep: bool = True, s
     """
 
     def walk(ev: Events, k: int, _progress) -> Walker:
-        cluster = ShardCluster(scheduler, cluster_size(workers, n), resume_hint(folder, keep))
         try:
             plan, todo = planned_folder(system, ev, n, folder, on_plan, certify)
+            cluster = ShardCluster(scheduler, cluster_size(workers, len(todo)), resume_hint(folder, keep))
             try:
                 run_plain_shards([shard_job(system, plan, folder, i) for i in todo], cluster, on_shard or (lambda _f: None),
                                  task, figures)
@@ -236,7 +231,7 @@ def sharded_walk(system: RobotSystem, n: int, folder: Path, keep: bool = True, s
 
 
 def cluster_size(workers: int | None, n: int) -> int:
-    """Workers of the LocalCluster: ``--workers``, else one per core, at most one per shard."""
+    """Workers of the LocalCluster: ``--workers``, else one per core, at most one per shard job."""
     return min(workers or os.cpu_count() or 1, n)
 
 
@@ -266,16 +261,13 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
 
     refined_task = refined_task or run_refined_shard
     cluster = ShardCluster(scheduler, cluster_size(workers, n), resume_hint(folder, keep))
-    ahead: dict[int, dict] = {}  # shard -> its refined walk's future, started once its plain shard was written
+    ahead: dict = {}  # future -> job of the refined walks started once their plain shard was written
 
     def refined_jobs(jobs: list[ShardJob]) -> None:
         """The shards' refined walks, on Dask like the shards; all those started ahead are awaited too (a
         finished one's file may already have been read), so that ``figures`` gets every refined shard's."""
-        futures: dict = {}
-        for job in jobs:
-            futures.update(ahead.pop(job.index, None) or cluster.submit([job], refined_task, "refined"))
-        for started in ahead.values():
-            futures.update(started)
+        started = {job.index for job in ahead.values()}
+        futures = {**ahead, **cluster.submit([job for job in jobs if job.index not in started], refined_task, "refined")}
         ahead.clear()
         got = cluster.collect(futures, on_refined or (lambda _f: None))
         cluster.close()  # the assembly follows: the workers' memory is freed first
@@ -290,8 +282,8 @@ def sharded_build(system: RobotSystem, ev: Events, n: int, folder: Path, keep: b
                 on_shard(done)
             if done.get("unsure"):  # its refined walk is needed when any unsure state is reachable: start it now,
                 # after every plain shard, the shards with most unsure states (the longest walks) first
-                ahead[done["shard"]] = cluster.submit([shard_job(system, plan, folder, done["shard"])], refined_task,
-                                                      "refined", priority=done["unsure"] - AFTER_PLAIN)
+                ahead.update(cluster.submit([shard_job(system, plan, folder, done["shard"])], refined_task, "refined",
+                                            priority=done["unsure"] - AFTER_PLAIN))
 
         run_plain_shards([shard_job(system, plan, folder, i) for i in todo], cluster, plain_done, task, figures)
 

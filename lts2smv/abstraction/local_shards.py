@@ -16,7 +16,7 @@ from typing import Callable
 from lts2smv.abstraction.events import Events
 from lts2smv.abstraction.refined_shards import refined_from_shards, refined_shard_task
 from lts2smv.abstraction.shard_files import shard_name
-from lts2smv.abstraction.shards import ShardJob, plan_shards, shard_task
+from lts2smv.abstraction.shards import ShardJob, plan_shards, shard_job, shard_task
 from lts2smv.errors import ShardError
 from lts2smv.lts import LTS
 from lts2smv.system import RobotSystem
@@ -69,7 +69,7 @@ def local_build(system: RobotSystem, ev: Events, workers: int, policy: str = "fr
     plan = plan_shards(system, ev, min(len(ev.intervals), SHARDS_PER_WORKER * workers), workers)
     folder = Path(tempfile.mkdtemp(prefix="lts2smv-walks-"))
     try:
-        jobs = [ShardJob(system, plan.build, i, s, str(folder / shard_name(i))) for i, s in enumerate(plan.shards)]
+        jobs = [shard_job(system, plan, folder, i) for i in range(len(plan.shards))]
         tick = (lambda _done, job: progress(len(job.intervals))) if progress else None
         try:
             run_chunks(_run, jobs, ev, workers, tick)

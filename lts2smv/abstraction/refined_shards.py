@@ -30,7 +30,7 @@ from lts2smv.abstraction.refined import RefineRecorder, permuted
 from lts2smv.abstraction.refined4 import hooked_samples
 from lts2smv.abstraction.refined_walks import Hook, walk_refined_cells
 from lts2smv.abstraction.shard_files import ShardData, ShardFileError, add_states, read_meta, read_shard, shard_name
-from lts2smv.abstraction.shards import PeakRss, ShardJob, ShardPlan, _events
+from lts2smv.abstraction.shards import PeakRss, ShardJob, ShardPlan, _events, shard_job
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.lts import LTS
 
@@ -228,7 +228,7 @@ def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder
             parts.append(read_part(folder / refined_name(i), expects[i]))
         except ShardFileError:
             parts.append(None)
-            jobs.append(ShardJob(system, plan.build, i, intervals, str((folder / shard_name(i)).resolve())))
+            jobs.append(shard_job(system, plan, folder, i))
     if run is None:
         for job in jobs:
             run_refined_shard(job)

@@ -126,6 +126,11 @@ class ShardJob:
     certify: bool = False
 
 
+def shard_job(system: RobotSystem, plan: ShardPlan, folder: Path, i: int) -> ShardJob:
+    """Shard i's job: its intervals and the absolute path of its plain shard file in ``folder``."""
+    return ShardJob(system, plan.build, i, plan.shards[i], str((folder / shard_name(i)).resolve()), plan.certify)
+
+
 _EVENTS: dict[str, Events] = {}
 
 
