@@ -12,7 +12,7 @@ from repo_paths import ROOT
 PACKAGE = ROOT / "lts2smv"
 
 # Pipeline order: a module may import from its own stage and from stages listed before it.
-STAGES = ["errors", "pages", "workers", "sorting", "choices", "naming", "outputs", "plugins", "geometry", "jsonio", "system", "lts_schema", "lts_header", "npzstream", "lts_npz", "lts", "lts_writers",
+STAGES = ["errors", "pages", "workers", "collector", "sorting", "choices", "naming", "outputs", "plugins", "geometry", "jsonio", "system", "lts_schema", "lts_header", "npzstream", "lts_npz", "lts", "lts_writers",
           "abstraction", "properties", "exporting", "algorithms", "checking", "synthesis", "validating", "pictures", "api", "cli",
           "__main__"]
 # Named exceptions to the order, each with its reason.

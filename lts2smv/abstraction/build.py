@@ -21,6 +21,7 @@ from lts2smv.abstraction.statetext import StateText
 from lts2smv.abstraction.textarray import sequence_rows, witness_rows
 from lts2smv.abstraction.space import Space, pair_slots
 from lts2smv.abstraction.statespace import Walker
+from lts2smv.collector import paused
 from lts2smv.naming import actions, propositions  # noqa: F401  (re-exported: build.propositions)
 from lts2smv.system import MAX_ROBOTS, RobotSystem, fmt_point, parse_system, read_json
 
@@ -192,6 +193,14 @@ def build_lts(
             return local_build(system, ev, workers, policy, nudge, warn, progress)
     intervals0, params0 = initial_configuration(system, ev, nudge, warn)
     walker, start = _walked_space(ev, k, intervals0, params0, certify, progress, walk)
+    with paused():
+        return _reached_lts(system, ev, walker, start, policy, decide, intervals0, params0, certify, warn, progress)
+
+
+def _reached_lts(system: RobotSystem, ev: Events, walker: Walker, start: int, policy: str, decide, intervals0, params0,
+                 certify: bool, warn, progress) -> LTS:
+    """The LTS from the walked free space: the reachable part, its labels, or the refined build if some are unsure."""
+    k = len(system.robots)
     space = walker.space
     acts = actions(system.names)
     order, parts, dead = _reach(space, start, system.names, ev, k, policy, decide, acts)
@@ -220,7 +229,8 @@ def _walked_space(ev: Events, k: int, intervals0, params0, certify: bool, progre
         walker = Walker(ev, k)
         if certify:
             walker.recorder = Recorder()
-        space = walker.run(progress=progress)
+        with paused():
+            space = walker.run(progress=progress)
     start = space.index[walker.key_of(intervals0, params0)]
     space.witness[start] = tuple(params0)
     return walker, start

@@ -24,6 +24,7 @@ import numpy as np
 from lts2smv.abstraction.codeindex import CodeIndex
 from lts2smv.abstraction.labels import (Arc, Chord, StateLabeler, _chord_points, _common, _det3, _triangle_inside,
                                         _window_line)
+from lts2smv.sorting import unique_sorted
 
 MEET, NO, UNSURE = 0, 1, 2
 VERDICT = {"meet": MEET, "no": NO, "unsure": UNSURE}
@@ -317,7 +318,7 @@ class Params:
         self.values = np.full((len(rows), k), np.nan)
 
     def at(self, local: np.ndarray) -> np.ndarray:
-        todo = np.unique(local[np.isnan(self.values[local, 0])])
+        todo = unique_sorted(local[np.isnan(self.values[local, 0])])
         if len(todo):
             got = map(self.witness_of, self.rows[todo].tolist())
             self.values[todo] = np.fromiter(map(float, chain.from_iterable(got)), np.float64, len(todo) * self.k).reshape(-1, self.k)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from lts2smv.abstraction.space import spans
+from lts2smv.sorting import unique_sorted
 
 
 class RefinedIds:
@@ -46,7 +47,7 @@ class RefinedIds:
         self.acts = 2 * rec.k  # the move actions; the idle one is added by the renumbering
         if found is None:
             found = np.array(list(rec.found), np.int64).reshape(-1, 3)
-        code = np.unique((found[:, 0] * self.acts + found[:, 1]) * n + found[:, 2])
+        code = unique_sorted((found[:, 0] * self.acts + found[:, 1]) * n + found[:, 2])
         self.found_src = code // (self.acts * n)
         self.found_rest = code % (self.acts * n)
 
@@ -76,6 +77,5 @@ class RefinedIds:
         at = spans(lo, sizes)
         code = np.concatenate(((which * acts + act) * n + dst,
                                np.repeat(np.arange(len(rids)), sizes) * (acts * n) + self.found_rest[at]))
-        code = np.sort(code)  # np.unique's hash path is slower on big arrays
-        code = code[np.concatenate(([True], code[1:] != code[:-1]))] if len(code) else code
+        code = unique_sorted(code)
         return code // (acts * n), (code // n) % acts, code % n

@@ -32,6 +32,7 @@ from lts2smv.abstraction.refined_walks import Hook, walk_refined_cells
 from lts2smv.abstraction.shard_files import ShardData, ShardFileError, add_states, read_meta, read_shard, shard_name
 from lts2smv.abstraction.shards import PeakRss, ShardJob, ShardPlan, _events, shard_job
 from lts2smv.abstraction.statespace import Walker
+from lts2smv.collector import paused
 from lts2smv.lts import LTS
 
 
@@ -77,7 +78,8 @@ def read_part(path: Path, expect: dict) -> RefinedPart:
         raise ShardFileError(f"{path.name} belongs to another build or shard")
     if hashlib.sha256(body).hexdigest() != meta.get("sha256"):
         raise ShardFileError(f"{path.name} fails its checksum")
-    return pickle.loads(body)
+    with paused():
+        return pickle.loads(body)
 
 
 def run_refined_shard(job: ShardJob) -> dict:
@@ -90,7 +92,7 @@ def refined_shard_task(ev: Events, job: ShardJob) -> dict:
     start, cpu = time.perf_counter(), time.process_time()
     plain_path = Path(job.path)
     expect = {"build": job.build, "shard": job.index, "intervals": list(job.intervals)}
-    with PeakRss() as rss:
+    with PeakRss() as rss, paused():
         data, meta = read_shard(plain_path, expect)
         part = refined_part(ev, len(job.system.robots), job.intervals, data)
         write_part(plain_path.with_name(refined_name(job.index)), part, {**expect, "plain_sha256": meta["sha256"]})
@@ -234,15 +236,16 @@ def refined_from_shards(system, ev: Events, policy: str, plan: ShardPlan, folder
             run_refined_shard(job)
     else:
         run(jobs)
-    for job in jobs:
-        parts[job.index] = read_part(folder / refined_name(job.index), expects[job.index])
-    k = plan.k
-    rec = refined_recorder(ev, k, merged.n, parts)
-    del parts  # the recorder holds what the rest needs: the parts' lists would stay beside it to the end
-    found = exchange_roles(rec, ev, merged)
-    split = np.zeros(merged.n, bool)
-    split[np.fromiter(rec.triples, np.int64, len(rec.triples))] = True
-    return refined_lts(system, ev, policy, merged, rec, split, start_plain, config0, scratch, False, warn, found)
+    with paused():
+        for job in jobs:
+            parts[job.index] = read_part(folder / refined_name(job.index), expects[job.index])
+        k = plan.k
+        rec = refined_recorder(ev, k, merged.n, parts)
+        del parts  # the recorder holds what the rest needs: the parts' lists would stay beside it to the end
+        found = exchange_roles(rec, ev, merged)
+        split = np.zeros(merged.n, bool)
+        split[np.fromiter(rec.triples, np.int64, len(rec.triples))] = True
+        return refined_lts(system, ev, policy, merged, rec, split, start_plain, config0, scratch, False, warn, found)
 
 
 def exchange_roles(rec: RefineRecorder, ev: Events, merged) -> np.ndarray:

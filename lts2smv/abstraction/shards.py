@@ -36,6 +36,7 @@ from lts2smv.abstraction.shard_labels import shard_labels
 from lts2smv.abstraction.shard_files import ShardFileError, add_states, payload, read_shard, shard_name, write_shard
 from lts2smv.abstraction.space import unique_rows
 from lts2smv.abstraction.statespace import Walker
+from lts2smv.collector import paused
 from lts2smv.geometry.exact import format_number
 from lts2smv.system import RobotSystem
 from lts2smv.workers import run_chunks
@@ -180,7 +181,7 @@ def shard_task(ev: Events, job: ShardJob) -> dict:
     """The walks and labels of one shard on the system's events, written to its shard file; its figures."""
     start = time.perf_counter()
     cpu = time.process_time()
-    with PeakRss() as rss:
+    with PeakRss() as rss, paused():
         k = len(job.system.robots)
         walker = Walker(ev, k)
         if job.certify:

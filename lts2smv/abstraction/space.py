@@ -8,6 +8,7 @@ from fractions import Fraction
 import numpy as np
 
 from lts2smv.abstraction.events import Events
+from lts2smv.sorting import unique_sorted
 
 Key = tuple[int, ...]
 
@@ -24,8 +25,7 @@ def unique_rows(rows: np.ndarray, n: int) -> np.ndarray:
         return rows.reshape(0, 3)
     acts = int(rows[:, 1].max()) + 1
     code = (rows[:, 0] * acts + rows[:, 1]) * n + rows[:, 2]
-    code = np.sort(code)  # np.unique without return_* takes a hash path, many times slower on big arrays
-    code = code[np.concatenate(([True], code[1:] != code[:-1]))]
+    code = unique_sorted(code)
     dst = code % n
     rest = code // n
     return np.stack([rest // acts, rest % acts, dst], axis=1)

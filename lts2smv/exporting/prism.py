@@ -9,6 +9,7 @@ from lts2smv.lts import LTS
 from lts2smv.exporting.asciilines import ascii_lines
 from lts2smv.exporting.formulas import to_prism, to_storm
 from lts2smv.properties import Property, display
+from lts2smv.sorting import unique_sorted
 from lts2smv.exporting.common import Names, comment, require_total, wrap_terms, names_for, runs
 
 
@@ -114,7 +115,7 @@ def prism_lang_context(lts: LTS, properties: Sequence[Property] = ()) -> dict:
         "commands": _prism_commands(lts, names),
         "labels": [{"name": names.props[p], "lines": prism_set(lts.labels[:, p], n)} for p in range(len(lts.propositions))],
         "formulas": [
-            {"name": names.edges[r], "branches": [(prism_set(lts.robot_edges[:, r] == v, n), int(v)) for v in np.unique(lts.robot_edges[:, r]).tolist()]}
+            {"name": names.edges[r], "branches": [(prism_set(lts.robot_edges[:, r] == v, n), int(v)) for v in unique_sorted(lts.robot_edges[:, r]).tolist()]}
             for r in range(len(lts.names))
         ],
         "properties": prism_props(properties, names),
