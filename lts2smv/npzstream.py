@@ -16,7 +16,10 @@ import numpy as np
 
 from lts2smv.pages import release, shared_map
 
-AHEAD = 256 << 20  # deflated bytes held ahead of the writer, all members together
+# Deflated bytes held ahead of the writer, all members together. Enough for every member after the
+# largest to be deflated on the other core meanwhile at (d), k = 4 (1.8 GB of streams after its
+# transitions; docs/scale.md): with 256 MiB they waited, and writing took most of one core alone.
+AHEAD = 2 << 30
 
 
 class Converted:
