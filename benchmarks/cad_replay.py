@@ -31,6 +31,7 @@ from lts2smv.abstraction.events import compute_events  # noqa: E402
 from lts2smv.abstraction.shard_files import read_shard, shard_name  # noqa: E402
 from lts2smv.geometry import cylindrical  # noqa: E402
 from lts2smv.system import load_system  # noqa: E402
+from refined_part import shard_intervals  # noqa: E402  (this folder, on sys.path when run as a script)
 
 
 def _fraction(x) -> Fraction:
@@ -54,7 +55,7 @@ def capture(system_path: str, folder: str, shard: int) -> list[tuple]:
     data, _ = read_shard(Path(folder) / shard_name(shard), {})
     refined4.open_cell_points = recorded
     try:
-        refined_shards.refined_part(compute_events(system), len(system.robots), [shard], data)
+        refined_shards.refined_part(compute_events(system), len(system.robots), shard_intervals(Path(folder))[shard], data)
     finally:
         refined4.open_cell_points = inner
     return calls

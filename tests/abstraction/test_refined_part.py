@@ -4,6 +4,8 @@ shard's hooked walk gives (old_refined_part.py: the routine before)."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -12,14 +14,14 @@ import pytest
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.refined import RefineRecorder
 from lts2smv.abstraction.refined4 import hooked_samples
-from lts2smv.abstraction.refined_shards import _within, near_unsure, refined_part, walked_groups
+from lts2smv.abstraction.refined_shards import _within, near_unsure, refined_part, run_refined_shard, walked_groups
 from lts2smv.abstraction.refined_walks import Hook
 from lts2smv.abstraction.shard_files import ShardFileError, add_states, read_shard, shard_name
-from lts2smv.abstraction.shards import ShardJob, plan_shards, run_shard
+from lts2smv.abstraction.shards import MANIFEST, ShardJob, plan_shards, run_shard
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.system import load_system
 from old_refined_part import old_refined_part
-from repo_paths import EXAMPLES, POLYGONS
+from repo_paths import EXAMPLES, POLYGONS, ROOT
 from spread_systems import spread_system
 
 
@@ -117,3 +119,23 @@ def test_hooked_walks_left_out_in_d_with_four_robots_would_record_nothing_new(tm
     run_shard(ShardJob(system, "test", 0, (17,), str(path)))
     data = read_shard(path, {})[0]
     assert left_out_add_nothing(ev, 4, (17,), data) > 700
+
+
+def test_the_refined_part_benchmark_recomputes_each_shard_on_its_own_intervals(tmp_path):
+    """benchmarks/refined_part.py gives each shard the intervals of the folder's manifest: with four
+    shards of the twisted star, a shard holds three or four intervals, and every recomputed part must
+    equal the refined file the shard task wrote (given one interval, three of the four did not)."""
+    system = load_system(EXAMPLES / "twisted_star4.json")
+    plan = plan_shards(system, compute_events(system), 4)
+    assert all(len(s) > 1 for s in plan.shards)
+    (tmp_path / MANIFEST).write_text(json.dumps(plan.manifest(system)), encoding="utf-8")
+    for i, intervals in enumerate(plan.shards):
+        job = ShardJob(system, plan.build, i, intervals, str(tmp_path / shard_name(i)))
+        run_shard(job)
+        run_refined_shard(job)
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "refined_part.py"), str(EXAMPLES / "twisted_star4.json"),
+                          str(tmp_path), "0,1,2,3"], capture_output=True, text=True, check=True).stdout
+    lines = [json.loads(line) for line in out.splitlines()]
+    assert [line["shard"] for line in lines] == [0, 1, 2, 3]
+    assert all(line["same_as_file"] for line in lines), lines
+    assert sum(line["refined"] for line in lines) > 0
