@@ -85,7 +85,7 @@ def test_the_walks_run_paused_in_a_build_and_in_both_shard_tasks(tmp_path, monke
     from lts2smv.abstraction.events import compute_events
     from lts2smv.abstraction.refined_shards import run_refined_shard
     from lts2smv.abstraction.shard_files import read_shard, shard_name
-    from lts2smv.abstraction.shards import ShardJob, plan_shards, run_shard
+    from lts2smv.abstraction.shards import plan_shards, run_shard, shard_job
     from lts2smv.abstraction.walk import RobotWalk
     from lts2smv.system import load_system
     from repo_paths import EXAMPLES
@@ -103,8 +103,8 @@ def test_the_walks_run_paused_in_a_build_and_in_both_shard_tasks(tmp_path, monke
 
     system = load_system(EXAMPLES / "lemma1_counterexample.json")
     plan = plan_shards(system, compute_events(system), 2)
-    for i, intervals in enumerate(plan.shards):
-        job = ShardJob(system, plan.build, i, intervals, str(tmp_path / shard_name(i)))
+    for i in range(len(plan.shards)):
+        job = shard_job(system, plan, tmp_path, i)
         seen.clear()
         run_shard(job)
         assert seen and not any(seen) and gc.isenabled()

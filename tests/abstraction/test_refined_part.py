@@ -17,7 +17,7 @@ from lts2smv.abstraction.refined4 import hooked_samples
 from lts2smv.abstraction.refined_shards import _within, near_unsure, refined_part, run_refined_shard, walked_groups
 from lts2smv.abstraction.refined_walks import Hook
 from lts2smv.abstraction.shard_files import ShardFileError, add_states, read_shard, shard_name
-from lts2smv.abstraction.shards import MANIFEST, ShardJob, plan_shards, run_shard
+from lts2smv.abstraction.shards import MANIFEST, ShardJob, plan_shards, run_shard, shard_job
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.system import load_system
 from old_refined_part import old_refined_part
@@ -129,8 +129,8 @@ def test_the_refined_part_benchmark_recomputes_each_shard_on_its_own_intervals(t
     plan = plan_shards(system, compute_events(system), 4)
     assert all(len(s) > 1 for s in plan.shards)
     (tmp_path / MANIFEST).write_text(json.dumps(plan.manifest(system)), encoding="utf-8")
-    for i, intervals in enumerate(plan.shards):
-        job = ShardJob(system, plan.build, i, intervals, str(tmp_path / shard_name(i)))
+    for i in range(len(plan.shards)):
+        job = shard_job(system, plan, tmp_path, i)
         run_shard(job)
         run_refined_shard(job)
     out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "refined_part.py"), str(EXAMPLES / "twisted_star4.json"),
