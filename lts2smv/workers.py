@@ -1,4 +1,4 @@
-"""Process-pool helpers: a function over chunks with a shared read-only context, or one task in the background.
+"""Pool helpers: a function over chunks with a shared read-only context, one task in the background, the next item ahead.
 
 Workers are forked where the platform allows, so they see the context copy-on-write instead
 of receiving a pickled copy; elsewhere the context is pickled once per worker. A worker that
@@ -9,8 +9,8 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from typing import Callable, Sequence, TypeVar
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+from typing import Callable, Iterable, Iterator, Sequence, TypeVar
 
 C = TypeVar("C")
 R = TypeVar("R")
@@ -88,6 +88,25 @@ def run_chunks(fn: Callable[[C, object], R], chunks: Sequence, context: C, worke
     finally:
         _install(None)
     return results
+
+
+def ahead(fn: Callable[[C], R], items: Iterable[C]) -> Iterator[R]:
+    """fn(item) for each item, in order, the next one computed in a thread while the caller uses this one.
+
+    For numpy work that lets go of the GIL (copies, sorts, arithmetic on large arrays): two items'
+    results are held at most. An exception is raised where its result would be.
+    """
+    items = iter(items)
+    with ThreadPoolExecutor(1) as pool:
+        try:
+            future = pool.submit(fn, next(items))
+        except StopIteration:
+            return
+        for item in items:
+            value = future.result()
+            future = pool.submit(fn, item)
+            yield value
+        yield future.result()
 
 
 class Background:

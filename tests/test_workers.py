@@ -79,3 +79,45 @@ def test_a_command_with_worker_processes_leaves_stderr_clean(tmp_path):
                            "--steps", "100", "--workers", "2"], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert done.stderr == ""
+
+
+def test_ahead_gives_every_result_in_order_computed_in_another_thread():
+    import threading
+
+    from lts2smv.workers import ahead
+
+    threads = set()
+
+    def square(x):
+        threads.add(threading.get_ident())
+        return x * x
+
+    assert list(ahead(square, range(7))) == [x * x for x in range(7)]
+    assert threading.get_ident() not in threads
+    assert list(ahead(square, [])) == []
+
+
+def test_ahead_raises_where_the_failing_result_would_be():
+    from lts2smv.workers import ahead
+
+    def parse(text):
+        return int(text)
+
+    got = []
+    with pytest.raises(ValueError):
+        for value in ahead(parse, ["1", "2", "x", "4"]):
+            got.append(value)
+    assert got == [1, 2]
+
+
+def test_ahead_computes_at_most_one_item_beyond_the_one_in_use():
+    from lts2smv.workers import ahead
+
+    started = []
+
+    def record(x):
+        started.append(x)
+        return x
+
+    for value in ahead(record, range(10)):
+        assert max(started) <= value + 1

@@ -293,23 +293,30 @@ def permuted(rec: RefineRecorder, k: int, m: int, mapped, add=None) -> None:
     add = add or rec._add
     mine = [(key, v) for key, v in rec.found.items() if key[1] < 2]
     images: dict[int, tuple | None] = {}  # refined id -> its values with the roles exchanged
+    known: dict[int, int] = {}  # refined id -> its image's id, when its values carry over (the same for every row)
     for (src, a, dst), (config, crossing) in mine:
         swapped = list(config)
         swapped[0], swapped[m] = swapped[m], swapped[0]
         swapped = tuple(swapped)
-        s2 = _exchanged_state(rec, src, m, int(mapped[rec.keys[src][0]]), swapped, images)
-        # The destination's configuration: the source's own, past the crossing, is not stored;
-        # its refined identity follows from the destination's values with the roles exchanged.
-        cfg = list(rec.configs[dst])
-        cfg[0], cfg[m] = cfg[m], cfg[0]
-        d2 = _exchanged_state(rec, dst, m, int(mapped[rec.keys[dst][0]]), tuple(cfg), images)
+        s2 = known.get(src)
+        if s2 is None:
+            s2 = _exchanged_state(rec, src, m, int(mapped[rec.keys[src][0]]), swapped, images, known)
+        d2 = known.get(dst)
+        if d2 is None:
+            # The destination's configuration: the source's own, past the crossing, is not stored;
+            # its refined identity follows from the destination's values with the roles exchanged.
+            cfg = list(rec.configs[dst])
+            cfg[0], cfg[m] = cfg[m], cfg[0]
+            d2 = _exchanged_state(rec, dst, m, int(mapped[rec.keys[dst][0]]), tuple(cfg), images, known)
         add((s2, a + 2 * m, d2), swapped, crossing)
 
 
-def _exchanged_state(rec: RefineRecorder, rid: int, m: int, x2: int, config: Config, images: dict) -> int:
+def _exchanged_state(rec: RefineRecorder, rid: int, m: int, x2: int, config: Config, images: dict, known: dict) -> int:
     """The refined state of plain state x2 at ``config``: refined state rid with the roles of robots 0
     and m exchanged. Its values are rid's, each under its triple's image (the same three windows, so
-    the same triangle); only when some split triple of x2 is no image are they computed again."""
+    the same triangle); only when some split triple of x2 is no image are they computed again (at
+    ``config``). Otherwise the state does not depend on ``config`` (which only names it if it is new),
+    and ``known`` keeps it for rid."""
     theirs = images.get(rid, images)
     if theirs is images:
         x, values = rec.keys[rid]
@@ -319,4 +326,5 @@ def _exchanged_state(rec: RefineRecorder, rid: int, m: int, x2: int, config: Con
         theirs = images[rid] = None if len(got) != len(values) or None in got else tuple(got)
     if theirs is None:
         return rec.state(x2, config)
-    return rec.placed(x2, theirs, config)
+    got = known[rid] = rec.placed(x2, theirs, config)
+    return got

@@ -46,7 +46,7 @@ from lts2smv.lts_npz import PieceRows
 from lts2smv.naming import actions, propositions
 from lts2smv.pages import release
 from lts2smv.system import RobotSystem
-from lts2smv.workers import Background, run_chunks
+from lts2smv.workers import Background, ahead, run_chunks
 
 UNSET = np.iinfo(np.int32).max
 CHUNK = 1 << 17  # states per step of the search and of the renumbering (about 6 rows each: some 10 MB per temporary)
@@ -279,7 +279,8 @@ def reachable(space, start: int, ok: np.ndarray, scratch: Scratch | None = None)
     rows are kept (in ``scratch``) so that the renumbering need not gather every state's rows again.
 
     A layer is taken in chunks of its states; marking a chunk's new states seen before the next
-    chunk keeps exactly the first occurrences in the layer's order.
+    chunk keeps exactly the first occurrences in the layer's order. The next chunk's rows are
+    gathered in a thread meanwhile (``ahead``): numpy lets go of the GIL in the copies and sorts.
     """
     n = space.n
     seen = np.zeros(n, dtype=bool)
@@ -290,9 +291,8 @@ def reachable(space, start: int, ok: np.ndarray, scratch: Scratch | None = None)
     spill = scratch.file() if scratch is not None else None
     while len(frontier):
         found = []
-        for lo in range(0, len(frontier), CHUNK):
-            chunk = frontier[lo:lo + CHUNK]
-            which, act, dst = space.gather(chunk)
+        chunks = [frontier[lo:lo + CHUNK] for lo in range(0, len(frontier), CHUNK)]
+        for chunk, (which, act, dst) in zip(chunks, ahead(space.gather, chunks)):
             mine = ok[act]
             which, act, dst = which[mine], act[mine], dst[mine]
             counts.append(np.bincount(which, minlength=len(chunk)).astype(np.int32))
@@ -395,24 +395,28 @@ def merged_lts(system: RobotSystem, ev: Events, plan, folder: Path, policy: str 
 
 
 def _renumbered(reached: Reached, new_id: np.ndarray, dead: np.ndarray, idle: int, scratch: Scratch) -> np.ndarray:
-    """The reachable rows in new ids with idle loops on dead states, sorted: chunk by chunk of new sources."""
+    """The reachable rows in new ids with idle loops on dead states, sorted: chunk by chunk of new
+    sources, the next chunk's codes sorted in a thread while this one's rows are written."""
     order, n = reached.order, reached.n
     size = len(order)
     total = int(reached.allowed.sum(dtype=np.int64)) + int(dead.sum())
     out = scratch.array(np.int64, (total, 3))
     width = idle + 1
-    at = read = 0
-    for lo in range(0, size, CHUNK):
-        hi = min(size, lo + CHUNK)
-        sizes = reached.allowed[lo:hi]
-        count = int(sizes.sum(dtype=np.int64))
+    bounds = list(range(0, size, CHUNK))
+    reads = np.concatenate(([0], np.cumsum([reached.allowed[lo:lo + CHUNK].sum(dtype=np.int64) for lo in bounds])))
+
+    def codes(c: int) -> np.ndarray:
+        lo, hi = bounds[c], min(size, bounds[c] + CHUNK)
+        read, count = int(reads[c]), int(reads[c + 1] - reads[c])
         rows = np.asarray(reached.rows[read:read + count])
         release(reached.rows[read:read + count])
-        read += count
-        src = np.repeat(np.arange(lo, hi), sizes)
+        src = np.repeat(np.arange(lo, hi), reached.allowed[lo:hi])
         code = (src * width + rows // n) * size + new_id[rows % n]
         loops = np.flatnonzero(dead[lo:hi]) + lo
-        code = np.sort(np.concatenate((code, (loops * width + idle) * size + loops)))
+        return np.sort(np.concatenate((code, (loops * width + idle) * size + loops)))
+
+    at = 0
+    for code in ahead(codes, range(len(bounds))):
         rest = code // size
         out[at:at + len(code)] = np.stack([rest // width, rest % width, code % size], axis=1)
         release(out[at:at + len(code)])
