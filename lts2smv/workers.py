@@ -1,4 +1,4 @@
-"""Pool helpers: a function over chunks with a shared read-only context, one task in the background, the next item ahead.
+"""Pool helpers: a function over chunks with a shared context, one task in the background, the next item ahead.
 
 Workers are forked where the platform allows, so they see the context copy-on-write instead
 of receiving a pickled copy; elsewhere the context is pickled once per worker. A worker that
@@ -9,7 +9,9 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+from collections import deque
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+from itertools import islice
 from typing import Callable, Iterable, Iterator, Sequence, TypeVar
 
 C = TypeVar("C")
@@ -90,23 +92,20 @@ def run_chunks(fn: Callable[[C, object], R], chunks: Sequence, context: C, worke
     return results
 
 
-def ahead(fn: Callable[[C], R], items: Iterable[C]) -> Iterator[R]:
-    """fn(item) for each item, in order, the next one computed in a thread while the caller uses this one.
+def ahead(fn: Callable[[C], R], items: Iterable[C], depth: int = 1) -> Iterator[R]:
+    """fn(item) for each item, in order, the next ``depth`` ones made in threads while the caller uses this one.
 
-    For numpy work that lets go of the GIL (copies, sorts, arithmetic on large arrays): two items'
-    results are held at most. An exception is raised where its result would be.
+    For numpy work that lets go of the GIL (copies, sorts, arithmetic on large arrays): at most
+    depth + 1 results are held. An exception is raised where its result would be.
     """
     items = iter(items)
-    with ThreadPoolExecutor(1) as pool:
-        try:
-            future = pool.submit(fn, next(items))
-        except StopIteration:
-            return
-        for item in items:
-            value = future.result()
-            future = pool.submit(fn, item)
+    with ThreadPoolExecutor(depth) as pool:
+        pending = deque(pool.submit(fn, item) for item in islice(items, depth))
+        while pending:
+            value = pending.popleft().result()
+            for item in islice(items, 1):
+                pending.append(pool.submit(fn, item))
             yield value
-        yield future.result()
 
 
 class Background:

@@ -121,3 +121,22 @@ def test_ahead_computes_at_most_one_item_beyond_the_one_in_use():
 
     for value in ahead(record, range(10)):
         assert max(started) <= value + 1
+
+
+def test_ahead_with_depth_two_keeps_order_and_makes_at_most_two_beyond():
+    import time
+
+    from lts2smv.workers import ahead
+
+    started = []
+
+    def slow_first(x):
+        started.append(x)
+        time.sleep(0.05 if x % 3 == 0 else 0.0)  # later items may finish first: the order must not change
+        return x
+
+    out = []
+    for value in ahead(slow_first, range(12), 2):
+        assert max(started) <= value + 2
+        out.append(value)
+    assert out == list(range(12))

@@ -292,7 +292,7 @@ def permuted(rec: RefineRecorder, k: int, m: int, mapped, add=None) -> None:
     """
     add = add or rec._add
     mine = [(key, v) for key, v in rec.found.items() if key[1] < 2]
-    images: dict[int, tuple | None] = {}  # refined id -> its values with the roles exchanged
+    images: dict[int, tuple | None] = {}  # plain state -> where its split triples' values go (``_image_places``)
     known: dict[int, int] = {}  # refined id -> its image's id, when its values carry over (the same for every row)
     for (src, a, dst), (config, crossing) in mine:
         swapped = list(config)
@@ -317,14 +317,21 @@ def _exchanged_state(rec: RefineRecorder, rid: int, m: int, x2: int, config: Con
     the same triangle); only when some split triple of x2 is no image are they computed again (at
     ``config``). Otherwise the state does not depend on ``config`` (which only names it if it is new),
     and ``known`` keeps it for rid."""
-    theirs = images.get(rid, images)
-    if theirs is images:
-        x, values = rec.keys[rid]
-        swap = {0: m, m: 0}
-        image = {tuple(sorted((swap.get(r, r), i) for r, i in robots_of(t))): v for t, v in zip(rec.triples_of(x), values)}
-        got = [image.get(tuple(sorted(robots_of(t)))) for t in rec.triples_of(x2)]
-        theirs = images[rid] = None if len(got) != len(values) or None in got else tuple(got)
-    if theirs is None:
+    x, values = rec.keys[rid]
+    places = images.get(x, images)
+    if places is images:
+        places = images[x] = _image_places(rec, x, x2, m)
+    if places is None:
         return rec.state(x2, config)
-    got = known[rid] = rec.placed(x2, theirs, config)
+    got = known[rid] = rec.placed(x2, tuple(values[j] for j in places), config)
     return got
+
+
+def _image_places(rec: RefineRecorder, x: int, x2: int, m: int) -> tuple[int, ...] | None:
+    """For each split triple of x2 (x with robots 0 and m exchanged), the place among x's split triples
+    of the one whose image it is; None when some has none (or their numbers differ)."""
+    swap = {0: m, m: 0}
+    mine = rec.triples_of(x)
+    place = {tuple(sorted((swap.get(r, r), i) for r, i in robots_of(t))): j for j, t in enumerate(mine)}
+    got = [place.get(tuple(sorted(robots_of(t)))) for t in rec.triples_of(x2)]
+    return None if len(got) != len(mine) or None in got else tuple(got)

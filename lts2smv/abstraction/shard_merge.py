@@ -279,8 +279,8 @@ def reachable(space, start: int, ok: np.ndarray, scratch: Scratch | None = None)
     rows are kept (in ``scratch``) so that the renumbering need not gather every state's rows again.
 
     A layer is taken in chunks of its states; marking a chunk's new states seen before the next
-    chunk keeps exactly the first occurrences in the layer's order. The next chunk's rows are
-    gathered in a thread meanwhile (``ahead``): numpy lets go of the GIL in the copies and sorts.
+    chunk keeps exactly the first occurrences in the layer's order. The next two chunks' rows are
+    gathered in threads meanwhile (``ahead``): numpy lets go of the GIL in the copies and sorts.
     """
     n = space.n
     seen = np.zeros(n, dtype=bool)
@@ -292,7 +292,7 @@ def reachable(space, start: int, ok: np.ndarray, scratch: Scratch | None = None)
     while len(frontier):
         found = []
         chunks = [frontier[lo:lo + CHUNK] for lo in range(0, len(frontier), CHUNK)]
-        for chunk, (which, act, dst) in zip(chunks, ahead(space.gather, chunks)):
+        for chunk, (which, act, dst) in zip(chunks, ahead(space.gather, chunks, 2)):
             mine = ok[act]
             which, act, dst = which[mine], act[mine], dst[mine]
             counts.append(np.bincount(which, minlength=len(chunk)).astype(np.int32))
