@@ -323,8 +323,8 @@ def _exchanged_state(rec: RefineRecorder, rid: int, m: int, x2: int, config: Con
         places = images[x] = _image_places(rec, x, x2, m)
     if places is None:
         return rec.state(x2, config)
-    got = known[rid] = rec.placed(x2, tuple(values[j] for j in places), config)
-    return got
+    known[rid] = rec.placed(x2, tuple(values[j] for j in places), config)
+    return known[rid]
 
 
 def _image_places(rec: RefineRecorder, x: int, x2: int, m: int) -> tuple[int, ...] | None:

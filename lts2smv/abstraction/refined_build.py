@@ -279,8 +279,7 @@ def _witness_numbers(plain, ids: RefinedIds, order: np.ndarray, xs: np.ndarray, 
     table = {(type(v), v): j for j, v in enumerate(values)}
     own = np.flatnonzero((order < ids.created) | (order == ids.start))
     mine = [_value_id(table, values, t) for i in own.tolist() for _, t in ids.config_of(int(order[i]))]
-    if len(own):  # one assignment: a row at a time into the memory map costs a Python call per row
-        numbers[own] = np.array(mine, np.int32).reshape(len(own), k)
+    numbers[own] = np.array(mine, np.int32).reshape(len(own), k)  # at once: a row at a time is a call per row
     return numbers, values
 
 
@@ -327,8 +326,9 @@ def _sequence_rows(ev: Events, names, base: PieceRows, rec, ids: RefinedIds, ord
     np.cumsum(sizes, out=offsets[1:])
     flat = scratch.array(np.int32, (int(offsets[-1]),))
     shift = offsets[:-1] - old[:-1]
-    for lo in range(0, len(sizes), CHUNK):  # every piece moved by its row's shift; a split row's last one lands
-        hi = min(len(sizes), lo + CHUNK)  # where its tail starts, and the tails are written over it after
+    # Every piece moves by its row's shift; a split row's last one lands where its tail starts, written over after.
+    for lo in range(0, len(sizes), CHUNK):
+        hi = min(len(sizes), lo + CHUNK)
         a, b = int(old[lo]), int(old[hi])
         flat[np.arange(a, b) + np.repeat(shift[lo:hi], np.diff(old[lo:hi + 1]))] = base.flat[a:b]
     flat[spans(offsets[split_rows + 1] - lengths, lengths)] = np.fromiter(chain.from_iterable(tails), np.int32,

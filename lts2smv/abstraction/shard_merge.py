@@ -403,7 +403,7 @@ def _renumbered(reached: Reached, new_id: np.ndarray, dead: np.ndarray, idle: in
     out = scratch.array(np.int64, (total, 3))
     width = idle + 1
     bounds = list(range(0, size, CHUNK))
-    reads = np.concatenate(([0], np.cumsum([reached.allowed[lo:lo + CHUNK].sum(dtype=np.int64) for lo in bounds])))
+    reads = np.concatenate(([0], np.cumsum(np.add.reduceat(reached.allowed, bounds, dtype=np.int64))))  # size >= 1
 
     def codes(c: int) -> np.ndarray:
         lo, hi = bounds[c], min(size, bounds[c] + CHUNK)
