@@ -112,3 +112,31 @@ def test_the_walks_run_paused_in_a_build_and_in_both_shard_tasks(tmp_path, monke
             seen.clear()
             run_refined_shard(job)
             assert seen and not any(seen) and gc.isenabled()
+
+
+def test_what_a_pause_made_is_old_after_it_so_the_next_collection_skips_it():
+    """The first young collection after a pause would traverse every object made in it (a second for a
+    plain shard of (d), k = 4): they go to the oldest generation when the pause ends."""
+    with paused():
+        made = [[n] for n in range(1000)]
+    young = gc.get_objects(generation=0)
+    assert not any(obj is made for obj in young)
+    assert any(obj is made for obj in gc.get_objects(generation=2))
+    assert gc.isenabled()
+
+
+def test_cycles_made_while_paused_are_still_collectable_in_the_oldest_generation():
+    class Node:
+        pass
+
+    import weakref
+
+    with paused():
+        a = Node()
+        a.me = a
+        probe = weakref.ref(a)
+        del a
+    gc.collect(1)  # young and middle generations only: the cycle is old now
+    assert probe() is not None
+    gc.collect()
+    assert probe() is None

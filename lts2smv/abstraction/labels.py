@@ -373,6 +373,10 @@ class StateLabeler:
                     return True
             return False
 
-        if search(()):
+        try:
+            met = search(())
+        finally:
+            del search  # it calls itself: a cycle (with this labeler in it) that only the collector frees
+        if met:
             return False, ()
         return True, tuple(unsure)  # the dict's keys

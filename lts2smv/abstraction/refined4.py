@@ -72,7 +72,10 @@ def covering_from_values(labeler: StateLabeler, intervals: Sequence[int], params
         return any(all((choice[i], x) in meets[(i, r)] for i in range(r)) and search(choice + (x,))
                    for x in range(len(arcs[r])))
 
-    return not search(())
+    try:
+        return not search(())
+    finally:
+        del search  # it calls itself: a cycle that only the collector frees
 
 
 # -- the refined arrangement of three fixed robots ------------------------------------------------

@@ -132,6 +132,34 @@ def test_every_undecided_triple_is_reported_and_values_decide_covering(star):
     assert len({cov for _, cov in flipped}) == 2  # both coverings occur among split configurations
 
 
+def test_covering_searches_leave_no_cycle_for_the_collector(star):
+    """The covering searches of four robots (``_covering_many``, ``covering_from_values``) recurse through
+    nested functions; they must not leave those functions in a cycle (with the labeler and its caches),
+    which the paused collector of a shard task would keep until it ends."""
+    import gc
+
+    gc.collect()
+    gc.set_debug(gc.DEBUG_SAVEALL)
+    try:
+        met = 0
+        for points in [[_point(p) for p in c] for c in SPLIT]:
+            intervals, params = star.config(points)
+            key = star.walker.key_of(intervals, params)
+            lab = star.labeler.labels(intervals, params, key[4:])
+            config = tuple(zip(intervals, params))
+            triples = [tuple((r, _pocket_index(star.ev, intervals[r], pivot)) for r, pivot in trio) for trio in lab.unsure]
+            values = {t: triangle_unseen(star.labeler, config, t) for t in triples}
+            covering_from_values(star.labeler, intervals, params, key[4:], values)
+            met += bool(lab.unsure)
+        gc.collect()
+        left = [o for o in gc.garbage if getattr(o, "__qualname__", "").endswith(".search")]
+    finally:
+        gc.set_debug(0)
+        gc.garbage.clear()
+    assert met == len(SPLIT)  # every witness's covering is undecided: both searches ran on each
+    assert left == []
+
+
 def test_refined_box_samples_meet_every_sign_vector_of_a_dense_grid(star):
     """The samples walked in a split box (exact open cells, one per oriented sign vector) meet every
     oriented sign vector that a dense exact grid meets, and lie on no curve."""
