@@ -10,6 +10,7 @@ from __future__ import annotations
 import errno
 import glob
 import os
+import re
 import secrets
 from contextlib import contextmanager
 from pathlib import Path
@@ -108,8 +109,9 @@ def atomic_save(path: Path | str, save: Callable[[str], None]) -> None:
         save(str(temps[path]))
 
 
-def write_error(path: Path | str, err: OSError) -> InputError:
-    """The one-line message of an OSError met while writing ``path``."""
-    reason = err.strerror or str(err)
-    hint = "free some disk space" if err.errno == errno.ENOSPC else "check the folder exists and is writable"
-    return InputError(f"{path}: cannot write ({reason}); {hint}")
+def out_of_space(err: OSError) -> bool:
+    """Whether an OSError says the disk (or the user's quota) is full: ENOSPC, EDQUOT, or numpy's short write
+    (``tofile``: "N requested and M written", with no errno)."""
+    if err.errno in (errno.ENOSPC, errno.EDQUOT):
+        return True
+    return err.errno is None and re.fullmatch(r"\d+ requested and \d+ written", str(err)) is not None

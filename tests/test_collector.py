@@ -140,3 +140,37 @@ def test_cycles_made_while_paused_are_still_collectable_in_the_oldest_generation
     assert probe() is not None
     gc.collect()
     assert probe() is None
+
+
+def test_the_shard_tasks_of_four_robots_leave_no_cycle_of_the_project(tmp_path):
+    """What a paused task makes goes to the oldest generation, where a cycle waits for a full collection:
+    the plain and refined tasks (labels and covering searches of four robots included) must make none."""
+    from lts2smv.abstraction.events import compute_events
+    from lts2smv.abstraction.refined_shards import run_refined_shard
+    from lts2smv.abstraction.shard_files import read_shard, shard_name
+    from lts2smv.abstraction.shards import plan_shards, run_shard, shard_job
+    from lts2smv.system import load_system
+    from repo_paths import EXAMPLES
+
+    def ours(obj) -> bool:
+        return (getattr(obj, "__module__", None) or type(obj).__module__ or "").startswith("lts2smv")
+
+    system = load_system(EXAMPLES / "twisted_star4.json")
+    plan = plan_shards(system, compute_events(system), 2)
+    gc.collect()
+    gc.set_debug(gc.DEBUG_SAVEALL)
+    try:
+        refined = 0
+        for i in range(len(plan.shards)):
+            job = shard_job(system, plan, tmp_path, i)
+            run_shard(job)
+            if len(read_shard(tmp_path / shard_name(i), {})[0].unsure):
+                run_refined_shard(job)
+                refined += 1
+        gc.collect()
+        left = sorted({getattr(o, "__qualname__", type(o).__qualname__) for o in gc.garbage if ours(o)})
+    finally:
+        gc.set_debug(0)
+        gc.garbage.clear()
+    assert refined  # the refined task ran, with its labels of unsure states
+    assert left == []

@@ -299,3 +299,96 @@ def test_out_of_memory_is_one_line_exit_3_and_no_output(monkeypatch, tmp_path):
     lines = res.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: out of memory") and "Traceback" not in res.stderr
     assert not out.exists()
+
+
+def _refused_write() -> OSError:
+    """numpy's own error for bytes the disk refuses: /dev/full answers every write with ENOSPC."""
+    import numpy as np
+
+    try:
+        np.arange(4096).tofile("/dev/full")
+    except OSError as err:
+        return err
+    raise AssertionError("/dev/full took the bytes")
+
+
+def test_out_of_space_is_told_from_other_write_errors():
+    import errno
+
+    from lts2smv.outputs import out_of_space
+
+    assert out_of_space(OSError(errno.ENOSPC, "No space left on device"))
+    assert out_of_space(OSError(errno.EDQUOT, "Disk quota exceeded"))
+    with pytest.raises(OSError) as real:
+        with open("/dev/full", "wb", buffering=0) as handle:
+            handle.write(b"x")
+    assert out_of_space(real.value)
+    assert out_of_space(_refused_write())  # no errno: only its message says the write fell short
+    assert not out_of_space(OSError(errno.EACCES, "Permission denied"))
+    assert not out_of_space(FileNotFoundError(errno.ENOENT, "No such file or directory"))
+    assert not out_of_space(OSError("a short read of 12 bytes"))
+
+
+def test_a_full_disk_is_one_line_exit_3_and_no_output(monkeypatch, tmp_path):
+    import lts2smv.cli.core as core
+    from lts2smv.outputs import atomic_write
+
+    full = _refused_write()
+
+    def refused(lts, path):
+        def write(handle):
+            handle.write(b"the first bytes")
+            raise full
+
+        atomic_write(path, write)
+
+    monkeypatch.setattr(core, "write_npz", refused)
+    out = tmp_path / "o.lts.npz"
+    res = runner.invoke(app, ["build", str(LSHAPE), "-o", str(out)])
+    assert res.exit_code == 3
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: no space left on the disk") and "Traceback" not in res.stderr
+    assert "free some disk space" in lines[0] and "bug" not in lines[0]
+    assert files_in(tmp_path) == set()  # neither the output nor its temporary
+
+
+def _open_in(folder: Path) -> list[int]:
+    """This process's open descriptors of files in ``folder`` (unlinked ones included)."""
+    out = []
+    for fd in os.listdir("/proc/self/fd"):
+        try:
+            target = os.readlink(f"/proc/self/fd/{fd}")
+        except OSError:
+            continue
+        if target.startswith(str(folder) + "/"):
+            out.append(int(fd))
+    return out
+
+
+def test_scratch_arrays_reserve_their_blocks_so_a_full_disk_is_an_error_not_a_sigbus(monkeypatch, tmp_path):
+    """A sparse memory-mapped file on a full disk kills the process with SIGBUS at the first write into
+    a hole (a four-robot build did, with no message); reserved blocks make the shortage an OSError at once."""
+    import errno
+
+    import numpy as np
+
+    from lts2smv.abstraction import shard_merge
+    from lts2smv.abstraction.shard_merge import Scratch
+
+    size = 1 << 20
+    array = Scratch(tmp_path).array(np.int64, (size // 8,))
+    (fd,) = _open_in(tmp_path)
+    assert os.fstat(fd).st_blocks * 512 >= size  # allocated before any write, not a hole
+    array[:] = 7
+    assert int(array.sum()) == 7 * (size // 8)
+    del array
+
+    def no_room(fd, offset, length):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(shard_merge.os, "posix_fallocate", no_room)
+    before = _open_in(tmp_path)
+    with pytest.raises(OSError) as err:
+        Scratch(tmp_path).array(np.int32, (1000, 4))
+    assert err.value.errno == errno.ENOSPC
+    assert _open_in(tmp_path) == before  # the temporary is closed (and so gone)

@@ -21,6 +21,7 @@ tables, written a block of states at a time).
 """
 from __future__ import annotations
 
+import os
 import shutil
 import tempfile
 import time
@@ -53,7 +54,11 @@ CHUNK = 1 << 17  # states per step of the search and of the renumbering (about 6
 
 
 class Scratch:
-    """Memory-mapped temporary arrays in one folder (unlinked at once: they vanish with the process)."""
+    """Memory-mapped temporary arrays in one folder (unlinked at once: they vanish with the process).
+
+    Their blocks are reserved when they are made: a sparse file on a full disk is a SIGBUS at the first
+    write into a hole, with no message and no clean-up; a reservation fails at once with ENOSPC.
+    """
 
     def __init__(self, folder: Path):
         self.folder = folder
@@ -63,7 +68,11 @@ class Scratch:
         if size == 0:
             return np.zeros(shape, dtype)
         handle = tempfile.TemporaryFile(dir=self.folder, prefix=".merge-")
-        handle.truncate(size)
+        try:
+            os.posix_fallocate(handle.fileno(), 0, size)
+        except BaseException:
+            handle.close()
+            raise
         return np.memmap(handle, dtype=dtype, mode="r+", shape=shape)
 
     def file(self):

@@ -21,6 +21,7 @@ from typer.core import TyperGroup
 from typer._click import exceptions as click_exceptions
 
 from lts2smv.errors import Lts2SmvError
+from lts2smv.outputs import out_of_space
 
 EXIT_INPUT = 2
 EXIT_BUG = 70
@@ -105,6 +106,10 @@ def user_errors(func):
         except Exception as err:  # noqa: BLE001 - the boundary: anything else is a bug
             if _debug_enabled():
                 raise
+            if isinstance(err, OSError) and out_of_space(err):
+                _error(f"no space left on the disk ({err}); no output file was left behind; free some disk space, or put "
+                       "the output (-o), the shard files (--shard-dir) or the temporary files (TMPDIR) on a larger disk")
+                raise typer.Exit(EXIT_RESOURCE) from None
             report = crash_report(err)
             where = f"traceback written to {report}" if report else "no traceback file could be written"
             _error(f"internal error {type(err).__name__}: {str(err)[:200]}; this is a bug in lts2smv, please report it ({where}; rerun with --debug to see it)")
