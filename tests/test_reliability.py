@@ -35,9 +35,9 @@ def files_in(folder: Path) -> set[str]:
     return {str(p.relative_to(folder)) for p in folder.rglob("*")}
 
 
-def assert_one_error(res, *needles: str) -> str:
-    """Exit 2, exactly one stderr line starting 'error: ', no traceback; returns the line."""
-    assert res.exit_code == 2, (res.exit_code, res.stdout, res.stderr, res.exception)
+def assert_one_error(res, *needles: str, code: int = 2) -> str:
+    """Exit ``code`` (2: the input), exactly one stderr line starting 'error: ', no traceback; returns the line."""
+    assert res.exit_code == code, (res.exit_code, res.stdout, res.stderr, res.exception)
     lines = res.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
     assert "Traceback" not in res.stderr + res.stdout
@@ -294,10 +294,8 @@ def test_out_of_memory_is_one_line_exit_3_and_no_output(monkeypatch, tmp_path):
 
     monkeypatch.setattr(core, "compute_events", exhausted)
     out = tmp_path / "o.lts.npz"
-    res = runner.invoke(app, ["build", str(LSHAPE), "-o", str(out)])
-    assert res.exit_code == 3
-    lines = res.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: out of memory") and "Traceback" not in res.stderr
+    line = assert_one_error(runner.invoke(app, ["build", str(LSHAPE), "-o", str(out)]), code=3)
+    assert line.startswith("error: out of memory")
     assert not out.exists()
 
 
@@ -343,12 +341,9 @@ def test_a_full_disk_is_one_line_exit_3_and_no_output(monkeypatch, tmp_path):
         atomic_write(path, write)
 
     monkeypatch.setattr(core, "write_npz", refused)
-    out = tmp_path / "o.lts.npz"
-    res = runner.invoke(app, ["build", str(LSHAPE), "-o", str(out)])
-    assert res.exit_code == 3
-    lines = res.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: no space left on the disk") and "Traceback" not in res.stderr
-    assert "free some disk space" in lines[0] and "bug" not in lines[0]
+    line = assert_one_error(runner.invoke(app, ["build", str(LSHAPE), "-o", str(tmp_path / "o.lts.npz")]),
+                            "free some disk space", code=3)
+    assert line.startswith("error: no space left on the disk") and "bug" not in line
     assert files_in(tmp_path) == set()  # neither the output nor its temporary
 
 
