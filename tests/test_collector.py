@@ -1,6 +1,7 @@
 """collector.paused: the cyclic collector off inside every pause, nested or threaded, and back as it was after."""
 import gc
 import threading
+import weakref
 
 import pytest
 
@@ -67,8 +68,6 @@ def test_cycles_made_while_paused_are_freed_once_it_ends():
     class Node:
         pass
 
-    import weakref
-
     with paused():
         a, b = Node(), Node()
         a.other, b.other = b, a
@@ -128,8 +127,6 @@ def test_what_a_pause_made_is_old_after_it_so_the_next_collection_skips_it():
 def test_cycles_made_while_paused_are_still_collectable_in_the_oldest_generation():
     class Node:
         pass
-
-    import weakref
 
     with paused():
         a = Node()
