@@ -4,10 +4,10 @@ from __future__ import annotations
 import random
 from fractions import Fraction as F
 
-from flint import fmpq_poly
-from gmpy2 import mpq
+from flint import fmpq_poly, fmpz_poly
+from gmpy2 import isqrt, mpq
 
-from lts2smv.geometry.algebraic import real_roots_in, samples_between_roots, simplest_between
+from lts2smv.geometry.algebraic import real_root_balls, real_roots_in, samples_between_roots, simplest_between
 
 
 def _poly_with_roots(rational=(), squares=(), cubes=()):
@@ -103,3 +103,46 @@ def test_simplest_rational_is_the_searched_one():
             x = F(rng.randint(-3000, 3000), rng.randint(1, 300))
             y = x + F(rng.randint(1, 3000), rng.randint(1, 3000 if kind == 2 else 40))
         assert simplest_between(x, y) == _simplest_by_search(x, y), (x, y)
+
+
+def _exact_side(c: tuple[int, int, int], q) -> int:
+    """The sign of c2 x^2 + c1 x + c0 at the rational q, exactly."""
+    x = F(int(q.numerator), int(q.denominator))
+    v = c[2] * x * x + c[1] * x + c[0]
+    return (v > 0) - (v < 0)
+
+
+def test_quadratic_balls_isolate_each_root():
+    # Integer square roots, not the complex root finder: each interval holds exactly one sign change of
+    # the polynomial (exact evaluation at its ends), the two are disjoint and ordered, and a rational
+    # root (a square discriminant) is given exactly.
+    rng = random.Random(11)
+    checked = 0
+    for _ in range(3000):
+        c = (rng.randint(-10 ** 6, 10 ** 6), rng.randint(-10 ** 6, 10 ** 6), rng.choice([-1, 1]) * rng.randint(1, 10 ** 6))
+        d = c[1] ** 2 - 4 * c[0] * c[2]
+        if d == 0:
+            continue
+        balls = real_root_balls(fmpz_poly(list(c)), 64)
+        assert len(balls) == (2 if d > 0 else 0)
+        if d < 0:
+            continue
+        checked += 1
+        (l1, u1), (l2, u2) = balls
+        assert l1 <= u1 < l2 <= u2
+        for l, u in balls:
+            if l == u:
+                assert _exact_side(c, l) == 0 and isqrt(d) ** 2 == d
+            else:
+                assert _exact_side(c, l) * _exact_side(c, u) == -1
+                assert u - l < mpq(1, 2 ** 64)
+    assert checked > 1000
+
+
+def test_quadratic_balls_by_hand():
+    # 2x^2 - 3x + 1 = (2x - 1)(x - 1): exact roots 1/2 and 1; -x^2 + 2: -sqrt 2 and sqrt 2
+    assert real_root_balls(fmpz_poly([1, -3, 2]), 64) == [(mpq(1, 2), mpq(1, 2)), (mpq(1), mpq(1))]
+    (l1, u1), (l2, u2) = real_root_balls(fmpz_poly([2, 0, -1]), 8)
+    assert l2 < mpq(1414213, 10 ** 6) < u2 and -u2 == l1 and -l2 == u1
+    assert u2 - l2 == mpq(1, 2 ** 9)
+    assert real_root_balls(fmpz_poly([1, 0, 1]), 64) == []
