@@ -80,32 +80,35 @@ def sees_robot(chords_of_i: Sequence[Chord], position_j: Fraction) -> bool:
     return not any(_inside(position_j, c.arc) for c in chords_of_i)
 
 
-def _param_on(chord: Chord, other: Chord) -> Fraction:
-    """Parameter along ``chord`` (from ends[0]) of its crossing with ``other``: cross(q - p, s) / cross(r, s)
-    with r, s the chords' directions (written out: this is the labels' innermost step)."""
-    (px, py), (ex, ey) = chord.ends
-    (qx, qy), (fx, fy) = other.ends
-    sx, sy = fx - qx, fy - qy
-    return ((qx - px) * sy - (qy - py) * sx) / ((ex - px) * sy - (ey - py) * sx)
-
-
-def _in_pocket_of(chord: Chord, point_param: Fraction, pocket: Chord) -> bool:
-    """Whether the point at ``point_param`` on ``chord`` lies in ``pocket`` (chords cross)."""
-    cut = _param_on(chord, pocket)
-    start_inside = _inside(chord.arc[0], pocket.arc)
-    return point_param < cut if start_inside else point_param > cut
-
-
 def _triangle_inside(a: Chord, b: Chord, c: Chord) -> int:
     """Pairwise crossing chords: in how many of the three pockets their small triangle lies.
 
     0: the pockets share no point; 3: they share the triangle. Either flips when the three
     lines pass through one point. 1 or 2: they share a point whatever the triangle does.
+
+    The corner on chord u (its crossing with v) lies in w's pocket iff it is on the pocket's side of
+    u's crossing with w: before it along u if u starts inside w's arc, else after it. Both are
+    parameters along u, ``cross(v.p - u.p, dv) / cross(du, dv)``; the six numerators and three
+    denominators are shared and compared by cross-multiplying, with no division (the labels' innermost step).
     """
-    x_ab = _param_on(a, b)
-    y_bc = _param_on(b, c)
-    z_ca = _param_on(c, a)
-    return _in_pocket_of(a, x_ab, c) + _in_pocket_of(b, y_bc, a) + _in_pocket_of(c, z_ca, b)
+    (apx, apy), (aex, aey) = a.ends
+    (bpx, bpy), (bex, bey) = b.ends
+    (cpx, cpy), (cex, cey) = c.ends
+    adx, ady, bdx, bdy, cdx, cdy = aex - apx, aey - apy, bex - bpx, bey - bpy, cex - cpx, cey - cpy
+    d_ab, d_bc, d_ca = adx * bdy - ady * bdx, bdx * cdy - bdy * cdx, cdx * ady - cdy * adx
+    abx, aby, bcx, bcy, cax, cay = bpx - apx, bpy - apy, cpx - bpx, cpy - bpy, apx - cpx, apy - cpy
+    # corner on a (crossing b) against a's crossing with c; on b (c) against b's with a; on c (a) against c's with b
+    return (_beyond(abx * bdy - aby * bdx, d_ab, cax * cdy - cay * cdx, d_ca, _inside(a.arc[0], c.arc))
+            + _beyond(bcx * cdy - bcy * cdx, d_bc, abx * ady - aby * adx, d_ab, _inside(b.arc[0], a.arc))
+            + _beyond(cax * ady - cay * adx, d_ca, bcx * bdy - bcy * bdx, d_bc, _inside(c.arc[0], b.arc)))
+
+
+def _beyond(n, d, m, e, below: bool) -> bool:
+    """n/d < m/e if ``below``, else n/d > m/e (d, e nonzero): the sign of n e - m d, times d e's."""
+    v = n * e - m * d
+    if (d > 0) != (e > 0):
+        v = -v
+    return v < 0 if below else v > 0
 
 
 def _triple_meets(a: Chord, b: Chord, c: Chord) -> bool:

@@ -194,6 +194,10 @@ class RefineRecorder:
         """
         a, t0 = start
         roots = self._arc_roots(base, m, a, triples)
+        if not roots:  # one piece, the sample's (the usual case)
+            cfg = list(base)
+            cfg[m] = (a, t0)
+            return [(tuple(cfg), end)]
         if t0 < end:
             ordered = roots[bisect_right(roots, t0):bisect_left(roots, end)]
         else:

@@ -4,7 +4,9 @@ Critical values of the refined cell arrangement (docs/refinement.md) are roots o
 discriminants of degree above 2. python-flint isolates them: its complex root finder returns
 disjoint balls, each certified to hold exactly one root, real roots with an exact zero imaginary
 part; the balls are refined (more precision) until every one is separated from its neighbours and
-from the ends of the range. Degree <= 2 takes the quadratic fast path (exact a + b sqrt(d)).
+from the ends of the range. Quadratics are isolated by integer square roots instead (exact bounds of
+sqrt(d)), and ``samples_between_roots`` of factors of degree <= 2 takes the quadratic fast path
+(exact a + b sqrt(d)).
 """
 from __future__ import annotations
 
@@ -57,19 +59,21 @@ def simplest_rational(x: mpq, y: mpq) -> mpq:
         return -simplest_rational(-y, -x)
     # x = a/b, y = c/d. Peel the common partial quotients n of x and y (x, y <- 1/(y - n), 1/(x - n))
     # until an integer lies strictly between them; the result is n0 + 1/(n1 + ... + 1/last).
+    # With n = floor(x), r = a - n b and t = c - n d: n + 1 < y iff d < t, and x = n iff r = 0.
     a, b, c, d = x.numerator, x.denominator, y.numerator, y.denominator  # gmpy2 integers: faster than ints here
     terms = []
     while True:
-        n = a // b
-        if (n + 1) * d < c:
+        n, r = divmod(a, b)
+        t = c - n * d
+        if d < t:
             last = (n + 1, 1)
             break
-        if a == n * b:  # x = n: n + 1/m with m = floor(1/(y - n)) + 1
-            m = d // (c - n * d) + 1
+        if not r:  # x = n: n + 1/m with m = floor(1/(y - n)) + 1
+            m = d // t + 1
             last = (n * m + 1, m)
             break
         terms.append(n)
-        a, b, c, d = d, c - n * d, b, a - n * b
+        a, b, c, d = d, t, b, r
     p, q = last
     for n in reversed(terms):
         p, q = n * p + q, p
