@@ -193,21 +193,19 @@ class RefineRecorder:
         last piece's cut is ``end``.
         """
         a, t0 = start
-        roots = self._arc_roots(base, m, a, triples)
-        if not roots:  # one piece, the sample's (the usual case)
-            cfg = list(base)
-            cfg[m] = (a, t0)
-            return [(tuple(cfg), end)]
-        if t0 < end:
-            ordered = roots[bisect_right(roots, t0):bisect_left(roots, end)]
-        else:
-            ordered = roots[bisect_right(roots, end):bisect_left(roots, t0)][::-1]
 
         def config(t):
             cfg = list(base)
             cfg[m] = (a, t)
             return tuple(cfg)
 
+        roots = self._arc_roots(base, m, a, triples)
+        if not roots:  # one piece, the sample's (the usual case)
+            return [(config(t0), end)]
+        if t0 < end:
+            ordered = roots[bisect_right(roots, t0):bisect_left(roots, end)]
+        else:
+            ordered = roots[bisect_right(roots, end):bisect_left(roots, t0)][::-1]
         out = []
         first = t0
         if t0 in roots:

@@ -102,9 +102,9 @@ def _ball(z) -> tuple[mpq, mpq]:
 
 
 def real_root_balls(f: fmpz_poly, prec: int) -> list[tuple[mpq, mpq]]:
-    """Isolating rational intervals [l, u] of the real roots of the squarefree f at precision prec, in
-    increasing order (degree 1, and rational roots of degree 2: the exact root, l == u; degree 2:
-    ``_quadratic_balls``; above: certified by flint's complex root finder)."""
+    """Isolating rational intervals [l, u] of the real roots of the squarefree f at precision prec
+    (degree 1, and rational roots of degree 2: the exact root, l == u; degree 2: ``_quadratic_balls``;
+    above: certified by flint's complex root finder)."""
     if f.degree() == 1:
         c0, c1 = (int(c) for c in f.coeffs())
         r = mpq(-c0, c1)
@@ -127,8 +127,8 @@ def real_root_balls(f: fmpz_poly, prec: int) -> list[tuple[mpq, mpq]]:
 
 
 def _quadratic_balls(c0: mpz, c1: mpz, c2: mpz, prec: int) -> list[tuple[mpq, mpq]]:
-    """``real_root_balls`` of c2 x^2 + c1 x + c0 by integer square roots: exact, and about ten times
-    faster than the complex root finder.
+    """``real_root_balls`` of c2 x^2 + c1 x + c0 by integer square roots: exact, and about eight times
+    faster than the complex root finder; in increasing order.
 
     With D = c1^2 - 4 c0 c2 not a square and S = isqrt(D 4^prec), sqrt(D) lies strictly between
     S / 2^prec and (S + 1) / 2^prec, so each root (-c1 -+ sqrt(D)) / (2 c2) lies strictly inside the
