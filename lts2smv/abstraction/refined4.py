@@ -215,21 +215,67 @@ def grid_samples(polys: Sequence[fmpq_mpoly], box: Box, n: int) -> Iterator[tupl
 
 
 def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]],
-                cells: dict | None = None) -> list[tuple]:
+                cells: dict | None = None, kept: dict | None = None) -> list[tuple]:
     """A sample of every open cell of the box's refined arrangement (``geometry.cylindrical``), one per
-    oriented sign vector; ``cells`` (one box's): the cell samples of each list of polynomials met."""
+    oriented sign vector. ``cells`` (one box's): the cell points of each list of polynomials met; ``kept``
+    (any boxes' of one geometry): the points kept of each decomposition made (``_keep``).
+
+    The decomposition is made with robots 2 and 3 in ascending order of their intervals (``_renamed``),
+    so the boxes (b1, b2, b3) and (b1, b3, b2) share one. Any variable order samples every open region of
+    the arrangement, and each region's walk is the same (docs/refinement.md, "Per robot-0 interval"), so
+    the permuted points serve both boxes. The points kept are one per sign vector of a list closed under
+    the swap (both Moebius denominators of the curves of robots 2 and 3, ``_mirrored``), so each box keeps one per
+    vector of its own oriented list from them, as it would from all the points.
+    """
     polys, extra, box = _box_polys(geo, boxes, groups)
     plain = _distinct(polys)
     if not plain:
         return [tuple((lo + hi) / 2 for lo, hi in box)]
-    key = tuple(map(str, plain))
-    points = None if cells is None else cells.get(key)
+    order = (0, 2, 1) if boxes[2] < boxes[1] else (0, 1, 2)
+    wide = _renamed(_distinct(polys + extra + _mirrored(geo, boxes)), order)
+    plain = _renamed(plain, order)
+    ordered = tuple(box[o] for o in order)
+    key = (ordered, tuple(map(str, plain)), tuple(map(str, wide)))
+    points = None if kept is None else kept.get(key)
     if points is None:
-        points = list(open_cell_points(plain, box))
-        if cells is not None:
-            cells[key] = points
-    kept = distinct_walks(_distinct(polys + extra), points)
-    return [tuple(map(to_fraction, point)) for point in kept]
+        points = None if cells is None else cells.get(key[1])
+        if points is None:
+            points = list(open_cell_points(plain, ordered))
+            if cells is not None:
+                cells[key[1]] = points
+        points = distinct_walks(wide, points)
+        if kept is not None:
+            _keep(kept, key, points)
+    mine = [tuple(point[o] for o in order) for point in points]  # the order is its own inverse
+    return [tuple(map(to_fraction, point)) for point in distinct_walks(_distinct(polys + extra), mine)]
+
+
+_KEPT_POINTS = 1_000_000  # ``kept`` holds at most about this many points (some hundreds of MB)
+
+
+def _keep(kept: dict, key: tuple, points: list[tuple]) -> None:
+    """Keep one decomposition's points; all are dropped first if that would hold too many."""
+    held = kept.get(None, 0) + len(points)
+    if held > _KEPT_POINTS:
+        kept.clear()
+        held = len(points)
+    kept[key] = points
+    kept[None] = held
+
+
+def _renamed(polys: Sequence[fmpq_mpoly], order: Sequence[int]) -> list[fmpq_mpoly]:
+    """The polynomials with variable order[j] renamed j, made distinct (``_distinct``); as given if the
+    order is the identity."""
+    if list(order) == sorted(order):
+        return list(polys)
+    return _distinct(CTX3.from_dict({tuple(e[o] for o in order): c for e, c in p.to_dict().items()}) for p in polys)
+
+
+def _mirrored(geo: Geometry, boxes: Sequence[int]) -> list[fmpq_mpoly]:
+    """The denominators b1 s3 - a1 of the inverses of the curves s3 = f(s2) of robots 2 and 3: they orient
+    each curve as a function of s3, as the oriented list's b0 + b1 s2 do as a function of s2."""
+    s3 = CTX3.gens()[2]
+    return [to_fmpq(f.b1) * s3 - to_fmpq(f.a1) for f in geo.curves(boxes[1], boxes[2])]
 
 
 def hooked_samples(walker, groups: Mapping[tuple[int, ...], Mapping[int, Iterable[Triple]]],
@@ -296,15 +342,17 @@ def walk_refined_cells4(walker, rec) -> int:
     records besides (the neighbours' end arcs up to their samples) a full walk records too.
     """
     walks = 0
+    kept: dict = {}
     for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):
-        for a, samples in interval_samples4(walker.geo, boxes, groups):
+        for a, samples in interval_samples4(walker.geo, boxes, groups, kept):
             for sample in samples:
                 walker.walk(0, fixed_at(boxes, sample), only={a})
                 walks += 1
     return walks
 
 
-def interval_samples4(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]]) -> list[tuple[int, list]]:
+def interval_samples4(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]],
+                      kept: dict | None = None) -> list[tuple[int, list]]:
     """(a, the samples of a's refined cells) for each split interval a of the box, a ascending.
 
     The plain curves are those of robot 0 in a - 1, a, a + 1 only (``Geometry.restricted``): the
@@ -316,7 +364,7 @@ def interval_samples4(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, 
     cells: dict = {}
     for a in sorted(groups):
         view = geo.restricted({(a - 1) % count, a, (a + 1) % count, *boxes})
-        out.append((a, box_samples(view, boxes, near_groups(groups, a, count), cells)))
+        out.append((a, box_samples(view, boxes, near_groups(groups, a, count), cells, kept)))
     return out
 
 

@@ -152,3 +152,73 @@ def test_split_parts_are_kept_per_interval_box_and_triple():
                 assert tuple(map(str, kept)) == tuple(map(str, _split_parts(fresh, (a, *boxes), [trio])))
                 differ += seen.setdefault(trio, str(kept)) != str(kept)
     assert differ > 0
+
+
+def _swapped_boxes(walker, rec) -> list[tuple]:
+    """Split boxes (b1, b2, b3), b2 > b3, whose swap (b1, b3, b2) is split too, with their groups."""
+    boxes = split_boxes4(rec, walker.space)
+    return [(b, g, boxes[(b[0], b[2], b[1])]) for b, g in sorted(boxes.items())
+            if b[1] > b[2] and (b[0], b[2], b[1]) in boxes]
+
+
+def _star_walker():
+    ev = compute_events(load_system(STAR))
+    walker = Walker(ev, 4)
+    rec = RefineRecorder(ev, 4, walker.space)
+    walker.recorder = Hook(rec)
+    walker.run(movers=[0], only=[0])
+    return walker, rec
+
+
+def test_boxes_that_swap_robots_2_and_3_share_one_decomposition(monkeypatch):
+    """With one ``kept`` for both, a box and its swap make about half the decompositions of the two alone."""
+    from lts2smv.abstraction import refined4
+
+    walker, rec = _star_walker()
+    pairs = _swapped_boxes(walker, rec)
+    assert pairs
+    made = []
+    inner = refined4.open_cell_points
+    monkeypatch.setattr(refined4, "open_cell_points", lambda polys, box: made.append(box) or inner(polys, box))
+    kept: dict = {}
+    for boxes, groups, swapped in pairs:
+        interval_samples4(walker.geo, (boxes[0], boxes[2], boxes[1]), swapped, kept)
+    first = len(made)
+    for boxes, groups, swapped in pairs:
+        interval_samples4(walker.geo, boxes, groups, kept)
+    assert first > 0 and len(made) - first < first / 4  # the swapped boxes' decompositions are kept
+
+
+def test_samples_of_a_swapped_box_meet_every_sign_vector_of_its_own_decomposition():
+    """A box with b2 > b3 gets its samples from the decomposition with robots 2 and 3 swapped. The
+    oracle is the decomposition in the box's own variable order: the samples have exactly its oriented
+    sign vectors, one sample each, none on a zero set."""
+    import numpy as np
+
+    from lts2smv.geometry.cylindrical import open_cell_points
+    from lts2smv.geometry.polysigns import signs_at
+
+    walker, rec = _star_walker()
+    count = len(walker.geo.ev.intervals)
+    checked = 0
+    for boxes, groups, _ in _swapped_boxes(walker, rec)[:12]:
+        for a in sorted(groups):
+            view = walker.geo.restricted({(a - 1) % count, a, (a + 1) % count, *boxes})
+            near = near_groups(groups, a, count)
+            polys, extra, box = _box_polys(view, boxes, near)
+            plain, oriented = _distinct(polys), _distinct(polys + extra)
+            if not plain:
+                continue
+            own = {v.tobytes() for v in signs_at(oriented, list(open_cell_points(plain, box)))}
+            got = [v for v in signs_at(oriented, [tuple(map(_q, p)) for p in box_samples(view, boxes, near)])]
+            assert len({v.tobytes() for v in got}) == len(got)
+            assert all(np.all(v != 0) for v in got)
+            assert {v.tobytes() for v in got} == own
+            checked += 1
+    assert checked > 0
+
+
+def _q(x):
+    from gmpy2 import mpq
+
+    return mpq(x.numerator, x.denominator)
