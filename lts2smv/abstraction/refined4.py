@@ -179,13 +179,19 @@ def _split_part(geo: Geometry, where: tuple[int, ...], trio: Triple):
 
 def _distinct(polys: Iterable[fmpq_mpoly]) -> list[fmpq_mpoly]:
     """Non-constant polynomials, each once (monic), in a fixed order."""
+    seen = _monic(polys)
+    return [seen[k] for k in sorted(seen)]
+
+
+def _monic(polys: Iterable[fmpq_mpoly]) -> dict[str, fmpq_mpoly]:
+    """The non-constant polynomials made monic, by their text (``_distinct`` sorts these)."""
     seen: dict[str, fmpq_mpoly] = {}
     for p in polys:
         if p.is_zero() or p.is_constant():
             continue
         p = p / p.leading_coefficient()
         seen.setdefault(str(p), p)
-    return [seen[k] for k in sorted(seen)]
+    return seen
 
 
 def distinct_walks(polys: Sequence[fmpq_mpoly], samples: Iterable[tuple]) -> list[tuple]:
@@ -220,34 +226,40 @@ def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterab
     oriented sign vector. ``cells`` (one box's): the cell points of each list of polynomials met; ``kept``
     (any boxes' of one geometry): the points kept of each decomposition made (``_keep``).
 
-    The decomposition is made with robots 2 and 3 in ascending order of their intervals (``_renamed``),
-    so the boxes (b1, b2, b3) and (b1, b3, b2) share one. Any variable order samples every open region of
-    the arrangement, and each region's walk is the same (docs/refinement.md, "Per robot-0 interval"), so
-    the permuted points serve both boxes. The points kept are one per sign vector of a list closed under
-    the swap (both Moebius denominators of the curves of robots 2 and 3, ``_mirrored``), so each box keeps one per
-    vector of its own oriented list from them, as it would from all the points.
+    The decomposition is made in the variable order of ``_variable_order`` (``_renamed``): it costs a
+    fraction of (s1, s2, s3)'s, and the boxes (b1, b2, b3) and (b1, b3, b2) then share one. Any variable
+    order samples every open region of the arrangement, and each region's walk is the same
+    (docs/refinement.md, "Per robot-0 interval"), so the permuted points serve. The points kept are one
+    per sign vector of a list closed under the swap of robots 2 and 3 (with the inverse denominators of
+    their curves, ``_mirrored``), and each box keeps one per vector of its own oriented list from those,
+    the vectors it would keep from all the points.
     """
     polys, extra, box = _box_polys(geo, boxes, groups)
-    plain = _distinct(polys)
+    plain = _monic(polys)
     if not plain:
         return [tuple((lo + hi) / 2 for lo, hi in box)]
-    order = (0, 2, 1) if boxes[2] < boxes[1] else (0, 1, 2)
-    wide = _renamed(_distinct(polys + extra + _mirrored(geo, boxes)), order)
-    plain = _renamed(plain, order)
+    oriented = {**_monic(extra), **plain}
+    wide = {**_monic(_mirrored(geo, boxes)), **oriented}
+    order = _variable_order(plain.values(), boxes)
+    if order != tuple(range(len(order))):
+        texts = {k: _monic([_renamed(p, order)]).popitem() for k, p in wide.items()}
+        plain = dict(texts[k] for k in plain)
+        wide = dict(texts.values())
     ordered = tuple(box[o] for o in order)
-    key = (ordered, tuple(map(str, plain)), tuple(map(str, wide)))
+    key = (ordered, tuple(sorted(plain)), tuple(sorted(wide)))
     points = None if kept is None else kept.get(key)
     if points is None:
         points = None if cells is None else cells.get(key[1])
         if points is None:
-            points = list(open_cell_points(plain, ordered))
+            points = list(open_cell_points([plain[k] for k in key[1]], ordered))
             if cells is not None:
                 cells[key[1]] = points
-        points = distinct_walks(wide, points)
+        points = distinct_walks([wide[k] for k in key[2]], points)
         if kept is not None:
             _keep(kept, key, points)
-    mine = [tuple(point[o] for o in order) for point in points]  # the order is its own inverse
-    return [tuple(map(to_fraction, point)) for point in distinct_walks(_distinct(polys + extra), mine)]
+    back = [order.index(i) for i in range(len(order))]
+    mine = [tuple(point[j] for j in back) for point in points]
+    return [tuple(map(to_fraction, point)) for point in distinct_walks([oriented[k] for k in sorted(oriented)], mine)]
 
 
 _KEPT_POINTS = 1_000_000  # ``kept`` holds at most about this many points (some hundreds of MB)
@@ -263,12 +275,22 @@ def _keep(kept: dict, key: tuple, points: list[tuple]) -> None:
     kept[None] = held
 
 
-def _renamed(polys: Sequence[fmpq_mpoly], order: Sequence[int]) -> list[fmpq_mpoly]:
-    """The polynomials with variable order[j] renamed j, made distinct (``_distinct``); as given if the
-    order is the identity."""
-    if list(order) == sorted(order):
-        return list(polys)
-    return _distinct(CTX3.from_dict({tuple(e[o] for o in order): c for e, c in p.to_dict().items()}) for p in polys)
+def _variable_order(polys: Iterable[fmpq_mpoly], boxes: Sequence[int]) -> tuple[int, ...]:
+    """The robots in the order of the decomposition's variables. The one eliminated first (the last) is in
+    the fewest polynomials, then of the lowest degrees, then in the lower interval: its pairs of
+    polynomials make the resultants, so this keeps the projection small. On shards 40 and 69 of (d) with
+    four robots it gave 0.20 and 0.59 of the points of (s1, s2, s3), against 0.12 and 0.29 for the best
+    order of each decomposition (1,344 and 1,339 of them, each made in all six orders)."""
+    degrees = [p.degrees() for p in polys]
+
+    def weight(v: int) -> tuple:
+        return sum(1 for d in degrees if d[v]), sum(d[v] for d in degrees), boxes[v], v
+    return tuple(sorted(range(len(boxes)), key=weight, reverse=True))
+
+
+def _renamed(p: fmpq_mpoly, order: Sequence[int]) -> fmpq_mpoly:
+    """The polynomial with variable order[j] renamed j."""
+    return CTX3.from_dict({tuple(e[o] for o in order): c for e, c in p.to_dict().items()})
 
 
 def _mirrored(geo: Geometry, boxes: Sequence[int]) -> list[fmpq_mpoly]:

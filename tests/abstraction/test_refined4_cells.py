@@ -189,19 +189,20 @@ def test_boxes_that_swap_robots_2_and_3_share_one_decomposition(monkeypatch):
     assert first > 0 and len(made) - first < first / 4  # the swapped boxes' decompositions are kept
 
 
-def test_samples_of_a_swapped_box_meet_every_sign_vector_of_its_own_decomposition():
-    """A box with b2 > b3 gets its samples from the decomposition with robots 2 and 3 swapped. The
-    oracle is the decomposition in the box's own variable order: the samples have exactly its oriented
-    sign vectors, one sample each, none on a zero set."""
+def test_samples_from_a_decomposition_in_another_variable_order_meet_every_sign_vector_of_the_box():
+    """A box's samples come from a decomposition in the variable order of ``_variable_order``. The
+    oracle is the decomposition in the box's own order (s1, s2, s3): the samples have exactly its oriented
+    sign vectors, one sample each, none on a zero set; boxes of both kinds, some reordered."""
     import numpy as np
 
+    from lts2smv.abstraction.refined4 import _variable_order
     from lts2smv.geometry.cylindrical import open_cell_points
     from lts2smv.geometry.polysigns import signs_at
 
     walker, rec = _star_walker()
     count = len(walker.geo.ev.intervals)
-    checked = 0
-    for boxes, groups, _ in _swapped_boxes(walker, rec)[:12]:
+    checked = reordered = 0
+    for boxes, groups in sorted(split_boxes4(rec, walker.space).items())[::6]:
         for a in sorted(groups):
             view = walker.geo.restricted({(a - 1) % count, a, (a + 1) % count, *boxes})
             near = near_groups(groups, a, count)
@@ -209,13 +210,27 @@ def test_samples_of_a_swapped_box_meet_every_sign_vector_of_its_own_decompositio
             plain, oriented = _distinct(polys), _distinct(polys + extra)
             if not plain:
                 continue
+            reordered += _variable_order(plain, boxes) != (0, 1, 2)
             own = {v.tobytes() for v in signs_at(oriented, list(open_cell_points(plain, box)))}
             got = [v for v in signs_at(oriented, [tuple(map(_q, p)) for p in box_samples(view, boxes, near)])]
             assert len({v.tobytes() for v in got}) == len(got)
             assert all(np.all(v != 0) for v in got)
             assert {v.tobytes() for v in got} == own
             checked += 1
-    assert checked > 0
+    assert checked > reordered > 0
+
+
+def test_variable_order_puts_last_the_robot_in_the_fewest_polynomials():
+    """Hand case: s1 in three polynomials, s2 in two, s3 in one; ties go by the intervals."""
+    from lts2smv.abstraction.refined4 import CTX3, _variable_order
+
+    s1, s2, s3 = CTX3.gens()
+    assert _variable_order([s1 * s2 - 1, s1 + s3, s1 * s1 + s2 - 3], (5, 6, 7)) == (0, 1, 2)
+    assert _variable_order([s1 * s2 - 1, s2 + s3, s2 * s2 + s1 - 3], (5, 6, 7)) == (1, 0, 2)
+    assert _variable_order([s3 * s2 - 1, s3 + s1, s3 * s3 + s2 - 3], (5, 6, 7)) == (2, 1, 0)
+    # s2 and s3 tie (one polynomial each, degree 1): the lower interval is eliminated first
+    assert _variable_order([s1 * s2 - 1, s1 * s3 - 2], (5, 6, 7)) == (0, 2, 1)
+    assert _variable_order([s1 * s2 - 1, s1 * s3 - 2], (5, 7, 6)) == (0, 1, 2)
 
 
 def _q(x):
