@@ -221,10 +221,10 @@ def grid_samples(polys: Sequence[fmpq_mpoly], box: Box, n: int) -> Iterator[tupl
 
 
 def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]],
-                cells: dict | None = None, kept: dict | None = None) -> list[tuple]:
+                cells: dict | None = None, kept: KeptCells | None = None) -> list[tuple]:
     """A sample of every open cell of the box's refined arrangement (``geometry.cylindrical``), one per
     oriented sign vector. ``cells`` (one box's): the cell points of each list of polynomials met; ``kept``
-    (any boxes' of one geometry): the points kept of each decomposition made (``_keep``).
+    (any boxes' of one geometry): the points kept of each decomposition made.
 
     The decomposition is made in the variable order of ``_variable_order`` (``_renamed``): it costs a
     fraction of (s1, s2, s3)'s, and the boxes (b1, b2, b3) and (b1, b3, b2) then share one. Any variable
@@ -249,37 +249,45 @@ def box_samples(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterab
     key = (ordered, tuple(sorted(plain)), tuple(sorted(wide)))
     points = None if kept is None else kept.get(key)
     if points is None:
-        points = None if cells is None else cells.get(key[1])
+        points = None if cells is None else cells.get(key[:2])
         if points is None:
             points = list(open_cell_points([plain[k] for k in key[1]], ordered))
             if cells is not None:
-                cells[key[1]] = points
+                cells[key[:2]] = points
         points = distinct_walks([wide[k] for k in key[2]], points)
         if kept is not None:
-            _keep(kept, key, points)
+            kept.put(key, points)
     back = [order.index(i) for i in range(len(order))]
     mine = [tuple(point[j] for j in back) for point in points]
     return [tuple(map(to_fraction, point)) for point in distinct_walks([oriented[k] for k in sorted(oriented)], mine)]
 
 
-_KEPT_POINTS = 1_000_000  # ``kept`` holds at most about this many points (some hundreds of MB)
+class KeptCells:
+    """The points kept of each decomposition made for the boxes of one refined task, by their polynomials
+    and box; at most about ``LIMIT`` points (some hundreds of MB): all are dropped when more would be held."""
 
+    LIMIT = 1_000_000
 
-def _keep(kept: dict, key: tuple, points: list[tuple]) -> None:
-    """Keep one decomposition's points; all are dropped first if that would hold too many."""
-    held = kept.get(None, 0) + len(points)
-    if held > _KEPT_POINTS:
-        kept.clear()
-        held = len(points)
-    kept[key] = points
-    kept[None] = held
+    def __init__(self):
+        self._points: dict[tuple, list[tuple]] = {}
+        self._held = 0
+
+    def get(self, key: tuple) -> list[tuple] | None:
+        return self._points.get(key)
+
+    def put(self, key: tuple, points: list[tuple]) -> None:
+        if self._held + len(points) > self.LIMIT:
+            self._points.clear()
+            self._held = 0
+        self._points[key] = points
+        self._held += len(points)
 
 
 def _variable_order(polys: Iterable[fmpq_mpoly], boxes: Sequence[int]) -> tuple[int, ...]:
     """The robots in the order of the decomposition's variables. The one eliminated first (the last) is in
     the fewest polynomials, then of the lowest degrees, then in the lower interval: its pairs of
     polynomials make the resultants, so this keeps the projection small. On shards 40 and 69 of (d) with
-    four robots it gave 0.20 and 0.59 of the points of (s1, s2, s3), against 0.12 and 0.29 for the best
+    four robots it gave 0.20 and 0.55 of the points of (s1, s2, s3), against 0.12 and 0.29 for the best
     order of each decomposition (1,344 and 1,339 of them, each made in all six orders)."""
     degrees = [p.degrees() for p in polys]
 
@@ -364,7 +372,7 @@ def walk_refined_cells4(walker, rec) -> int:
     records besides (the neighbours' end arcs up to their samples) a full walk records too.
     """
     walks = 0
-    kept: dict = {}
+    kept = KeptCells()
     for boxes, groups in sorted(split_boxes4(rec, walker.space).items()):
         for a, samples in interval_samples4(walker.geo, boxes, groups, kept):
             for sample in samples:
@@ -374,7 +382,7 @@ def walk_refined_cells4(walker, rec) -> int:
 
 
 def interval_samples4(geo: Geometry, boxes: Sequence[int], groups: Mapping[int, Iterable[Triple]],
-                      kept: dict | None = None) -> list[tuple[int, list]]:
+                      kept: KeptCells | None = None) -> list[tuple[int, list]]:
     """(a, the samples of a's refined cells) for each split interval a of the box, a ascending.
 
     The plain curves are those of robot 0 in a - 1, a, a + 1 only (``Geometry.restricted``): the

@@ -11,8 +11,8 @@ from __future__ import annotations
 from lts2smv.abstraction.events import compute_events
 from lts2smv.abstraction.refined import RefineRecorder
 from lts2smv.abstraction.arrangement import Geometry
-from lts2smv.abstraction.refined4 import (_box_polys, _distinct, _split_parts, box_samples, fixed_at, interval_samples4, near_groups,
-                                           split_boxes4, walk_refined_cells4)
+from lts2smv.abstraction.refined4 import (KeptCells, _box_polys, _distinct, _split_parts, box_samples, fixed_at, interval_samples4,
+                                           near_groups, split_boxes4, walk_refined_cells4)
 from lts2smv.abstraction.refined_walks import Hook
 from lts2smv.abstraction.statespace import Walker
 from lts2smv.system import load_system
@@ -180,7 +180,7 @@ def test_boxes_that_swap_robots_2_and_3_share_one_decomposition(monkeypatch):
     made = []
     inner = refined4.open_cell_points
     monkeypatch.setattr(refined4, "open_cell_points", lambda polys, box: made.append(box) or inner(polys, box))
-    kept: dict = {}
+    kept = KeptCells()
     for boxes, groups, swapped in pairs:
         interval_samples4(walker.geo, (boxes[0], boxes[2], boxes[1]), swapped, kept)
     first = len(made)
@@ -237,3 +237,13 @@ def _q(x):
     from gmpy2 import mpq
 
     return mpq(x.numerator, x.denominator)
+
+
+def test_kept_cells_drop_everything_rather_than_hold_more_than_their_limit():
+    kept = KeptCells()
+    kept.LIMIT = 5
+    kept.put("a", [1, 2, 3])
+    kept.put("b", [4, 5])
+    assert kept.get("a") == [1, 2, 3] and kept.get("b") == [4, 5]
+    kept.put("c", [6])
+    assert kept.get("a") is None and kept.get("b") is None and kept.get("c") == [6]
