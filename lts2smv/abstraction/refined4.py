@@ -298,14 +298,15 @@ def _variable_order(polys: Iterable[fmpq_mpoly], boxes: Sequence[int]) -> tuple[
 
 def _renamed(p: fmpq_mpoly, order: Sequence[int]) -> fmpq_mpoly:
     """The polynomial with variable order[j] renamed j."""
-    return CTX3.from_dict({tuple(e[o] for o in order): c for e, c in p.to_dict().items()})
+    gens = CTX3.gens()
+    return p.compose(*(gens[order.index(i)] for i in range(len(order))))
 
 
 def _mirrored(geo: Geometry, boxes: Sequence[int]) -> list[fmpq_mpoly]:
-    """The denominators b1 s3 - a1 of the inverses of the curves s3 = f(s2) of robots 2 and 3: they orient
-    each curve as a function of s3, as the oriented list's b0 + b1 s2 do as a function of s2."""
+    """The denominators of the inverses of the curves s3 = f(s2) of robots 2 and 3: they orient each curve
+    as a function of s3, as the oriented list's denominators of f do as a function of s2."""
     s3 = CTX3.gens()[2]
-    return [to_fmpq(f.b1) * s3 - to_fmpq(f.a1) for f in geo.curves(boxes[1], boxes[2])]
+    return [_denominator(f.inverse(), s3) for f in geo.curves(boxes[1], boxes[2])]
 
 
 def hooked_samples(walker, groups: Mapping[tuple[int, ...], Mapping[int, Iterable[Triple]]],
